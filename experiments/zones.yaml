@@ -1,0 +1,13 @@
+# ZoneEnv experiments (paper §4.1). Run with `ltlx train EXPERIMENT`; inspect with `ltlx experiments EXPERIMENT`.
+experiments:
+  zones:
+    description: "ltlx explorer on ZoneEnv; evaluated on the avoidance suite (Figure 3)."
+    method: ltlx
+    env: {name: zones, num_envs: 16}
+    task_graph:
+      goal_space: reach+maintain_neg
+      templates: [sequence-1, sequence-2, sequence-3, chained-until-2, chained-until-3]
+    seed: 0
+    total_steps: 1000000
+    eval_suite: avoidance
+    eval_every: 50000

@@ -1,0 +1,1 @@
+"""Deterministic automata as plain data, with their semantically derived accepting/rejecting states."""

@@ -1,0 +1,58 @@
+"""The `ltlx` root command. Every subcommand shares one engine (ltlx.taskgraph, ltlx.config, ...)."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+import typer
+
+try:  # typer >= 0.20 vendors click as typer._click; older typer uses click itself
+    from typer._click import exceptions as _typer_click
+except ImportError:  # pragma: no cover - depends on the installed typer
+    _typer_click = click.exceptions
+
+from ltlx.cli.compile_cmd import compile_command
+from ltlx.cli.errors import EXIT_BAD_INPUT, CliError, report
+from ltlx.cli.experiments_cmd import experiments_command
+
+app = typer.Typer(
+    name="ltlx",
+    help="Structured exploration in RL by hypothesising co-safe LTL formulas: compile, train, evaluate, plot.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+app.command("compile")(compile_command)
+app.command("experiments")(experiments_command)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console entry point: bad input → one line on stderr and exit code 2, never a traceback."""
+    try:
+        app(args=argv, prog_name="ltlx", standalone_mode=False)
+    except CliError as err:
+        report(err)
+        return EXIT_BAD_INPUT
+    except (click.exceptions.UsageError, _typer_click.UsageError) as err:
+        if type(err).__name__ == "NoArgsIsHelpError":  # bare `ltlx`: typer has printed the help
+            return 0
+        command = err.ctx.command_path if err.ctx else "ltlx"
+        print(f"error: {err.format_message()} (see '{command} --help')", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (click.exceptions.Exit, _typer_click.Exit) as err:
+        return int(err.exit_code)
+    except (click.exceptions.Abort, _typer_click.Abort):
+        print("error: aborted", file=sys.stderr)
+        return 130
+    return 0
+
+
+def run() -> None:
+    """The `ltlx` console script."""
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    run()

@@ -1,0 +1,175 @@
+"""`ltlx compile`: formulas → automata → task graphs, as tables, JSON, Graphviz or pictures."""
+
+from __future__ import annotations
+
+import enum
+import json
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ltlx.cli.compiling import compile_or_explain, resolve_env, resolve_goal_space
+from ltlx.cli.errors import CliError, report
+from ltlx.files import atomic_path, write_text_atomic
+from ltlx.ltl.templates import TEMPLATES, template
+from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
+from ltlx.taskgraph.goals import GoalSpace
+from ltlx.taskgraph.plan import shortest_path
+
+
+class OutputFormat(str, enum.Enum):
+    table = "table"
+    json = "json"
+    jsonl = "jsonl"
+    dot = "dot"
+
+
+OUT_SUFFIXES = (".png", ".svg", ".pdf", ".dot", ".json")
+
+
+def _formulas(formulas: list[str], from_file: Path | None, template_name: str | None, fill: str | None) -> list[str]:
+    texts = list(formulas)
+    if from_file is not None:
+        try:
+            lines = from_file.read_text().splitlines()
+        except OSError as err:
+            raise CliError(f"cannot read {from_file}: {err.strerror}") from None
+        texts += [line.strip() for line in lines if line.strip() and not line.lstrip().startswith("#")]
+    if (template_name is None) != (fill is None):
+        raise CliError("--template and --fill go together, e.g. --template sequence-2 --fill J,W")
+    if template_name is not None and fill is not None:
+        try:
+            t = template(template_name)
+        except KeyError as err:
+            raise CliError(str(err.args[0])) from None
+        args = [a.strip() for a in fill.split(",") if a.strip()]
+        if len(args) != t.arity:
+            raise CliError(f"template {t.name!r} ({t.pattern}) takes {t.arity} propositions, --fill gave {len(args)}")
+        texts.append(t.fill(args))
+    if not texts:
+        raise CliError("no formula given: pass FORMULA, --from-file FILE or --template NAME --fill a,b")
+    return texts
+
+
+def _render_table(console: Console, c: CompiledFormula) -> None:
+    a, g = c.automaton, c.task_graph
+    console.print(f"[bold]{c.formula}[/bold]   normalized: {c.normalized}   propositions: {', '.join(c.propositions) or '-'}")
+    states = Table(title=f"automaton: {a.num_states} states, initial {a.initial}", title_justify="left")
+    for col in ("state", "role", "edge → dst", "guard"):
+        states.add_column(col)
+    for q in range(a.num_states):
+        role = ", ".join(
+            r for r, on in (("initial", q == a.initial), ("accepting", q in a.accepting), ("rejecting", q in a.rejecting)) if on
+        )
+        for i, e in enumerate(a.out_edges(q)):
+            states.add_row(str(q) if i == 0 else "", role if i == 0 else "", f"→ {e.dst}", e.guard)
+        states.add_section()
+    console.print(states)
+    tg = Table(title=f"task graph (goal space {g.goal_space.value}): l_e(e) goals per edge", title_justify="left")
+    for col in ("edge", "kind", "goals (any one traverses the edge)"):
+        tg.add_column(col)
+    for e in g.edges:
+        kind = "[red]violation[/red]" if e.violation else "plannable"
+        tg.add_row(f"{e.src} → {e.dst}", kind, "\n".join(str(goal) for goal in e.goals))
+    console.print(tg)
+    nodes = Table(title="nodes: l_n(n)", title_justify="left")
+    nodes.add_column("node")
+    nodes.add_column("l_n")
+    for n in g.nodes:
+        tag = " (goal)" if n.id in g.goal_nodes else (" (rejecting)" if n.id in g.rejecting else "")
+        nodes.add_row(f"{n.id}{tag}", n.label)
+    console.print(nodes)
+    if g.dropped:
+        dropped = Table(title=f"dropped: {len(g.dropped)}", title_justify="left")
+        for col in ("edge", "goal", "why"):
+            dropped.add_column(col)
+        for d in g.dropped:
+            dropped.add_row(f"{d.src} → {d.dst}", str(d.goal) if d.goal else "-", d.reason)
+        console.print(dropped)
+    plan = shortest_path(g)
+    if plan is None:
+        console.print("[red]no path from the initial node to a goal node survives[/red]")
+    else:
+        route = " → ".join(map(str, plan.nodes))
+        console.print(f"path to a goal node survives: [green]{route}[/green] ({len(plan.steps)} edges, unit weights)")
+        for s in plan.steps:
+            console.print(f"  {s.src} → {s.dst}: {s.goal}")
+    console.print()
+
+
+def _write_out(out: Path, c: CompiledFormula) -> None:
+    suffix = out.suffix.lower()
+    if suffix == ".dot":
+        write_text_atomic(out, task_graph_to_dot(c))
+    elif suffix == ".json":
+        write_text_atomic(out, json.dumps(compiled_to_json(c), indent=2) + "\n")
+    else:
+        import matplotlib.pyplot as plt
+
+        from ltlx.plots.taskgraph import draw_task_graph
+
+        plan = shortest_path(c.task_graph)
+        fig = draw_task_graph(c, path=plan.nodes if plan else ())
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, format=suffix.lstrip("."), dpi=150, bbox_inches="tight")
+        plt.close(fig)
+
+
+def compile_command(
+    formulas: list[str] = typer.Argument(None, help="Co-safe LTL formulas in Spot syntax, e.g. '!y U (w & (!j U r))'.", show_default=False),
+    from_file: Path | None = typer.Option(None, "--from-file", "-f", help="Read formulas from FILE, one per line ('#' starts a comment); bad lines are reported and skipped."),
+    template_name: str | None = typer.Option(None, "--template", "-t", help=f"Build the formula from a template: {', '.join(TEMPLATES)}."),
+    fill: str | None = typer.Option(None, "--fill", help="Comma-separated propositions (or literals like !a) for --template."),
+    goal_space: str = typer.Option(GoalSpace.FULL.value, "--goal-space", "-g", help="Goal types the policy can pursue (§3.1): reach, reach+reach_neg, reach+maintain_neg, full. Goals outside it are dropped."),
+    env: str | None = typer.Option(None, "--env", "-e", help="Check propositions against this env (zones, zones-deepltl, minigrid, toy); its aliases (j → J) apply."),
+    props: str | None = typer.Option(None, "--props", help="Check propositions against this comma-separated list instead."),
+    fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table (rich), json (one object), jsonl (one per formula), dot (Graphviz)."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Also write the task graph of the (single) formula to FILE: .png/.svg/.pdf drawing, .dot or .json."),
+) -> None:
+    """Compile co-safe LTL formulas into deterministic automata and task graphs (Algorithm 1).
+
+    Shows every automaton edge, the reach/maintain goals of each task-graph edge (Table 1), what the
+    goal space dropped, and whether a path to a goal node survives.
+    """
+    space = resolve_goal_space(goal_space)
+    env_entry = resolve_env(env)
+    prop_list = sorted({p.strip() for p in props.split(",") if p.strip()}) if props is not None else None
+    texts = _formulas(formulas or [], from_file, template_name, fill)
+    if out is not None:
+        if out.suffix.lower() not in OUT_SUFFIXES:
+            raise CliError(f"--out {out}: unsupported file type; use one of {', '.join(OUT_SUFFIXES)}")
+        if len(texts) != 1:
+            raise CliError(f"--out draws one task graph, but {len(texts)} formulas were given")
+    if fmt is OutputFormat.json and len(texts) != 1:
+        raise CliError(f"--format json prints one object, but {len(texts)} formulas were given; use --format jsonl")
+
+    console = Console(highlight=False)
+    failures: list[CliError] = []
+    for text in texts:
+        try:
+            compiled = compile_or_explain(text, space, env_entry, prop_list)
+        except CliError as err:
+            if len(texts) == 1:
+                raise
+            failures.append(err)
+            if fmt is OutputFormat.jsonl:
+                print(json.dumps({"formula": text, "error": err.message}))
+            else:
+                report(err)
+            continue
+        if fmt is OutputFormat.table:
+            _render_table(console, compiled)
+        elif fmt is OutputFormat.json:
+            print(json.dumps(compiled_to_json(compiled)))
+        elif fmt is OutputFormat.jsonl:
+            print(json.dumps(compiled_to_json(compiled)))
+        else:
+            print(task_graph_to_dot(compiled), end="")
+        if out is not None:
+            _write_out(out, compiled)
+            print(f"wrote {out}", file=__import__("sys").stderr)
+    if failures:
+        raise CliError(f"{len(failures)} of {len(texts)} formulas failed (reported above)")

@@ -1,0 +1,54 @@
+"""Shared by the commands that take formulas: compile with friendly errors."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ltlx.cli.errors import CliError
+from ltlx.envs.catalog import EnvInfo, env_info
+from ltlx.taskgraph.compile import (
+    CompiledFormula,
+    FormulaSyntaxError,
+    NotCoSafeError,
+    UnknownPropositionError,
+    UnsupportedFormulaError,
+    compile_formula,
+)
+from ltlx.taskgraph.goals import GoalSpace
+
+
+def resolve_env(name: str | None) -> EnvInfo | None:
+    if name is None:
+        return None
+    try:
+        return env_info(name)
+    except KeyError as err:
+        raise CliError(str(err.args[0])) from None
+
+
+def resolve_goal_space(value: str) -> GoalSpace:
+    try:
+        return GoalSpace(value)
+    except ValueError:
+        raise CliError(f"unknown goal space {value!r}; choose one of {', '.join(s.value for s in GoalSpace)}") from None
+
+
+def compile_or_explain(
+    text: str, goal_space: GoalSpace, env: EnvInfo | None = None, props: Sequence[str] | None = None
+) -> CompiledFormula:
+    """compile_formula, with every failure turned into a CliError naming the formula."""
+    propositions = props if props is not None else (env.propositions if env else None)
+    aliases = dict(env.aliases) if env else None
+    try:
+        return compile_formula(text, goal_space, propositions=propositions, aliases=aliases)
+    except FormulaSyntaxError as err:
+        caret = " " * err.column + "^" * max(1, err.length)
+        raise CliError(f"cannot parse {text!r}: {err}", ("  " + text, "  " + caret)) from None
+    except UnknownPropositionError as err:
+        where = f" of env {env.name!r}" if env and props is None else ""
+        raise CliError(
+            f"{text!r} uses unknown proposition{'s' if len(err.unknown) > 1 else ''} {', '.join(err.unknown)}; "
+            f"valid propositions{where}: {', '.join(err.valid)}"
+        ) from None
+    except (NotCoSafeError, UnsupportedFormulaError) as err:
+        raise CliError(str(err)) from None

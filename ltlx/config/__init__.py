@@ -1,0 +1,1 @@
+"""Experiment configuration: frozen dataclasses, loaded strictly from the YAML registry in `experiments/`."""

@@ -1,0 +1,117 @@
+"""The experiment registry's schema: frozen, keyword-only dataclasses with attribute docstrings.
+
+Cross-field checks live in __post_init__ and only raise. Later layers (agents, explorer) add their
+own sections here as they land; an unknown key in YAML is always an error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from ltlx.config.strict import ConfigError
+from ltlx.envs.catalog import ENVS
+from ltlx.ltl.templates import TEMPLATES
+from ltlx.taskgraph.goals import GoalSpace
+
+METHODS = ("ltlx", "protogoal", "gcrl-ltl", "ltl2action")
+
+
+def _check_env(key: str, name: str) -> None:
+    if name not in ENVS:
+        raise ConfigError(f"{key}: unknown environment {name!r} (known: {', '.join(sorted(ENVS))})")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class EnvConfig:
+    name: str
+    """Environment short name from `ltlx/envs/catalog.py` (zones, zones-deepltl, minigrid, toy)."""
+    num_envs: int = 1
+    """Sub-environments stepped together during collection."""
+    kwargs: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    """Keyword arguments for `gymnasium.make` (e.g. observation: symbolic)."""
+
+    def __post_init__(self) -> None:
+        _check_env("name", self.name)
+        if self.num_envs < 1:
+            raise ConfigError(f"num_envs: must be >= 1, got {self.num_envs}")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class TaskGraphConfig:
+    goal_space: GoalSpace = GoalSpace.FULL
+    """Which goal types the low-level policy can pursue (§3.1): reach, reach+reach_neg, reach+maintain_neg, full."""
+    templates: tuple[str, ...] = tuple(TEMPLATES)
+    """LTL templates the explorer fills with goals (names from `ltlx/ltl/templates.py`)."""
+
+    def __post_init__(self) -> None:
+        unknown = [t for t in self.templates if t not in TEMPLATES]
+        if unknown:
+            raise ConfigError(f"templates: unknown template {unknown[0]!r} (known: {', '.join(TEMPLATES)})")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class ExperimentConfig:
+    name: str
+    """Registry key (filled in from the YAML mapping key)."""
+    description: str
+    method: str = "ltlx"
+    """ltlx, or a baseline run in the same engine: protogoal, gcrl-ltl, ltl2action."""
+    env: EnvConfig
+    task_graph: TaskGraphConfig = field(default_factory=TaskGraphConfig)
+    seed: int = 0
+    """Seeds Python, NumPy, torch and every environment layout."""
+    total_steps: int
+    """Environment steps of training (summed over sub-environments)."""
+    eval_suite: str | None = None
+    """Task suite (a `suites:` entry) evaluated during and after training."""
+    eval_every: int = 50_000
+    """Environment steps between evaluations."""
+    device: str = "cpu"
+    """torch device: cpu or cuda."""
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ConfigError(f"method: unknown method {self.method!r} (known: {', '.join(METHODS)})")
+        if self.total_steps < 1:
+            raise ConfigError(f"total_steps: must be >= 1, got {self.total_steps}")
+        if self.eval_every < 1:
+            raise ConfigError(f"eval_every: must be >= 1, got {self.eval_every}")
+        if self.device not in ("cpu", "cuda") and not self.device.startswith("cuda:"):
+            raise ConfigError(f"device: expected cpu, cuda or cuda:N, got {self.device!r}")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SuiteTask:
+    name: str
+    """Task id, unique within its suite (the `task` column of evaluation CSVs)."""
+    formula: str
+    """Co-safe LTL in Spot syntax over the suite env's propositions."""
+    layout_seed: int
+    """`reset(seed=...)` of the episode: fixes the env layout."""
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class TaskSuite:
+    name: str
+    description: str
+    env: str
+    """Environment short name from the catalog."""
+    gamma: float
+    """Discount of the reported discounted return (0.998 for ZoneEnv, as in the paper's Figure 3)."""
+    generator: str = ""
+    """The command that regenerates this suite, if it was generated."""
+    tasks: tuple[SuiteTask, ...]
+
+    def __post_init__(self) -> None:
+        _check_env("env", self.env)
+        if not 0.0 < self.gamma <= 1.0:
+            raise ConfigError(f"gamma: must be in (0, 1], got {self.gamma}")
+        if not self.tasks:
+            raise ConfigError("tasks: a suite needs at least one task")
+        names = [t.name for t in self.tasks]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ConfigError(f"tasks: duplicate task name {duplicates[0]!r}")

@@ -1,0 +1,104 @@
+"""The environments ltlx knows, as plain data: short CLI name, gymnasium id, propositions.
+
+This table is what `ltlx compile --env NAME` checks formulas against, so it must not import the
+simulators themselves (MuJoCo, minigrid): the env classes read their propositions from here, and
+`tests/envs` check that the two agree.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+
+@dataclass(frozen=True, slots=True)
+class EnvInfo:
+    name: str
+    """Short name used on the command line and in `experiments/` (`--env zones`)."""
+    gym_id: str
+    """The gymnasium id registered by `ltlx.envs`."""
+    propositions: tuple[str, ...]
+    """Sorted proposition names, the order of every label and goal vector for this env."""
+    description: str
+    aliases: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    """Other spellings accepted in formulas, mapped to the canonical proposition name."""
+
+    def canonical(self, name: str) -> str | None:
+        """The canonical proposition for `name`, or None if this env has no such proposition."""
+        if name in self.propositions:
+            return name
+        return self.aliases.get(name)
+
+
+def _lower_case_aliases(props: tuple[str, ...]) -> Mapping[str, str]:
+    return MappingProxyType({p.lower(): p for p in props if p.lower() != p})
+
+
+_ZONE_COLOURS = ("J", "R", "W", "Y")
+_DEEPLTL_COLOURS = ("blue", "green", "magenta", "yellow")
+_MINIGRID_PROPS = tuple(
+    sorted(
+        [
+            "facing_green_door",
+            "facing_green_key",
+            "facing_red_door",
+            "facing_red_key",
+            "facing_wall",
+            "green_door_unlocked",
+            "holding_green_key",
+            "holding_red_key",
+            "red_door_unlocked",
+        ]
+    )
+)
+_TOY_PROPS = ("a", "b", "c")
+
+ENVS: Mapping[str, EnvInfo] = MappingProxyType(
+    {
+        info.name: info
+        for info in (
+            EnvInfo(
+                name="zones",
+                gym_id="ltlx/Zones-v0",
+                propositions=_ZONE_COLOURS,
+                aliases=_lower_case_aliases(_ZONE_COLOURS),
+                description="ZoneEnv (LTL2Action / GCRL-LTL): point robot, 8 zones, two each of J, W, R, Y.",
+            ),
+            EnvInfo(
+                name="zones-deepltl",
+                gym_id="ltlx/ZonesDeepLTL-v0",
+                propositions=_DEEPLTL_COLOURS,
+                description="DeepLTL's ZoneEnv variant: green/yellow/blue/magenta zones, radius 0.4.",
+            ),
+            EnvInfo(
+                name="minigrid",
+                gym_id="ltlx/MiniGrid-TwoKeysTwoDoors-v0",
+                propositions=_MINIGRID_PROPS,
+                description="MiniGrid two keys, two locked doors; the paper's sparse-reward task (§4.2).",
+            ),
+            EnvInfo(
+                name="toy",
+                gym_id="ltlx/Toy-v0",
+                propositions=_TOY_PROPS,
+                description="A tiny grid with three propositions and discrete moves, for tests that train in seconds.",
+            ),
+            EnvInfo(
+                name="toy-continuous",
+                gym_id="ltlx/ToyContinuous-v0",
+                propositions=_TOY_PROPS,
+                description="The toy grid with continuous velocity actions in Box(-1, 1, (2,)), a tiny ZoneEnv.",
+            ),
+        )
+    }
+)
+
+
+def env_info(name: str) -> EnvInfo:
+    """Look an environment up by short name or gymnasium id; KeyError names the valid choices."""
+    if name in ENVS:
+        return ENVS[name]
+    for info in ENVS.values():
+        if info.gym_id == name:
+            return info
+    raise KeyError(f"unknown environment {name!r}; known: {', '.join(sorted(ENVS))}")

@@ -1,0 +1,1 @@
+"""Figures as pure functions: data in, matplotlib Figure out; the CLI saves them."""

@@ -1,0 +1,88 @@
+"""The task graph of Definition 1 as frozen data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ltlx.taskgraph.goals import Goal, GoalSpace
+from ltlx.types import Cube
+
+
+@dataclass(frozen=True, slots=True)
+class TaskNode:
+    id: int
+    """Equal to the automaton state number."""
+    label_cubes: tuple[Cube, ...]
+    """l_n(n) in DNF: the disjunction of the guards of edges entering n (`true` for the initial node)."""
+    label: str
+
+
+@dataclass(frozen=True, slots=True)
+class TaskEdge:
+    src: int
+    dst: int
+    goals: tuple[Goal, ...]
+    """l_e(e): the edge is traversed by achieving any one of these goals."""
+    violation: bool
+    """The edge leads into a rejecting state; kept for inspection, never used for planning."""
+
+
+@dataclass(frozen=True, slots=True)
+class DroppedGoal:
+    src: int
+    dst: int
+    goal: Goal | None
+    """None when the whole edge was skipped (its source has no self-loop)."""
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class TaskGraph:
+    goal_space: GoalSpace
+    initial: int
+    goal_nodes: frozenset[int]
+    rejecting: frozenset[int]
+    nodes: tuple[TaskNode, ...]
+    edges: tuple[TaskEdge, ...]
+    dropped: tuple[DroppedGoal, ...]
+    _out: dict[int, tuple[TaskEdge, ...]] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        out: dict[int, list[TaskEdge]] = {n.id: [] for n in self.nodes}
+        for e in self.edges:
+            out[e.src].append(e)
+        object.__setattr__(self, "_out", {k: tuple(v) for k, v in out.items()})
+
+    def node(self, node_id: int) -> TaskNode:
+        for n in self.nodes:
+            if n.id == node_id:
+                return n
+        raise KeyError(node_id)
+
+    def out_edges(self, node_id: int) -> tuple[TaskEdge, ...]:
+        return self._out.get(node_id, ())
+
+    def edge(self, src: int, dst: int) -> TaskEdge | None:
+        for e in self.out_edges(src):
+            if e.dst == dst:
+                return e
+        return None
+
+    @property
+    def goals(self) -> frozenset[Goal]:
+        """Every goal on a plannable (non-violation) edge."""
+        return frozenset(g for e in self.edges if not e.violation for g in e.goals)
+
+    def goal_reachable(self, start: int | None = None) -> bool:
+        """A goal node can be reached from `start` (default: the initial node) over plannable edges."""
+        origin = self.initial if start is None else start
+        seen, stack = {origin}, [origin]
+        while stack:
+            n = stack.pop()
+            if n in self.goal_nodes:
+                return True
+            for e in self.out_edges(n):
+                if not e.violation and e.dst not in seen:
+                    seen.add(e.dst)
+                    stack.append(e.dst)
+        return False

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs ltlx (editable, with the test extras) into a virtual environment, by default ./.venv.
+#
+# torch: on a machine without an NVIDIA GPU the CPU build is installed first, so that resolving
+# ltlx's `torch>=2.2` requirement never pulls the multi-GB CUDA build from PyPI. GPU machines get
+# PyPI's default (CUDA) build of the newest release. An already installed torch is left alone.
+#
+# Usage: bash scripts/install.sh            # creates/uses ./.venv
+#        LTLX_VENV=/path bash scripts/install.sh
+#        LTLX_VENV=none bash scripts/install.sh   # install into the current interpreter
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+venv="${LTLX_VENV:-.venv}"
+if [ "$venv" != "none" ]; then
+  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+  py="$venv/bin/python"
+else
+  py="$(command -v python3)"
+fi
+
+if ! "$py" -c "import torch" >/dev/null 2>&1; then
+  if command -v nvidia-smi >/dev/null 2>&1 && nvidia-smi -L >/dev/null 2>&1; then
+    "$py" -m pip install -q torch
+  elif "$py" - <<'PY' >/dev/null 2>&1
+import urllib.request
+urllib.request.urlopen("https://download.pytorch.org/whl/cpu/torch/", timeout=5)
+PY
+  then
+    "$py" -m pip install -q torch --index-url https://download.pytorch.org/whl/cpu
+  else
+    # No route to PyTorch's CPU index (an offline mirror): take the release that such mirrors
+    # ship as a CPU build.
+    "$py" -m pip install -q "torch==2.13.0"
+  fi
+fi
+"$py" -m pip install -q -e ".[dev]"
+echo "$py"

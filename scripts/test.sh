@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Installs ltlx into ./.venv (see scripts/install.sh) and runs the default test suite (< 3 min on 2 cores).
+#   bash scripts/test.sh            # default suite
+#   bash scripts/test.sh --slow     # only the tests marked slow
+#   bash scripts/test.sh -k compile # extra arguments go to pytest
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+py="$(bash scripts/install.sh | tail -n 1)"
+export PYTHONHASHSEED=0 MPLBACKEND=Agg
+if [ "${1:-}" = "--slow" ]; then
+  shift
+  exec "$py" -m pytest -m slow "$@"
+fi
+exec "$py" -m pytest "$@"
