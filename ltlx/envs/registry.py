@@ -25,11 +25,13 @@ SPECS: tuple[EnvSpecRow, ...] = (
         gym_id="ltlx/Zones-v0",
         entry_point="ltlx.envs.zones.env:ZoneEnv",
         vector_entry_point="ltlx.envs.zones.vector:ZoneVectorEnv",
+        max_episode_steps=1000,
     ),
     EnvSpecRow(
         gym_id="ltlx/ZonesDeepLTL-v0",
         entry_point="ltlx.envs.zones.env:ZoneEnv",
         vector_entry_point="ltlx.envs.zones.vector:ZoneVectorEnv",
+        max_episode_steps=1000,
         kwargs={"variant": "deepltl"},
     ),
     EnvSpecRow(

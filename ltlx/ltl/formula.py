@@ -6,6 +6,7 @@ formula progression, the hypothesis generators in tests — works on these plain
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -81,10 +82,17 @@ def rename(f: Formula, mapping: Mapping[str, str]) -> Formula:
     return Formula(f.kind, tuple(rename(a, mapping) for a in f.args))
 
 
+# Names Spot would read as operators or constants: upper-case single letters F G X U R W M
+# (so ZoneEnv's W and R must be quoted) and the keywords true/false/xor.
+_BARE_NAME = re.compile(r"[a-z_][A-Za-z0-9_]*")
+_RESERVED = frozenset({"true", "false", "xor", "F", "G", "X", "U", "R", "W", "M"})
+
+
 def to_spot(f: Formula) -> str:
     """Spot syntax, parenthesised wherever precedence could matter, so Spot reparses it exactly."""
     if f.kind == "ap":
-        return f'"{f.name}"' if not f.name.replace("_", "a").isalnum() or f.name[0].isdigit() else f.name
+        bare = _BARE_NAME.fullmatch(f.name) and f.name not in _RESERVED
+        return f.name if bare else '"' + f.name.replace('"', '\\"') + '"'
     if f.kind == "tt":
         return "true"
     if f.kind == "ff":

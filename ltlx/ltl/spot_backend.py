@@ -93,7 +93,7 @@ def parse(text: str) -> ParsedFormula:
         text=text,
         normalized=str(f),
         tree=_to_tree(f),
-        propositions=tuple(sorted(str(p) for p in spot.atomic_prop_collect(f))),
+        propositions=tuple(sorted(p.ap_name() for p in spot.atomic_prop_collect(f))),
         syntactic_guarantee=bool(f.is_syntactic_guarantee()),
         manna_pnueli_class=str(spot.mp_class(f, "v")),
     )
@@ -124,7 +124,7 @@ def translate(text: str) -> TranslatedAutomaton:
     if aut.num_sets() > 1:
         raise ValueError(f"Spot returned {aut.num_sets()} acceptance sets for {text!r}; expected Büchi")
     bdict = aut.get_dict()
-    names = {bdict.varnum(a): str(a) for a in aut.ap()}
+    names = {bdict.varnum(a): a.ap_name() for a in aut.ap()}
     accepting_marks = aut.acc()
     edges = []
     for s in range(aut.num_states()):
@@ -168,4 +168,5 @@ def _cubes(cond: object, names: dict[int, str]) -> tuple[Cube, ...]:
 
 
 def _guard_text(text: str) -> str:
-    return {"1": "true", "0": "false"}.get(text, text)
+    # For display only: Spot quotes names such as "W" (an operator letter); the cubes are exact.
+    return {"1": "true", "0": "false"}.get(text, text).replace('"', "")

@@ -1,0 +1,109 @@
+"""Networks of the goal-conditioned learner (nn.Modules only, no training logic).
+
+Every network takes the observation and the multi-hot goal vector g (§3.1). Observation encoders
+are separate modules with an `out_dim`, so the same Q-head serves symbolic (MLP) and RGB (CNN)
+observations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import torch
+from torch import nn
+
+
+def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
+    """Linear layers with ReLU between them (none after the last)."""
+    layers: list[nn.Module] = []
+    dims = [in_dim, *hidden]
+    for a, b in zip(dims[:-1], dims[1:], strict=True):
+        layers += [nn.Linear(a, b), nn.ReLU()]
+    layers.append(nn.Linear(dims[-1], out_dim))
+    return nn.Sequential(*layers)
+
+
+class FlatEncoder(nn.Module):
+    """Symbolic observations: flattened as they are (the MLP head does the work)."""
+
+    def __init__(self, obs_shape: Sequence[int]) -> None:
+        super().__init__()
+        self.out_dim = int(math.prod(obs_shape))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return obs.float().flatten(1)
+
+
+class CNNEncoder(nn.Module):
+    """RGB observations (uint8, H × W × 3, as gymnasium gives them) → a feature vector."""
+
+    def __init__(self, obs_shape: Sequence[int], channels: Sequence[int] = (16, 32, 32), out_dim: int = 128) -> None:
+        super().__init__()
+        height, width, in_channels = obs_shape
+        convs: list[nn.Module] = []
+        prev = in_channels
+        for k, c in enumerate(channels):
+            # Only the first convolution keeps full resolution; the others halve it (stride 2).
+            convs += [nn.Conv2d(prev, c, kernel_size=3, stride=1 if k == 0 else 2, padding=1), nn.ReLU()]
+            prev = c
+        self.convs = nn.Sequential(*convs, nn.Flatten())
+        with torch.no_grad():
+            flat = self.convs(torch.zeros(1, in_channels, height, width)).shape[1]
+        self.head = nn.Sequential(nn.Linear(flat, out_dim), nn.ReLU())
+        self.out_dim = out_dim
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        x = obs.float().permute(0, 3, 1, 2) / 255.0
+        return self.head(self.convs(x))
+
+
+class GoalQNetwork(nn.Module):
+    """Q(s, g, ·) for discrete actions: encoder(s) ⊕ g → MLP → one value per action."""
+
+    def __init__(self, encoder: nn.Module, goal_dim: int, num_actions: int, hidden: Sequence[int]) -> None:
+        super().__init__()
+        self.encoder = encoder
+        self.head = mlp(int(encoder.out_dim) + goal_dim, hidden, num_actions)
+
+    def forward(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        return self.head(torch.cat([self.encoder(obs), goal], dim=-1))
+
+
+class SquashedGaussianActor(nn.Module):
+    """π(a | s, g) for actions in [-1, 1]^d: a Gaussian squashed by tanh, with its log-density."""
+
+    log_std_bounds = (-5.0, 2.0)
+
+    def __init__(self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+        super().__init__()
+        self.body = mlp(obs_dim + goal_dim, hidden[:-1], hidden[-1])
+        self.mean = nn.Linear(hidden[-1], action_dim)
+        self.log_std = nn.Linear(hidden[-1], action_dim)
+
+    def forward(self, obs: torch.Tensor, goal: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
+        """Returns (action, log π(action | s, g)); deterministic gives tanh(mean) (log-prob still of it)."""
+        h = torch.relu(self.body(torch.cat([obs, goal], dim=-1)))
+        mean = self.mean(h)
+        lo, hi = self.log_std_bounds
+        log_std = lo + 0.5 * (hi - lo) * (torch.tanh(self.log_std(h)) + 1.0)  # smooth clamp
+        std = log_std.exp()
+        pre_tanh = mean if deterministic else mean + std * torch.randn_like(mean)
+        action = torch.tanh(pre_tanh)
+        normal_logp = (-0.5 * ((pre_tanh - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
+        # Change of variables for tanh, in the numerically stable form log(1 - tanh(x)^2) = 2(log 2 - x - softplus(-2x)).
+        correction = (2.0 * (math.log(2.0) - pre_tanh - nn.functional.softplus(-2.0 * pre_tanh))).sum(-1)
+        return action, normal_logp - correction
+
+
+class TwinQCritic(nn.Module):
+    """Two independent Q(s, g, a) estimates (clipped double-Q for SAC)."""
+
+    def __init__(self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+        super().__init__()
+        self.q1 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
+        self.q2 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
+
+    def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        x = torch.cat([obs, goal, action], dim=-1)
+        return self.q1(x).squeeze(-1), self.q2(x).squeeze(-1)

@@ -1,0 +1,190 @@
+"""Goal-conditioned SAC for continuous actions (ZoneEnv): pure losses and one explicit update step.
+
+Rewards are R of §3.1 ∈ {-1, 0, 1}, paired with termination, so targets bootstrap only where
+`terminal` is False (truncated transitions keep bootstrapping; the buffer decides `terminal`).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from ltlx.agents.networks import SquashedGaussianActor, TwinQCritic
+from ltlx.buffers.replay import Batch
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SACConfig:
+    gamma: float = 0.98
+    """Discount per env step."""
+    tau: float = 0.005
+    """Polyak factor of the target critic update (1.0 copies the critic)."""
+    actor_lr: float = 3e-4
+    critic_lr: float = 3e-4
+    alpha_lr: float = 3e-4
+    init_alpha: float = 0.1
+    """Initial entropy temperature α."""
+    autotune_alpha: bool = True
+    """Learn α so that the policy entropy tracks `target_entropy_per_dim` × action dimension."""
+    target_entropy_per_dim: float = -1.0
+    hidden: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of the actor and of each critic."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
+            raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
+        if self.init_alpha <= 0.0 or not self.hidden:
+            raise ValueError("init_alpha must be positive and hidden non-empty")
+
+
+# ---- algorithm: pure loss functions ----------------------------------------------------------------
+
+
+def soft_td_target(
+    reward: torch.Tensor,
+    terminal: torch.Tensor,
+    next_q1: torch.Tensor,
+    next_q2: torch.Tensor,
+    next_log_prob: torch.Tensor,
+    alpha: torch.Tensor,
+    gamma: float,
+) -> torch.Tensor:
+    """r + γ (1 − terminal) (min(Q1', Q2') − α log π(a' | s', g))."""
+    soft_value = torch.minimum(next_q1, next_q2) - alpha * next_log_prob
+    return reward + gamma * (~terminal).float() * soft_value
+
+
+def critic_loss(q1: torch.Tensor, q2: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    return 0.5 * (((q1 - target) ** 2).mean() + ((q2 - target) ** 2).mean())
+
+
+def actor_loss(q1_pi: torch.Tensor, q2_pi: torch.Tensor, log_prob: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
+    return (alpha * log_prob - torch.minimum(q1_pi, q2_pi)).mean()
+
+
+def alpha_loss(log_alpha: torch.Tensor, log_prob: torch.Tensor, target_entropy: float) -> torch.Tensor:
+    return -(log_alpha * (log_prob + target_entropy).detach()).mean()
+
+
+def polyak_update(target: nn.Module, source: nn.Module, tau: float) -> None:
+    with torch.no_grad():
+        for t, s in zip(target.parameters(), source.parameters(), strict=True):
+            t.lerp_(s, tau)
+
+
+# ---- plumbing: the agent's components and its update step -----------------------------------------
+
+
+@dataclass(kw_only=True)
+class SACAgent:
+    """SAC assembled from its components; build one with `make_sac`."""
+
+    actor: SquashedGaussianActor
+    critic: TwinQCritic
+    critic_target: TwinQCritic
+    log_alpha: torch.Tensor
+    actor_opt: torch.optim.Optimizer
+    critic_opt: torch.optim.Optimizer
+    alpha_opt: torch.optim.Optimizer | None
+    config: SACConfig
+    target_entropy: float
+    device: torch.device
+    num_updates: int = 0
+
+    @torch.no_grad()
+    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
+        """Actions for a batch of (obs, goal); `explore` samples, otherwise the mean action."""
+        o = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        action, _ = self.actor(o, g, deterministic=not explore)
+        return action.cpu().numpy()
+
+    def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
+        """One gradient step on critic, actor and α from a (relabelled) minibatch."""
+        cfg = self.config
+        obs, goal, next_obs = batch.obs.float(), batch.goal, batch.next_obs.float()
+        alpha = self.log_alpha.exp().detach()
+
+        with torch.no_grad():
+            next_action, next_logp = self.actor(next_obs, goal)
+            nq1, nq2 = self.critic_target(next_obs, goal, next_action)
+            target = soft_td_target(batch.reward, batch.terminal, nq1, nq2, next_logp, alpha, cfg.gamma)
+        q1, q2 = self.critic(obs, goal, batch.action.float())
+        loss_q = critic_loss(q1, q2, target)
+        self.critic_opt.zero_grad()
+        loss_q.backward()
+        self.critic_opt.step()
+
+        action, logp = self.actor(obs, goal)
+        q1_pi, q2_pi = self.critic(obs, goal, action)
+        loss_pi = actor_loss(q1_pi, q2_pi, logp, alpha)
+        self.actor_opt.zero_grad()
+        loss_pi.backward()
+        self.actor_opt.step()
+
+        loss_alpha = torch.zeros(())
+        if self.alpha_opt is not None:
+            loss_alpha = alpha_loss(self.log_alpha, logp, self.target_entropy)
+            self.alpha_opt.zero_grad()
+            loss_alpha.backward()
+            self.alpha_opt.step()
+
+        polyak_update(self.critic_target, self.critic, cfg.tau)
+        self.num_updates += 1
+        return {
+            "losses/critic": loss_q.item(),
+            "losses/actor": loss_pi.item(),
+            "losses/alpha": loss_alpha.item(),
+            "losses/q_mean": q1.mean().item(),
+            "losses/alpha_value": alpha.item(),
+        }
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "actor": self.actor.state_dict(),
+            "critic": self.critic.state_dict(),
+            "critic_target": self.critic_target.state_dict(),
+            "log_alpha": self.log_alpha.detach().clone(),
+            "actor_opt": self.actor_opt.state_dict(),
+            "critic_opt": self.critic_opt.state_dict(),
+            "alpha_opt": None if self.alpha_opt is None else self.alpha_opt.state_dict(),
+            "num_updates": self.num_updates,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.actor.load_state_dict(state["actor"])
+        self.critic.load_state_dict(state["critic"])
+        self.critic_target.load_state_dict(state["critic_target"])
+        with torch.no_grad():
+            self.log_alpha.copy_(state["log_alpha"])
+        self.actor_opt.load_state_dict(state["actor_opt"])
+        self.critic_opt.load_state_dict(state["critic_opt"])
+        if self.alpha_opt is not None:
+            self.alpha_opt.load_state_dict(state["alpha_opt"])
+        self.num_updates = int(state["num_updates"])
+
+
+def make_sac(obs_dim: int, goal_dim: int, action_dim: int, config: SACConfig, device: torch.device | str = "cpu") -> SACAgent:
+    """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim)."""
+    dev = torch.device(device)
+    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden).to(dev)
+    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden).to(dev)
+    critic_target = copy.deepcopy(critic).requires_grad_(False)
+    log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
+    return SACAgent(
+        actor=actor,
+        critic=critic,
+        critic_target=critic_target,
+        log_alpha=log_alpha,
+        actor_opt=torch.optim.Adam(actor.parameters(), lr=config.actor_lr),
+        critic_opt=torch.optim.Adam(critic.parameters(), lr=config.critic_lr),
+        alpha_opt=torch.optim.Adam([log_alpha], lr=config.alpha_lr) if config.autotune_alpha else None,
+        config=config,
+        target_entropy=config.target_entropy_per_dim * action_dim,
+        device=dev,
+    )

@@ -1,0 +1,105 @@
+"""Hindsight goals for reach/maintain goal spaces, built from what actually happened.
+
+A transition i of a goal segment reached label l[i] (the label of s_{i+1}). Relabelling picks an
+*achieved step* j of the same segment (a step whose label offers a reach literal of the goal
+space) and builds a goal that the agent really did satisfy from s_i:
+
+- one reach literal, drawn uniformly from the literals true in l[j] that the space allows
+  (reach(p) for p ∈ l[j]; reach(!p) for p ∉ l[j] if the space has reach(!p));
+- maintain literals drawn from those that held at every step i..j (the window that the goal
+  covers), each kept with probability `maintain_prob`, never on the reach proposition.
+
+Worked example, propositions (a, b, c), space reach+maintain_neg, labels of one segment
+
+    step:   0    1    2    3
+    label:  {}   {}   {b}  {a}
+
+For i = 0 and j = 3 the reach literal is a; over the window 0..3 proposition c stayed false
+(b did not), so the hindsight goal is reach(a) ∧ maintain(!c) or just reach(a).
+
+The reward of a relabelled transition is never computed here: the replay buffer evaluates the
+injected R on the sampled goal, so hindsight rewards and real rewards come from one function.
+"""
+
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+
+from ltlx.taskgraph.goals import GoalLayout, GoalType
+
+
+class RelabelStrategy(str, enum.Enum):
+    """Which achieved step of the segment supplies the hindsight goal (names usable in YAML)."""
+
+    FUTURE = "future"
+    """An achieved step drawn uniformly from this transition onwards (HER's `future`)."""
+    FINAL = "final"
+    """The last achieved step of the segment, if it is at or after this transition."""
+    EPISODE = "episode"
+    """An achieved step drawn uniformly from the whole stored segment (no maintain literals if earlier)."""
+    NONE = "none"
+    """No relabelling: every sampled transition keeps the goal it was collected with."""
+
+
+def achieved_mask(labels: np.ndarray, layout: GoalLayout) -> np.ndarray:
+    """Which labels (bool, shape (T, P)) offer at least one reach literal of `layout.space`."""
+    types = layout.types
+    achieved = np.zeros(labels.shape[0], dtype=bool)
+    if GoalType.REACH_POS in types:
+        achieved |= labels.any(axis=-1)
+    if GoalType.REACH_NEG in types:
+        achieved |= (~labels).any(axis=-1)
+    return achieved
+
+
+def hindsight_goals(
+    reach_labels: np.ndarray,
+    true_counts: np.ndarray,
+    window: np.ndarray,
+    layout: GoalLayout,
+    maintain_prob: float,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Build one hindsight goal per row.
+
+    reach_labels: bool (B, P), the label l[j] of the chosen achieved step.
+    true_counts:  int (B, P), how many of the labels l[i..j] had each proposition true.
+    window:       int (B,), the number of labels in l[i..j]; 0 means "no maintain literals".
+    Returns (goals, ok): multi-hot float32 (B, layout.dim), and whether row b got a goal (False
+    where l[j] offers no reach literal of the space; that row's goal is all zeros).
+    """
+    batch, num_props = reach_labels.shape
+    types = layout.types
+    num_types = len(types)
+    goals = np.zeros((batch, num_props, num_types), dtype=np.float32)
+
+    # Reach: candidate literals as a (B, P, 2) mask over (p, !p); pick one uniformly per row by
+    # taking the argmax of uniform noise restricted to the candidates.
+    reach_candidates = np.zeros((batch, num_props, 2), dtype=bool)
+    if GoalType.REACH_POS in types:
+        reach_candidates[:, :, 0] = reach_labels
+    if GoalType.REACH_NEG in types:
+        reach_candidates[:, :, 1] = ~reach_labels
+    noise = np.where(reach_candidates, rng.random(reach_candidates.shape), -1.0).reshape(batch, -1)
+    choice = noise.argmax(axis=1)
+    ok = reach_candidates.reshape(batch, -1).any(axis=1)
+    reach_prop, reach_neg = choice // 2, choice % 2 == 1
+    rows = np.flatnonzero(ok)
+    for is_neg, goal_type in ((False, GoalType.REACH_POS), (True, GoalType.REACH_NEG)):
+        if goal_type in types:
+            sel = rows[reach_neg[rows] == is_neg]
+            goals[sel, reach_prop[sel], types.index(goal_type)] = 1.0
+
+    # Maintain: literals constant over the whole window, excluding the reach proposition.
+    has_window = (window > 0)[:, None]
+    always_true = has_window & (true_counts == window[:, None])
+    always_false = has_window & (true_counts == 0)
+    not_reach_prop = np.arange(num_props)[None, :] != reach_prop[:, None]
+    keep = rng.random((batch, num_props)) < maintain_prob
+    for mask, goal_type in ((always_true, GoalType.MAINTAIN_POS), (always_false, GoalType.MAINTAIN_NEG)):
+        if goal_type in types:
+            goals[:, :, types.index(goal_type)] = (mask & not_reach_prop & keep & ok[:, None]).astype(np.float32)
+
+    return goals.reshape(batch, num_props * num_types), ok

@@ -1,0 +1,271 @@
+"""A ring buffer of goal segments with per-step labels, relabelled lazily at sample time.
+
+The collector hands over whole goal segments (every transition from the moment a goal was set
+until R ≠ 0, the env ended or the goal timed out), so each transition is written exactly once,
+together with the bookkeeping that sampling needs; nothing stored is ever modified afterwards,
+and sampling never calls back into an env.
+
+Indices are *absolute* (the n-th transition ever added is n); its ring slot is n % capacity.
+Transition n is stored iff n >= total - capacity. Per transition we keep:
+
+- `seg_start`, `seg_end`: the absolute bounds [start, end) of its segment;
+- `true_cum` (P,): how often each proposition was true in all labels added up to and including
+  n, so the count over labels i..j is true_cum[j] - true_cum[i] + label[i];
+- `rank`: how many *achieved* steps (see relabel.achieved_mask) were added up to and including
+  n, and `seg_end_rank`, `seg_start_rank` the counts at the segment's end and before its start.
+  `achieved_at[(r - 1) % capacity]` is the absolute index of the r-th achieved step, so drawing
+  an achieved step in a range of indices is drawing a rank in a range of integers.
+
+Example: capacity 8, two segments of 3 and 2 transitions whose labels achieve at absolute steps
+1 and 3. Then rank = [0, 1, 1, 2, 2] and achieved_at[0] = 1, achieved_at[1] = 3. For i = 0 the
+achieved steps in [0, 3) have ranks (rank[0] - achieved[0], seg_end_rank] = (0, 1], i.e. step 1.
+
+Rewards and terminations of sampled transitions come from the injected `reward_fn`
+(`functools.partial(goal_reward, layout=layout)`), evaluated on the sampled goal, relabelled or
+not; bootstrapping stops where R ≠ 0 or the env itself terminated, never at a truncation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Generic, NamedTuple, TypeVar
+
+import numpy as np
+import torch
+
+from ltlx.buffers.relabel import RelabelStrategy, achieved_mask, hindsight_goals
+from ltlx.taskgraph.goals import GoalLayout
+
+RewardFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+"""(labels (B, P) bool, goals (B, dim)) -> (reward (B,) float32 in {-1, 0, 1}, terminal (B,) bool)."""
+
+ArrayT = TypeVar("ArrayT", np.ndarray, torch.Tensor)
+
+
+class Batch(NamedTuple, Generic[ArrayT]):
+    """A minibatch of transitions (numpy from the buffer; `to_torch` for the learners)."""
+
+    obs: ArrayT
+    action: ArrayT
+    next_obs: ArrayT
+    goal: ArrayT
+    """The goal the transition is scored against: the collected one or a hindsight goal."""
+    reward: ArrayT
+    """R of §3.1 for `goal` at the reached label, float32 in {-1, 0, 1}."""
+    terminal: ArrayT
+    """True where bootstrapping stops: R ≠ 0 or the env terminated (never on truncation)."""
+    relabelled: ArrayT
+    index: ArrayT
+    """Absolute indices of the sampled transitions."""
+
+    def to_torch(self, device: torch.device | str) -> Batch[torch.Tensor]:
+        return Batch(*(torch.as_tensor(x, device=device) for x in self))
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class ReplayConfig:
+    capacity: int = 1_000_000
+    """Number of transitions kept; the oldest are overwritten first."""
+    strategy: RelabelStrategy = RelabelStrategy.FUTURE
+    """Which achieved step supplies hindsight goals."""
+    relabel_ratio: float = 0.8
+    """Fraction of each minibatch offered a hindsight goal (0.8 is HER's k = 4)."""
+    maintain_prob: float = 0.5
+    """Probability of keeping each eligible maintain literal in a hindsight goal."""
+
+    def __post_init__(self) -> None:
+        if self.capacity <= 0:
+            raise ValueError(f"capacity must be positive, got {self.capacity}")
+        if not 0.0 <= self.relabel_ratio <= 1.0:
+            raise ValueError(f"relabel_ratio must be in [0, 1], got {self.relabel_ratio}")
+        if not 0.0 <= self.maintain_prob <= 1.0:
+            raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
+
+
+class SegmentReplayBuffer:
+    """Goal segments with labels; samples relabelled minibatches (see the module docstring)."""
+
+    def __init__(
+        self,
+        *,
+        obs_shape: tuple[int, ...],
+        obs_dtype: Any,
+        action_shape: tuple[int, ...],
+        action_dtype: Any,
+        layout: GoalLayout,
+        reward_fn: RewardFn,
+        config: ReplayConfig,
+    ) -> None:
+        self.layout = layout
+        self.reward_fn = reward_fn
+        self.config = config
+        cap, props = config.capacity, len(layout.propositions)
+        self._data: dict[str, np.ndarray] = {
+            "obs": np.zeros((cap, *obs_shape), dtype=obs_dtype),
+            "action": np.zeros((cap, *action_shape), dtype=action_dtype),
+            "next_obs": np.zeros((cap, *obs_shape), dtype=obs_dtype),
+            "label": np.zeros((cap, props), dtype=bool),
+            "goal": np.zeros((cap, layout.dim), dtype=np.float32),
+            "env_terminal": np.zeros(cap, dtype=bool),
+            "seg_start": np.zeros(cap, dtype=np.int64),
+            "seg_end": np.zeros(cap, dtype=np.int64),
+            "true_cum": np.zeros((cap, props), dtype=np.int64),
+            "achieved": np.zeros(cap, dtype=bool),
+            "rank": np.zeros(cap, dtype=np.int64),
+            "seg_start_rank": np.zeros(cap, dtype=np.int64),
+            "seg_end_rank": np.zeros(cap, dtype=np.int64),
+            "achieved_at": np.zeros(cap, dtype=np.int64),
+        }
+        self.total = 0
+        """Transitions ever added (the next absolute index)."""
+        self.total_achieved = 0
+        self._true_total = np.zeros(props, dtype=np.int64)
+
+    def __len__(self) -> int:
+        return min(self.total, self.config.capacity)
+
+    # ---- writing ------------------------------------------------------------------------------
+
+    def add_segment(
+        self,
+        *,
+        obs: np.ndarray,
+        actions: np.ndarray,
+        next_obs: np.ndarray,
+        labels: np.ndarray,
+        goal: np.ndarray,
+        env_terminated: bool,
+    ) -> None:
+        """Store one finished goal segment of T transitions.
+
+        labels: bool (T, P), the label of each reached state (of next_obs), in proposition order.
+        goal: the multi-hot goal pursued during the segment.
+        env_terminated: whether the env itself terminated at the last step (not a truncation).
+        """
+        length = len(labels)
+        cap = self.config.capacity
+        if not 0 < length <= cap:
+            raise ValueError(f"a segment must have 1..{cap} transitions, got {length}")
+        labels = np.asarray(labels, dtype=bool)
+        idx = self.total + np.arange(length)
+        slot = idx % cap
+        achieved = achieved_mask(labels, self.layout)
+        rank = self.total_achieved + np.cumsum(achieved)
+        true_cum = self._true_total + np.cumsum(labels, axis=0)
+        terminal = np.zeros(length, dtype=bool)
+        terminal[-1] = env_terminated
+
+        columns = {
+            "obs": obs,
+            "action": actions,
+            "next_obs": next_obs,
+            "label": labels,
+            "goal": np.broadcast_to(goal, (length, self.layout.dim)),
+            "env_terminal": terminal,
+            "seg_start": self.total,
+            "seg_end": self.total + length,
+            "true_cum": true_cum,
+            "achieved": achieved,
+            "rank": rank,
+            "seg_start_rank": self.total_achieved,
+            "seg_end_rank": rank[-1],
+        }
+        for name, values in columns.items():
+            self._data[name][slot] = values
+        self._data["achieved_at"][(rank[achieved] - 1) % cap] = idx[achieved]
+
+        self.total += length
+        self.total_achieved = int(rank[-1])
+        self._true_total = true_cum[-1].copy()
+
+    # ---- sampling -----------------------------------------------------------------------------
+
+    def sample(self, batch_size: int, rng: np.random.Generator) -> Batch[np.ndarray]:
+        """A minibatch drawn uniformly from stored transitions, part of it relabelled."""
+        if self.total == 0:
+            raise ValueError("cannot sample from an empty buffer")
+        d, cap = self._data, self.config.capacity
+        oldest = self.total - len(self)
+        idx = oldest + rng.integers(0, len(self), size=batch_size)
+        slot = idx % cap
+
+        goal = d["goal"][slot]  # fancy indexing copies: the stored goals stay untouched
+        relabelled = np.zeros(batch_size, dtype=bool)
+        if self.config.strategy is not RelabelStrategy.NONE:
+            offer = rng.random(batch_size) < self.config.relabel_ratio
+            new_goal, ok = self._hindsight(idx[offer], rng)
+            rows = np.flatnonzero(offer)[ok]
+            goal[rows] = new_goal[ok]
+            relabelled[rows] = True
+
+        label = d["label"][slot]
+        reward, goal_terminal = self.reward_fn(label, goal)
+        return Batch(
+            obs=d["obs"][slot],
+            action=d["action"][slot],
+            next_obs=d["next_obs"][slot],
+            goal=goal,
+            reward=np.asarray(reward, dtype=np.float32),
+            terminal=np.asarray(goal_terminal, dtype=bool) | d["env_terminal"][slot],
+            relabelled=relabelled,
+            index=idx,
+        )
+
+    def _hindsight(self, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Hindsight goals for absolute indices `idx`; ok[b] is False where none exists."""
+        d, cap = self._data, self.config.capacity
+        slot = idx % cap
+        rank_before = d["rank"][slot] - d["achieved"][slot]  # achieved steps strictly before i
+        hi = d["seg_end_rank"][slot]
+        strategy = self.config.strategy
+        if strategy is RelabelStrategy.FUTURE:
+            lo = rank_before
+            ok = hi > lo
+            chosen = lo + 1 + np.floor(rng.random(len(idx)) * np.maximum(hi - lo, 1)).astype(np.int64)
+        elif strategy is RelabelStrategy.FINAL:
+            ok = hi > rank_before
+            chosen = hi
+        else:  # EPISODE
+            # The segment's first transitions may have been overwritten; only ranks of stored
+            # transitions are valid, so start from the oldest stored transition if it is later.
+            oldest_slot = (self.total - len(self)) % cap
+            rank_before_oldest = d["rank"][oldest_slot] - d["achieved"][oldest_slot]
+            lo = np.maximum(d["seg_start_rank"][slot], rank_before_oldest)
+            ok = hi > lo
+            chosen = lo + 1 + np.floor(rng.random(len(idx)) * np.maximum(hi - lo, 1)).astype(np.int64)
+        chosen = np.minimum(chosen, hi)  # guards the float rounding of floor(u * n) at u → 1
+        j = np.where(ok, d["achieved_at"][(np.maximum(chosen, 1) - 1) % cap], idx)
+        j_slot = j % cap
+
+        # Maintain window: labels i..j when j >= i; an earlier j (episode strategy) gets none.
+        forward = j >= idx
+        counts = d["true_cum"][j_slot] - d["true_cum"][slot] + d["label"][slot]
+        window = np.where(forward, j - idx + 1, 0)
+        goals, has_goal = hindsight_goals(
+            d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng
+        )
+        return goals, ok & has_goal
+
+    # ---- checkpointing ------------------------------------------------------------------------
+
+    def state_dict(self) -> dict[str, Any]:
+        """Stored data and counters as tensors and ints (loadable with torch.load(weights_only=True))."""
+        n = len(self)
+        return {
+            "total": self.total,
+            "total_achieved": self.total_achieved,
+            "true_total": torch.from_numpy(self._true_total.copy()),
+            # Only the filled slots: until the ring wraps they are the first n.
+            "data": {k: torch.from_numpy(np.ascontiguousarray(v[:n])) for k, v in self._data.items()},
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        n = min(int(state["total"]), self.config.capacity)
+        for k, v in state["data"].items():
+            if v.shape[0] != n or v.shape[1:] != self._data[k].shape[1:]:
+                raise ValueError(f"buffer state {k!r} has shape {tuple(v.shape)}, expected ({n}, ...)")
+            self._data[k][:n] = v.numpy()
+        self.total = int(state["total"])
+        self.total_achieved = int(state["total_achieved"])
+        self._true_total = state["true_total"].numpy().copy()

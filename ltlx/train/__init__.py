@@ -1,0 +1,1 @@
+"""Training loops and their side effects: seeding, checkpoints, metrics files."""
