@@ -1,0 +1,30 @@
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from ltlx.cli.app import main
+
+
+def test_list_and_show_resolved(capsys) -> None:
+    assert main(["experiments"]) == 0
+    out = capsys.readouterr().out
+    assert "zones" in out and "avoidance" in out
+    assert main(["experiments", "zones", "--set", "seed=7", "--set", "env.num_envs=2"]) == 0
+    shown = yaml.safe_load(capsys.readouterr().out)
+    assert shown["seed"] == 7 and shown["env"]["num_envs"] == 2 and shown["task_graph"]["goal_space"] == "reach+maintain_neg"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["experiments", "nope"], "unknown experiment or suite 'nope'"),
+        (["experiments", "zones", "--set", "seed=abc"], "seed: expected an integer, got 'abc'"),
+        (["experiments", "zones", "--set", "env.colour=red"], "unknown key 'colour'"),
+        (["experiments", "zones", "--set", "noequals"], "expected KEY=VALUE"),
+    ],
+)
+def test_bad_input(capsys, argv: list[str], message: str) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("error:") == 1 and message in err

@@ -1,0 +1,89 @@
+"""Every registry entry loads and is usable; malformed YAML and schema errors name file and key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ltlx.config.registry import apply_overrides, load_registry
+from ltlx.config.strict import ConfigError
+from ltlx.envs.catalog import ENVS
+from ltlx.taskgraph.compile import compile_formula
+
+REGISTRY = load_registry()
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY.experiments))
+def test_every_experiment_is_valid(name: str) -> None:
+    exp = REGISTRY.experiments[name]
+    assert exp.name == name and exp.env.name in ENVS
+    if exp.eval_suite:
+        assert REGISTRY.suite(exp.eval_suite).env == exp.env.name
+
+
+@pytest.mark.spot
+@pytest.mark.parametrize("name", sorted(REGISTRY.suites))
+def test_every_suite_formula_compiles_for_its_env(name: str) -> None:
+    suite = REGISTRY.suites[name]
+    env = ENVS[suite.env]
+    for task in suite.tasks:
+        c = compile_formula(task.formula, propositions=env.propositions, aliases=dict(env.aliases))
+        assert c.task_graph.goal_reachable(), task
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    (tmp_path / "exp.yaml").write_text(text)
+    return tmp_path
+
+
+GOOD = """
+experiments:
+  e1:
+    description: d
+    env: {name: toy}
+    total_steps: 100
+"""
+
+
+def test_minimal_entry_and_defaults(tmp_path: Path) -> None:
+    reg = load_registry(write(tmp_path, GOOD))
+    e = reg.experiments["e1"]
+    assert (e.seed, e.method, e.task_graph.goal_space.value) == (0, "ltlx", "full")
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (GOOD.replace("total_steps: 100", "total_steps: many"), "experiments.e1.total_steps: expected an integer, got 'many'"),
+        (GOOD + "    colour: red\n", "experiments.e1: unknown key 'colour'"),
+        (GOOD.replace("{name: toy}", "{name: mars}"), "unknown environment 'mars'"),
+        (GOOD.replace("total_steps: 100", ""), "total_steps: required key is missing"),
+        (GOOD.replace("toy}", "toy}\n    task_graph: {goal_space: most}"), "goal_space: expected one of"),
+        (GOOD + "    eval_suite: none_such\n", "unknown task suite 'none_such'"),
+        ("experiments: [1, 2]\n", "expected a mapping of name -> entry"),
+        ("experimentz: {}\n", "unknown top-level key 'experimentz'"),
+        ("experiments:\n  e1: {description: d\n", "invalid YAML"),
+        (GOOD.replace("    total_steps: 100", "    total_steps: 100\n    name: e2"), "the name is the mapping key"),
+        ("suites:\n  s: {description: d, env: toy, gamma: 0.99, tasks: []}\n", "a suite needs at least one task"),
+        ("suites:\n  s: {description: d, env: toy, gamma: 1.5, tasks: [{name: a, formula: F a, layout_seed: 1}]}\n", "gamma: must be in (0, 1]"),
+    ],
+)
+def test_schema_errors_name_file_key_and_type(tmp_path: Path, text: str, message: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        load_registry(write(tmp_path, text))
+    assert message in str(info.value) and "exp.yaml" in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+def test_overrides_are_revalidated(tmp_path: Path) -> None:
+    reg = load_registry(write(tmp_path, GOOD))
+    assert reg.experiment("e1", ["seed=5", "env.num_envs=3"]).env.num_envs == 3
+    with pytest.raises(ConfigError, match="num_envs: must be >= 1"):
+        reg.experiment("e1", ["env.num_envs=0"])
+    assert apply_overrides({"a": {"b": 1}}, ["a.c=[1, 2]"]) == {"a": {"b": 1, "c": [1, 2]}}
+
+
+def test_no_eval_of_yaml_strings(tmp_path: Path) -> None:
+    reg = load_registry(write(tmp_path, GOOD.replace("description: d", "description: __import__('os')")))
+    assert reg.experiments["e1"].description == "__import__('os')"
