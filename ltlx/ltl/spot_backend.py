@@ -44,8 +44,6 @@ class ParsedFormula:
     tree: Formula
     propositions: tuple[str, ...]
     syntactic_guarantee: bool
-    manna_pnueli_class: str
-    """Spot's semantic class: guarantee, safety, obligation, persistence, recurrence, reactivity."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,7 +51,7 @@ class TranslatedEdge:
     src: int
     dst: int
     guard: str
-    """Spot's text of the edge label, e.g. "!j & !r & w & !y"."""
+    """The label as text, cubes joined by |, literals sorted by name: "!j & !r & w & !y"."""
     cubes: tuple[Cube, ...]
     """The label as an irredundant sum of products (minato_isop), each cube sorted."""
     buchi: bool
@@ -95,8 +93,16 @@ def parse(text: str) -> ParsedFormula:
         tree=_to_tree(f),
         propositions=tuple(sorted(p.ap_name() for p in spot.atomic_prop_collect(f))),
         syntactic_guarantee=bool(f.is_syntactic_guarantee()),
-        manna_pnueli_class=str(spot.mp_class(f, "v")),
     )
+
+
+def manna_pnueli_class(text: str) -> str:
+    """Spot's semantic class, e.g. "guarantee", "safety", "guarantee safety", "recurrence".
+
+    Costly (Spot builds automata to decide it), so callers ask only when the cheap syntactic
+    check is inconclusive.
+    """
+    return str(spot.mp_class(spot.formula(text), "v"))
 
 
 def _to_tree(f: spot.formula) -> Formula:
@@ -123,21 +129,90 @@ def translate(text: str) -> TranslatedAutomaton:
         raise ValueError(f"Spot returned a nondeterministic automaton for {text!r}")
     if aut.num_sets() > 1:
         raise ValueError(f"Spot returned {aut.num_sets()} acceptance sets for {text!r}; expected Büchi")
+    # Reading the automaton back through Spot's HOA printer is one C++ call; walking edges and BDDs
+    # through the SWIG bindings costs microseconds per attribute and made the conversion slower than
+    # the translation itself. The BDD walk remains for labels the HOA reader does not expect.
+    return _from_hoa(aut.to_str("hoa")) or _from_bdds(aut)
+
+
+_HOA_LITERAL = re.compile(r"^(!?)(\d+)$")
+
+
+def _from_hoa(hoa: str) -> TranslatedAutomaton | None:
+    """Parse Spot's HOA output (explicit labels in sum-of-products form); None on any other shape."""
+    header, _, body = hoa.partition("--BODY--")
+    names: list[str] = []
+    num_states = initial = -1
+    for line in header.splitlines():
+        key, _, value = line.partition(": ")
+        if key == "States":
+            num_states = int(value)
+        elif key == "Start":
+            initial = int(value)
+        elif key == "AP":
+            names = [n.replace('\\"', '"') for n in re.findall(r'"((?:[^"\\]|\\.)*)"', value)]
+    if num_states < 0 or initial < 0:
+        return None
+    edges: list[TranslatedEdge] = []
+    labels: dict[str, tuple[Cube, ...] | None] = {}
+    state, state_marked = -1, False
+    for line in body.splitlines():
+        line = line.strip()
+        if not line or line == "--END--":
+            continue
+        if line.startswith("State:"):
+            parts = line.split()
+            state, state_marked = int(parts[1]), "{" in line
+            continue
+        if not line.startswith("["):
+            return None
+        label, _, rest = line[1:].partition("]")
+        target = rest.split()
+        if label not in labels:
+            labels[label] = _hoa_label_cubes(label, names)
+        cubes = labels[label]
+        if cubes is None or not target:
+            return None
+        marked = state_marked or "{" in rest
+        edges.append(TranslatedEdge(state, int(target[0]), _dnf_text(cubes), cubes, marked))
+    edges.sort(key=lambda e: (e.src, e.dst))
+    return TranslatedAutomaton(tuple(sorted(set(names))), num_states, initial, tuple(edges))
+
+
+def _hoa_label_cubes(label: str, names: list[str]) -> tuple[Cube, ...] | None:
+    if label == "t":
+        return ((),)
+    if label == "f":
+        return ()
+    cubes = []
+    for product in label.split(" | "):
+        literals = []
+        for lit in product.split("&"):
+            match = _HOA_LITERAL.match(lit.strip())
+            if match is None:
+                return None
+            literals.append((names[int(match[2])], not match[1]))
+        cubes.append(tuple(sorted(literals)))
+    return tuple(sorted(cubes))
+
+
+def _dnf_text(cubes: tuple[Cube, ...]) -> str:
+    if not cubes:
+        return "false"
+    texts = [" & ".join(p if v else f"!{p}" for p, v in c) or "true" for c in cubes]
+    return texts[0] if len(texts) == 1 else " | ".join(f"({t})" if " & " in t else t for t in texts)
+
+
+def _from_bdds(aut: object) -> TranslatedAutomaton:
+    """The exact, slower route: walk every edge and split its BDD with minato_isop."""
     bdict = aut.get_dict()
     names = {bdict.varnum(a): a.ap_name() for a in aut.ap()}
     accepting_marks = aut.acc()
     edges = []
     for s in range(aut.num_states()):
         for e in aut.out(s):
-            edges.append(
-                TranslatedEdge(
-                    src=int(e.src),
-                    dst=int(e.dst),
-                    guard=_guard_text(spot.bdd_format_formula(bdict, e.cond)),
-                    cubes=_cubes(e.cond, names),
-                    buchi=bool(accepting_marks.accepting(e.acc)),
-                )
-            )
+            cubes = _cubes(e.cond, names)
+            edges.append(TranslatedEdge(int(e.src), int(e.dst), _dnf_text(cubes), cubes, bool(accepting_marks.accepting(e.acc))))
     edges.sort(key=lambda e: (e.src, e.dst))
     return TranslatedAutomaton(
         propositions=tuple(sorted(names.values())),
@@ -145,6 +220,14 @@ def translate(text: str) -> TranslatedAutomaton:
         initial=int(aut.get_init_state_number()),
         edges=tuple(edges),
     )
+
+
+def translate_only(text: str) -> int:
+    """Spot's translation alone, with the options `translate` uses; returns the state count.
+
+    The baseline of `benchmarks/compile.py`: ltlx's overhead is measured against this.
+    """
+    return int(spot.translate(spot.formula(text), "Buchi", "deterministic", "complete").num_states())
 
 
 def _cubes(cond: object, names: dict[int, str]) -> tuple[Cube, ...]:
@@ -166,7 +249,3 @@ def _cubes(cond: object, names: dict[int, str]) -> tuple[Cube, ...]:
         cubes.append(tuple(sorted(literals)))
     return tuple(sorted(cubes))
 
-
-def _guard_text(text: str) -> str:
-    # For display only: Spot quotes names such as "W" (an operator letter); the cubes are exact.
-    return {"1": "true", "0": "false"}.get(text, text).replace('"', "")

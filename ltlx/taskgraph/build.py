@@ -19,17 +19,19 @@ def edge_goal(self_cube: Cube, out_cube: Cube) -> Goal:
         !p         |  reach(p)     maintain(!p)  maintain(!p)
         ∅          |  reach(p)     reach(!p)     -
     """
+    # Cubes are sorted by proposition, so reach literals come out sorted; this runs for every
+    # (self cube, out cube) pair of every compiled hypothesis, hence the plain loops.
     on_self, on_out = dict(self_cube), dict(out_cube)
     reach: list[Literal] = []
     maintain: list[Literal] = []
-    for p in sorted(on_self.keys() | on_out.keys()):
-        if p not in on_out:
-            maintain.append((p, on_self[p]))
-        elif p not in on_self or on_self[p] != on_out[p]:
-            reach.append((p, on_out[p]))
+    for p, v in out_cube:
+        if on_self.get(p, not v) != v:
+            reach.append((p, v))
         else:
-            maintain.append((p, on_out[p]))
-    return Goal(tuple(reach), tuple(maintain))
+            maintain.append((p, v))
+    maintain.extend((p, v) for p, v in self_cube if p not in on_out)
+    maintain.sort()
+    return Goal.trusted(tuple(reach), tuple(maintain))
 
 
 def build_task_graph(automaton: Automaton, goal_space: GoalSpace = GoalSpace.FULL) -> TaskGraph:

@@ -89,8 +89,8 @@ def compile_formula(
         unknown = [p for p in parsed.propositions if p not in set(propositions)]
         if unknown:
             raise UnknownPropositionError(text, unknown, sorted(propositions))
-    classes = parsed.manna_pnueli_class.split()
-    if not (parsed.syntactic_guarantee or "guarantee" in classes):
+    classes = [] if parsed.syntactic_guarantee else spot_backend.manna_pnueli_class(parsed.normalized).split()
+    if classes and "guarantee" not in classes:
         article = "an" if classes[0][0] in "aeiou" else "a"
         raise NotCoSafeError(f"{text!r} is {article} {classes[0]} property, not co-safe; {ACCEPTED}")
     build = _compile_normalized if use_cache else _compile_normalized.__wrapped__

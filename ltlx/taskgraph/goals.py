@@ -63,13 +63,23 @@ class GoalSpace(str, enum.Enum):
 
     @property
     def types(self) -> tuple[GoalType, ...]:
-        allowed = {
-            GoalSpace.REACH: {GoalType.REACH_POS},
-            GoalSpace.REACH_REACH_NEG: {GoalType.REACH_POS, GoalType.REACH_NEG},
-            GoalSpace.REACH_MAINTAIN_NEG: {GoalType.REACH_POS, GoalType.MAINTAIN_NEG},
-            GoalSpace.FULL: set(GOAL_TYPE_ORDER),
-        }[self]
-        return tuple(t for t in GOAL_TYPE_ORDER if t in allowed)
+        """The goal types this space allows, in slot order."""
+        return _SPACE_TYPES[self]
+
+
+_SPACE_TYPES: dict[GoalSpace, tuple[GoalType, ...]] = {
+    GoalSpace.REACH: (GoalType.REACH_POS,),
+    GoalSpace.REACH_REACH_NEG: (GoalType.REACH_POS, GoalType.REACH_NEG),
+    GoalSpace.REACH_MAINTAIN_NEG: (GoalType.REACH_POS, GoalType.MAINTAIN_NEG),
+    GoalSpace.FULL: GOAL_TYPE_ORDER,
+}
+# The same, as (is_reach, value) pairs: `Goal.fits` runs for every goal of every compiled edge.
+_SPACE_LITERAL_KINDS: dict[GoalSpace, frozenset[tuple[bool, bool]]] = {
+    space: frozenset(
+        (t in (GoalType.REACH_POS, GoalType.REACH_NEG), t in (GoalType.REACH_POS, GoalType.MAINTAIN_POS)) for t in types
+    )
+    for space, types in _SPACE_TYPES.items()
+}
 
 
 def _literal_str(lit: Literal) -> str:
@@ -91,6 +101,15 @@ class Goal:
             raise ValueError("goal literals must be sorted; build goals with Goal.of(...)")
 
     @staticmethod
+    def trusted(reach: tuple[Literal, ...], maintain: tuple[Literal, ...]) -> Goal:
+        """Build a goal from literals already sorted and disjoint, skipping the checks of
+        __post_init__ (the task-graph builder's hot path; its tests cover the invariant)."""
+        goal = object.__new__(Goal)
+        object.__setattr__(goal, "reach", reach)
+        object.__setattr__(goal, "maintain", maintain)
+        return goal
+
+    @staticmethod
     def of(reach: Mapping[str, bool] | Iterable[Literal] = (), maintain: Mapping[str, bool] | Iterable[Literal] = ()) -> Goal:
         """Build a goal from {prop: value} mappings or literal pairs, in any order."""
         r = reach.items() if isinstance(reach, Mapping) else reach
@@ -108,7 +127,8 @@ class Goal:
 
     def fits(self, space: GoalSpace) -> bool:
         """True if every literal of this goal is of a type that `space` allows."""
-        return self.types() <= set(space.types)
+        kinds = _SPACE_LITERAL_KINDS[space]
+        return all((True, v) in kinds for _, v in self.reach) and all((False, v) in kinds for _, v in self.maintain)
 
     def reward(self, label: Iterable[str]) -> int:
         """R of §3.1 for one label (the set of true propositions): 1, -1 or 0."""

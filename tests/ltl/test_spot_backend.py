@@ -3,7 +3,7 @@ from __future__ import annotations
 import pytest
 
 from ltlx.ltl.formula import ap, op
-from ltlx.ltl.spot_backend import FormulaSyntaxError, UnsupportedFormulaError, parse, translate
+from ltlx.ltl.spot_backend import FormulaSyntaxError, UnsupportedFormulaError, manna_pnueli_class, parse, translate
 
 pytestmark = pytest.mark.spot
 
@@ -34,9 +34,10 @@ def test_parse_returns_a_plain_tree_and_classes() -> None:
     assert p.tree == op("U", op("Not", ap("y")), op("And", ap("w"), op("U", op("Not", ap("j")), ap("r"))))
     assert p.propositions == ("j", "r", "w", "y")
     assert p.syntactic_guarantee
-    assert "guarantee" in p.manna_pnueli_class.split()
-    assert parse("G !y").manna_pnueli_class.split()[0] == "safety"
-    assert parse("GF a").manna_pnueli_class == "recurrence"
+    assert "guarantee" in manna_pnueli_class(p.normalized).split()
+    assert not parse("G !y").syntactic_guarantee
+    assert manna_pnueli_class("G !y").split()[0] == "safety"
+    assert manna_pnueli_class("GF a") == "recurrence"
 
 
 def test_translation_is_plain_sorted_data() -> None:
@@ -48,3 +49,14 @@ def test_translation_is_plain_sorted_data() -> None:
     loop = next(e for e in t.edges if (e.src, e.dst) == (2, 2))
     assert loop.cubes == ((("j", True), ("r", False), ("y", False)), (("w", False), ("y", False)))
     assert [(e.src, e.dst) for e in t.edges] == sorted((e.src, e.dst) for e in t.edges)
+
+
+def test_hoa_reader_equals_the_bdd_walk_on_random_formulas() -> None:
+    # The fast route (Spot's HOA text) must give exactly the automaton of the BDD walk.
+    import spot
+
+    from ltlx.ltl import spot_backend as sb
+
+    for f in spot.randltl(["a", "b", "W", "c"], 80, seed=3, tree_size=12):
+        aut = spot.translate(f, "Buchi", "deterministic", "complete")
+        assert sb._from_hoa(aut.to_str("hoa")) == sb._from_bdds(aut), str(f)

@@ -1,0 +1,105 @@
+"""Full compile (parse + Spot + automaton analysis + task graph) against Spot's translate alone.
+
+Formulas: the B.1 templates (and the chained-until family), the ZoneEnv avoidance formulas
+`!a U b` and `!a U (b & (!c U d))` over every assignment of distinct {J, W, R, Y}, and 200 random
+co-safe formulas (seeded). For each formula: the median of --repeats timings of each step; the
+report gives the median over formulas and the ratio full / translate (target <= 2.0), plus the
+time of a cached compile (the explorer's repeated hypotheses).
+
+    python benchmarks/compile.py [--repeats 5] [--random 200] [--seed 0] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import random
+import statistics
+import time
+from itertools import permutations
+
+from ltlx.ltl.formula import TRUE, Formula, ap, op, to_spot
+from ltlx.ltl.spot_backend import translate_only
+from ltlx.ltl.templates import TEMPLATES
+from ltlx.taskgraph.compile import clear_cache, compile_formula
+
+ZONES = ("J", "R", "W", "Y")
+
+
+def random_co_safe(rng: random.Random, props: tuple[str, ...], size: int) -> Formula:
+    """A random formula of the co-safe NNF grammar (literals, &, |, X, F, U, M) with `size` leaves."""
+    if size <= 1:
+        p = ap(rng.choice(props))
+        return rng.choice([p, op("Not", p), p, TRUE if rng.random() < 0.1 else p])
+    kind = rng.choice(["And", "Or", "X", "F", "U", "M", "U", "F"])
+    if kind in ("X", "F"):
+        return op(kind, random_co_safe(rng, props, size - 1))
+    left = rng.randint(1, size - 1)
+    return op(kind, random_co_safe(rng, props, left), random_co_safe(rng, props, size - left))
+
+
+def formula_sets(n_random: int, seed: int) -> dict[str, list[str]]:
+    generic = ("a", "b", "c", "d", "e")
+    templates = [t.fill(list(generic[: t.arity])) for t in TEMPLATES.values()]
+    avoidance = [to_spot(op("U", op("Not", ap(a)), ap(b))) for a, b in permutations(ZONES, 2)]
+    avoidance += [
+        to_spot(op("U", op("Not", ap(a)), op("And", ap(b), op("U", op("Not", ap(c)), ap(d)))))
+        for a, b, c, d in permutations(ZONES, 4)
+    ]
+    rng = random.Random(seed)
+    randoms = [to_spot(random_co_safe(rng, ("a", "b", "c", "d"), rng.randint(2, 8))) for _ in range(n_random)]
+    return {"templates": templates, "avoidance": avoidance, "random": randoms}
+
+
+def timed(fn, repeats: int) -> float:
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def measure(texts: list[str], repeats: int) -> dict[str, float]:
+    spot_t, full_t, cached_t = [], [], []
+    for text in texts:
+        spot_t.append(timed(lambda: translate_only(text), repeats))
+        full_t.append(timed(lambda: compile_formula(text, use_cache=False), repeats))
+        clear_cache()
+        compile_formula(text)  # warm the cache once, then time hits
+        cached_t.append(timed(lambda: compile_formula(text), repeats))
+    med_spot, med_full = statistics.median(spot_t), statistics.median(full_t)
+    return {
+        "formulas": len(texts),
+        "translate_ms": 1e3 * med_spot,
+        "full_compile_ms": 1e3 * med_full,
+        "ratio": med_full / med_spot,
+        "cached_compile_ms": 1e3 * statistics.median(cached_t),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--random", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    args = parser.parse_args()
+    sets = formula_sets(args.random, args.seed)
+    sets["all"] = [t for group in sets.values() for t in group]
+    results = {name: measure(texts, args.repeats) for name, texts in sets.items()}
+    print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}")
+    print(f"{'set':<10} {'n':>4} {'translate ms':>13} {'full ms':>9} {'ratio':>6} {'cached ms':>10}")
+    for name, r in results.items():
+        print(
+            f"{name:<10} {r['formulas']:>4} {r['translate_ms']:>13.3f} {r['full_compile_ms']:>9.3f} "
+            f"{r['ratio']:>6.2f} {r['cached_compile_ms']:>10.4f}"
+        )
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()
