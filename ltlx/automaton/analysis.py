@@ -14,7 +14,8 @@ Why not read acceptance marks: Spot may mark transient states and SCC-leaving ed
 
 from __future__ import annotations
 
-from ltlx.automaton.model import Automaton, Edge
+from ltlx.automaton.model import Automaton
+from ltlx.types import Edge
 from ltlx.ltl.spot_backend import TranslatedAutomaton
 
 
@@ -69,16 +70,43 @@ def dead_states(num_states: int, edges: list[tuple[int, int, bool]], accepting: 
     return frozenset(q for q in range(num_states) if not (_reachable(succ, q) & accepting))
 
 
+def canonical_order(num_states: int, initial: int, edges: tuple[Edge, ...]) -> list[int]:
+    """States in breadth-first order from `initial`, each state's successors taken in the order of
+    their edge labels (sorted cubes). Edges of a deterministic state have distinct labels, so this
+    order is a function of the automaton's structure alone, not of Spot's numbering."""
+    out: dict[int, list[Edge]] = {q: [] for q in range(num_states)}
+    for e in edges:
+        out[e.src].append(e)
+    order, seen = [initial], {initial}
+    for q in order:
+        for e in sorted(out[q], key=lambda e: e.cubes):
+            if e.dst not in seen:
+                seen.add(e.dst)
+                order.append(e.dst)
+    return order + [q for q in range(num_states) if q not in seen]
+
+
 def from_translation(t: TranslatedAutomaton) -> Automaton:
-    """Plain automaton with semantic accepting and rejecting states."""
-    triples = [(e.src, e.dst, e.buchi) for e in t.edges]
+    """Plain automaton with canonical state numbers and semantic accepting/rejecting states.
+
+    Why renumber: Spot's state numbers depend on process history (its BDD variable order and
+    formula identities), so the same formula could get different node ids in different runs.
+    """
+    order = canonical_order(t.num_states, t.initial, t.edges)
+    new_id = {old: new for new, old in enumerate(order)}
+    renumbered = sorted(
+        ((Edge(new_id[e.src], new_id[e.dst], e.cubes), b) for e, b in zip(t.edges, t.buchi, strict=True)),
+        key=lambda pair: (pair[0].src, pair[0].dst),
+    )
+    edges = tuple(e for e, _ in renumbered)
+    triples = [(e.src, e.dst, b) for e, b in renumbered]
     accepting = universal_states(t.num_states, triples)
     rejecting = dead_states(t.num_states, triples, accepting)
     return Automaton(
         propositions=t.propositions,
         num_states=t.num_states,
-        initial=t.initial,
-        edges=tuple(Edge(e.src, e.dst, e.guard, e.cubes) for e in t.edges),
+        initial=0,
+        edges=edges,
         accepting=accepting,
         rejecting=rejecting,
     )

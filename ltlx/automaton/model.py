@@ -5,7 +5,9 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from ltlx.types import Cube
+from ltlx.types import Cube, Edge
+
+__all__ = ["Automaton", "Edge", "cube_holds", "cube_str", "dnf_str"]
 
 
 def cube_holds(cube: Cube, label: frozenset[str]) -> bool:
@@ -24,19 +26,6 @@ def dnf_str(cubes: Iterable[Cube]) -> str:
     if len(parts) == 1:
         return parts[0]
     return " | ".join(f"({p})" if " & " in p else p for p in parts)
-
-
-@dataclass(frozen=True, slots=True)
-class Edge:
-    src: int
-    dst: int
-    guard: str
-    """Spot's text of the label."""
-    cubes: tuple[Cube, ...]
-    """The label in DNF: the edge is taken when any cube holds."""
-
-    def holds(self, label: frozenset[str]) -> bool:
-        return any(cube_holds(c, label) for c in self.cubes)
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,6 +9,7 @@ never interpreted as "the task is done" (that is derived semantically in `ltlx.a
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -16,7 +17,7 @@ import spot
 from spot import buddy
 
 from ltlx.ltl.formula import Formula, ap, op
-from ltlx.types import Cube
+from ltlx.types import Cube, Edge
 
 _KIND_MAP = {
     "Not": "Not", "X": "X", "F": "F", "G": "G", "U": "U", "R": "R", "W": "W", "M": "M",
@@ -41,21 +42,8 @@ class ParsedFormula:
     text: str
     normalized: str
     """Spot's printing of the parsed formula (after its trivial rewritings)."""
-    tree: Formula
     propositions: tuple[str, ...]
     syntactic_guarantee: bool
-
-
-@dataclass(frozen=True, slots=True)
-class TranslatedEdge:
-    src: int
-    dst: int
-    guard: str
-    """The label as text, cubes joined by |, literals sorted by name: "!j & !r & w & !y"."""
-    cubes: tuple[Cube, ...]
-    """The label as an irredundant sum of products (minato_isop), each cube sorted."""
-    buchi: bool
-    """The edge carries the Büchi acceptance mark."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,7 +53,10 @@ class TranslatedAutomaton:
     propositions: tuple[str, ...]
     num_states: int
     initial: int
-    edges: tuple[TranslatedEdge, ...]
+    edges: tuple[Edge, ...]
+    """Sorted by (src, dst); labels split into cubes (an irredundant sum of products)."""
+    buchi: tuple[bool, ...]
+    """Per edge: it carries the Büchi acceptance mark."""
 
 
 _ERROR_BLOCK = re.compile(r">>> (?P<text>.*)\n(?P<caret>\s*\^+)\n(?P<reason>.*)")
@@ -73,6 +64,15 @@ _ERROR_BLOCK = re.compile(r">>> (?P<text>.*)\n(?P<caret>\s*\^+)\n(?P<reason>.*)"
 
 def parse(text: str) -> ParsedFormula:
     """Parse LTL in Spot syntax; raise FormulaSyntaxError with the position of the first error."""
+    return _parse(text)[0]
+
+
+def parse_tree(text: str) -> Formula:
+    """Parse LTL in Spot syntax into ltlx's own formula tree (same errors as `parse`)."""
+    return _to_tree(_parse(text)[1])
+
+
+def _parse(text: str) -> tuple[ParsedFormula, spot.formula]:
     if not text.strip():
         raise FormulaSyntaxError(text, 0, 1, "empty formula")
     try:
@@ -87,13 +87,13 @@ def parse(text: str) -> ParsedFormula:
         raise FormulaSyntaxError(text, max(column, 0), length, match["reason"].strip()) from None
     if not f.is_ltl_formula():
         raise UnsupportedFormulaError(f"{text!r} uses PSL/SERE operators; ltlx accepts LTL only")
-    return ParsedFormula(
+    parsed = ParsedFormula(
         text=text,
         normalized=str(f),
-        tree=_to_tree(f),
         propositions=tuple(sorted(p.ap_name() for p in spot.atomic_prop_collect(f))),
         syntactic_guarantee=bool(f.is_syntactic_guarantee()),
     )
+    return parsed, f
 
 
 def manna_pnueli_class(text: str) -> str:
@@ -123,8 +123,7 @@ def translate(text: str) -> TranslatedAutomaton:
 
     Raises ValueError if Spot's result is not deterministic (the preference is not a guarantee).
     """
-    f = spot.formula(text)
-    aut = spot.translate(f, "Buchi", "deterministic", "complete")
+    aut = _translator().run(spot.formula(text))
     if not spot.is_deterministic(aut):
         raise ValueError(f"Spot returned a nondeterministic automaton for {text!r}")
     if aut.num_sets() > 1:
@@ -135,7 +134,17 @@ def translate(text: str) -> TranslatedAutomaton:
     return _from_hoa(aut.to_str("hoa")) or _from_bdds(aut)
 
 
-_HOA_LITERAL = re.compile(r"^(!?)(\d+)$")
+@functools.cache
+def _translator() -> spot.translator:
+    """One configured translator, reused: `spot.translate` builds a new translator per call, which
+    costs more than translating a small formula. Options as `spot.translate(f, "Buchi",
+    "deterministic", "complete")` (optimisation level high). Its BDD variable order drifts with
+    history, so Spot's state numbers do too; `ltlx.automaton` renumbers states canonically."""
+    translator = spot.translator(spot.make_bdd_dict())
+    translator.set_type(spot.postprocessor.Buchi)
+    translator.set_pref(spot.postprocessor.Deterministic | spot.postprocessor.Complete)
+    translator.set_level(spot.postprocessor.High)
+    return translator
 
 
 def _from_hoa(hoa: str) -> TranslatedAutomaton | None:
@@ -153,8 +162,8 @@ def _from_hoa(hoa: str) -> TranslatedAutomaton | None:
             names = [n.replace('\\"', '"') for n in re.findall(r'"((?:[^"\\]|\\.)*)"', value)]
     if num_states < 0 or initial < 0:
         return None
-    edges: list[TranslatedEdge] = []
-    labels: dict[str, tuple[Cube, ...] | None] = {}
+    edges: list[tuple[Edge, bool]] = []
+    ap_names = tuple(names)
     state, state_marked = -1, False
     for line in body.splitlines():
         line = line.strip()
@@ -168,18 +177,28 @@ def _from_hoa(hoa: str) -> TranslatedAutomaton | None:
             return None
         label, _, rest = line[1:].partition("]")
         target = rest.split()
-        if label not in labels:
-            labels[label] = _hoa_label_cubes(label, names)
-        cubes = labels[label]
+        cubes = _hoa_label_cubes(label, ap_names)
         if cubes is None or not target:
             return None
-        marked = state_marked or "{" in rest
-        edges.append(TranslatedEdge(state, int(target[0]), _dnf_text(cubes), cubes, marked))
-    edges.sort(key=lambda e: (e.src, e.dst))
-    return TranslatedAutomaton(tuple(sorted(set(names))), num_states, initial, tuple(edges))
+        edges.append((Edge(state, int(target[0]), cubes), state_marked or "{" in rest))
+    return _assemble(names, num_states, initial, edges)
 
 
-def _hoa_label_cubes(label: str, names: list[str]) -> tuple[Cube, ...] | None:
+def _assemble(names: list[str] | dict[int, str], num_states: int, initial: int, edges: list[tuple[Edge, bool]]) -> TranslatedAutomaton:
+    edges.sort(key=lambda pair: (pair[0].src, pair[0].dst))
+    props = names.values() if isinstance(names, dict) else names
+    return TranslatedAutomaton(
+        propositions=tuple(sorted(set(props))),
+        num_states=num_states,
+        initial=initial,
+        edges=tuple(e for e, _ in edges),
+        buchi=tuple(b for _, b in edges),
+    )
+
+
+@functools.lru_cache(maxsize=65536)
+def _hoa_label_cubes(label: str, names: tuple[str, ...]) -> tuple[Cube, ...] | None:
+    """Cubes of one HOA label such as "0&!1 | 2" (memoised: labels recur across hypotheses)."""
     if label == "t":
         return ((),)
     if label == "f":
@@ -188,19 +207,13 @@ def _hoa_label_cubes(label: str, names: list[str]) -> tuple[Cube, ...] | None:
     for product in label.split(" | "):
         literals = []
         for lit in product.split("&"):
-            match = _HOA_LITERAL.match(lit.strip())
-            if match is None:
+            negated = lit.startswith("!")
+            index = lit[1:] if negated else lit
+            if not index.isdigit():
                 return None
-            literals.append((names[int(match[2])], not match[1]))
+            literals.append((names[int(index)], not negated))
         cubes.append(tuple(sorted(literals)))
     return tuple(sorted(cubes))
-
-
-def _dnf_text(cubes: tuple[Cube, ...]) -> str:
-    if not cubes:
-        return "false"
-    texts = [" & ".join(p if v else f"!{p}" for p, v in c) or "true" for c in cubes]
-    return texts[0] if len(texts) == 1 else " | ".join(f"({t})" if " & " in t else t for t in texts)
 
 
 def _from_bdds(aut: object) -> TranslatedAutomaton:
@@ -212,14 +225,8 @@ def _from_bdds(aut: object) -> TranslatedAutomaton:
     for s in range(aut.num_states()):
         for e in aut.out(s):
             cubes = _cubes(e.cond, names)
-            edges.append(TranslatedEdge(int(e.src), int(e.dst), _dnf_text(cubes), cubes, bool(accepting_marks.accepting(e.acc))))
-    edges.sort(key=lambda e: (e.src, e.dst))
-    return TranslatedAutomaton(
-        propositions=tuple(sorted(names.values())),
-        num_states=int(aut.num_states()),
-        initial=int(aut.get_init_state_number()),
-        edges=tuple(edges),
-    )
+            edges.append((Edge(int(e.src), int(e.dst), cubes), bool(accepting_marks.accepting(e.acc))))
+    return _assemble(names, int(aut.num_states()), int(aut.get_init_state_number()), edges)
 
 
 def translate_only(text: str) -> int:

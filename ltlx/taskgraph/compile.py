@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from ltlx.automaton.analysis import from_translation
 from ltlx.automaton.model import Automaton
 from ltlx.ltl import spot_backend
-from ltlx.ltl.formula import Formula, rename, to_spot
+from ltlx.ltl.formula import rename, to_spot
 from ltlx.ltl.spot_backend import FormulaSyntaxError, UnsupportedFormulaError
 from ltlx.taskgraph.build import build_task_graph
 from ltlx.taskgraph.goals import GoalSpace
@@ -58,7 +58,6 @@ class CompiledFormula:
     """The text as given."""
     normalized: str
     """Spot's printing of the formula (after proposition aliases are resolved)."""
-    tree: Formula
     propositions: tuple[str, ...]
     automaton: Automaton
     task_graph: TaskGraph
@@ -79,12 +78,8 @@ def compile_formula(
     Raises FormulaSyntaxError, UnsupportedFormulaError, NotCoSafeError, UnknownPropositionError.
     """
     parsed = spot_backend.parse(text)
-    tree = parsed.tree
-    if aliases:
-        renamed = rename(tree, aliases)
-        if renamed != tree:
-            tree = renamed
-            parsed = spot_backend.parse(to_spot(tree))
+    if aliases and any(p in aliases for p in parsed.propositions):
+        parsed = spot_backend.parse(to_spot(rename(spot_backend.parse_tree(text), aliases)))
     if propositions is not None:
         unknown = [p for p in parsed.propositions if p not in set(propositions)]
         if unknown:
@@ -98,7 +93,6 @@ def compile_formula(
     return CompiledFormula(
         formula=text,
         normalized=parsed.normalized,
-        tree=tree,
         propositions=parsed.propositions,
         automaton=automaton,
         task_graph=graph,

@@ -26,9 +26,9 @@ def test_universal_needs_every_cycle_accepting() -> None:
 @pytest.mark.spot
 def test_spot_example_states() -> None:
     a = compile_formula("!y U (w & (!j U r))").automaton
-    assert (a.accepting, a.rejecting) == (frozenset({0}), frozenset({4}))
-    assert a.run([{"w"}, set(), {"r"}]) == [2, 3, 3, 0]
-    assert a.step(2, {"y"}) == 4
+    assert (a.initial, a.accepting, a.rejecting) == (0, frozenset({4}), frozenset({3}))
+    assert a.run([{"w"}, set(), {"r"}]) == [0, 1, 1, 4]
+    assert a.step(0, {"y"}) == 3
 
 
 def test_simplify_dnf() -> None:

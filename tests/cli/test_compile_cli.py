@@ -29,14 +29,14 @@ def test_json_has_exactly_the_documented_shape(capsys) -> None:
     assert doc["propositions"] == ["j", "r", "w", "y"]
     aut = doc["automaton"]
     assert list(aut) == ["num_states", "initial", "accepting", "rejecting", "edges"]
-    assert (aut["num_states"], aut["initial"], aut["accepting"], aut["rejecting"]) == (5, 2, [0], [4])
-    assert {"src": 2, "dst": 3, "guard": "!j & !r & w & !y", "cubes": [{"j": False, "r": False, "w": True, "y": False}]} in aut["edges"]
+    assert (aut["num_states"], aut["initial"], aut["accepting"], aut["rejecting"]) == (5, 0, [4], [3])
+    assert {"src": 0, "dst": 1, "guard": "!j & !r & w & !y", "cubes": [{"j": False, "r": False, "w": True, "y": False}]} in aut["edges"]
     assert len(aut["edges"]) == 15  # self-loops included
     tg = doc["task_graph"]
     assert list(tg) == ["goal_space", "initial", "goal_nodes", "nodes", "edges"]
-    assert (tg["goal_space"], tg["initial"], tg["goal_nodes"]) == ("full", 2, [0])
-    assert {"id": 2, "label": "true"} in tg["nodes"]
-    edge = next(e for e in tg["edges"] if (e["src"], e["dst"]) == (2, 3))
+    assert (tg["goal_space"], tg["initial"], tg["goal_nodes"]) == ("full", 0, [4])
+    assert {"id": 0, "label": "true"} in tg["nodes"]
+    edge = next(e for e in tg["edges"] if (e["src"], e["dst"]) == (0, 1))
     assert edge["violation"] is False
     assert {"reach": {"w": True, "j": False, "r": False}, "maintain": {"y": False}} in edge["goals"]
     assert all(set(e) == {"src", "dst", "violation", "goals"} for e in tg["edges"])
@@ -69,7 +69,7 @@ def test_template_fill_and_env_aliases(capsys) -> None:
 def test_dot_output_marks_violation_edges(capsys) -> None:
     code, out, _ = run(capsys, "compile", EXAMPLE, "--format", "dot")
     assert code == 0 and out.startswith("digraph task_graph {")
-    assert "n2 -> n4" in out and "style=dashed" in out and "doublecircle" in out
+    assert "n0 -> n3" in out and "style=dashed" in out and "doublecircle" in out
 
 
 @pytest.mark.parametrize("suffix", [".png", ".svg", ".dot", ".json"])

@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 
 from ltlx.ltl.formula import Formula, ap, nnf, op, propositions, rename, to_spot
-from ltlx.ltl.spot_backend import parse
+from ltlx.ltl.spot_backend import parse, parse_tree
 from tests.formula_strategies import co_safe_formulas
 
 
@@ -18,7 +18,7 @@ def test_to_spot_round_trips_through_spots_parser(f: Formula) -> None:
 
 
 def test_rename_and_propositions() -> None:
-    f = parse("!y U (w & (!j U r))").tree
+    f = parse_tree("!y U (w & (!j U r))")
     g = rename(f, {"y": "Y", "w": "W", "j": "J", "r": "R"})
     assert propositions(g) == ("J", "R", "W", "Y")
     assert to_spot(g) == '!"Y" U ("W" & (!"J" U "R"))'

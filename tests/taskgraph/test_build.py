@@ -15,19 +15,20 @@ EXAMPLE = "!y U (w & (!j U r))"
 
 def test_paper_example_task_graph() -> None:
     g = compile_formula(EXAMPLE).task_graph
-    assert (g.initial, g.goal_nodes, g.rejecting) == (2, frozenset({0}), frozenset({4}))
+    # Canonical numbering: 0 initial, 1 "saw w, now !j U r", 2 "y after w", 3 rejecting, 4 accepting.
+    assert (g.initial, g.goal_nodes, g.rejecting) == (0, frozenset({4}), frozenset({3}))
     assert [(e.src, e.dst, e.violation) for e in g.edges] == [
-        (1, 0, False), (1, 4, True), (2, 0, False), (2, 1, False), (2, 3, False), (2, 4, True),
-        (3, 0, False), (3, 1, False), (3, 2, False), (3, 4, True),
+        (0, 1, False), (0, 2, False), (0, 3, True), (0, 4, False), (1, 0, False), (1, 2, False),
+        (1, 3, True), (1, 4, False), (2, 3, True), (2, 4, False),
     ]  # fmt: skip
-    # 2 -> 3 ("w happened, now !j U r"): two self-loop cubes × one out cube.
-    assert g.edge(2, 3).goals == (
+    # 0 -> 1 ("w happened, now !j U r"): two self-loop cubes × one out cube.
+    assert g.edge(0, 1).goals == (
         Goal.of(reach={"j": False, "r": False, "w": True}, maintain={"y": False}),
         Goal.of(reach={"j": False, "w": True}, maintain={"r": False, "y": False}),
     )
-    assert g.edge(3, 0).goals == (Goal.of(reach={"r": True}, maintain={"j": False, "y": False}),)
-    assert g.node(2).label == "true"  # the initial node
-    assert g.node(3).label == "!j & !r & !y"
+    assert g.edge(1, 4).goals == (Goal.of(reach={"r": True}, maintain={"j": False, "y": False}),)
+    assert g.node(0).label == "true"  # the initial node
+    assert g.node(1).label == "!j & !r & !y"
     assert g.goal_reachable()
 
 
@@ -58,7 +59,7 @@ def test_build_on_a_hand_made_automaton() -> None:
         propositions=("a",),
         num_states=2,
         initial=0,
-        edges=(Edge(0, 0, "!a", ((("a", False),),)), Edge(0, 1, "a", ((("a", True),),)), Edge(1, 1, "true", ((),))),
+        edges=(Edge(0, 0, ((("a", False),),)), Edge(0, 1, ((("a", True),),)), Edge(1, 1, ((),))),
         accepting=frozenset({1}),
         rejecting=frozenset(),
     )

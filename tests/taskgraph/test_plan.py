@@ -13,7 +13,7 @@ pytestmark = pytest.mark.spot
 
 def test_unit_weights_take_the_fewest_edges() -> None:
     plan = shortest_path(compile_formula("!y U (w & (!j U r))").task_graph)
-    assert plan is not None and plan.nodes == (2, 0)
+    assert plan is not None and plan.nodes == (0, 4)
     assert plan.steps[0].goal.reach == (("r", True), ("w", True))
 
 
@@ -21,12 +21,12 @@ def test_weights_choose_the_path_and_the_goal_per_edge() -> None:
     g = compile_formula("!y U (w & (!j U r))").task_graph
 
     def weight(edge, goal: Goal) -> float:
-        if (edge.src, edge.dst) in ((2, 0), (2, 1)):
+        if (edge.src, edge.dst) in ((0, 4), (0, 2)):
             return math.inf  # pruned, e.g. w and r at once is implausible
         return 1.0 + len(goal.maintain)  # prefer goals with fewer constraints
 
     plan = shortest_path(g, weight=weight)
-    assert plan is not None and plan.nodes == (2, 3, 0)
+    assert plan is not None and plan.nodes == (0, 1, 4)
     assert plan.steps[0].goal == Goal.of(reach={"j": False, "r": False, "w": True}, maintain={"y": False})
     assert plan.cost == pytest.approx(2.0 + 3.0)
 
