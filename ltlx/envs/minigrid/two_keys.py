@@ -126,9 +126,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             raise ValueError(f"obs_tile_size must be positive, got {obs_tile_size}")
         self.observation_mode = Observation(observation)
         self.obs_tile_size = obs_tile_size
-        self._fixed_layout = layout if layout is not None else (
-            sample_layout(np.random.default_rng(layout_seed)) if layout_seed is not None else None
-        )
+        if layout_seed is not None:
+            # The same generator `reset(seed=layout_seed)` would seed, so both name one layout.
+            layout = sample_layout(np.random.default_rng(layout_seed))
+        self._fixed_layout = layout
         self.propositions: tuple[str, ...] = PROPOSITIONS
         self.layout: TwoKeysLayout | None = None
         self.red_door = Door("red", is_locked=True)

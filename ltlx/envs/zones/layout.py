@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from ltlx.envs.catalog import ENVS
 from ltlx.envs.zones.params import ZoneParams
 
 
@@ -71,9 +72,10 @@ def _fixed_parts(
         if not math.isfinite(yaw):
             raise ValueError(f"robot_yaw must be finite, got {options['robot_yaw']!r}")
     zones: dict[str, tuple[tuple[float, float], ...]] = {}
-    for prop, centres in dict(options.get("zones") or {}).items():
-        if prop not in params.propositions:
-            raise ValueError(f"unknown zone colour {prop!r}; this variant has {params.propositions}")
+    for name, centres in dict(options.get("zones") or {}).items():
+        prop = ENVS[params.env_name].canonical(name)  # accepts the catalog's aliases (j for J, ...)
+        if prop is None:
+            raise ValueError(f"unknown zone colour {name!r}; this variant has {params.propositions}")
         pts = tuple(_as_point(c, f"zones[{prop!r}][{i}]") for i, c in enumerate(centres))
         if len(pts) != params.zones_per_colour:
             raise ValueError(f"zones[{prop!r}] needs {params.zones_per_colour} centres, got {len(pts)}")
@@ -94,7 +96,9 @@ def sample_layout(
     todo: list[tuple[str, float]] = []
     if robot_fixed is None:
         todo.append(("robot", params.robot_keepout))
-    todo += [(p, params.zone_keepout) for p in params.propositions if p not in zones_fixed for _ in range(params.zones_per_colour)]
+    for prop in params.propositions:
+        if prop not in zones_fixed:
+            todo += [(prop, params.zone_keepout)] * params.zones_per_colour
     base: list[tuple[float, float, float]] = []  # (x, y, keepout) of fixed objects
     if robot_fixed is not None:
         base.append((*robot_fixed, params.robot_keepout))

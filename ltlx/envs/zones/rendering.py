@@ -49,6 +49,6 @@ def render_top_down(renderer: _TopDownRenderer, robots: RobotBatch, i: int) -> n
         model.geom_pos[gid] = (x, y, ZONE_Z)
     scratch = renderer.scratch
     scratch.qpos[:] = robots.pose[i]
-    mujoco.mj_kinematics(model, scratch)
+    mujoco.mj_forward(model, scratch)  # also places the camera and lights (mj_kinematics would not)
     renderer.renderer.update_scene(scratch, camera="top")
     return renderer.renderer.render()

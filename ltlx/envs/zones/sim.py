@@ -11,8 +11,6 @@ safety-gym's `obs()` does), then read the 12 IMU values and the pose (qpos = x, 
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
@@ -96,7 +94,3 @@ class RobotBatch:
             raise RuntimeError("call reset() before asking for the layout")
         return layout.as_dict()
 
-
-def yaw_in_range(yaw: float) -> float:
-    """Yaw wrapped to [0, 2π), for reporting."""
-    return yaw % (2.0 * math.pi)
