@@ -68,7 +68,10 @@ def draw_task_graph(
     drawn: set[tuple[int, int]] = set()
 
     def arrow(src: int, dst: int, text: str, colour: str, dashed: bool, width: float) -> None:
-        bend = 0.25 if (dst, src) in drawn or (dst, src) in {(e.src, e.dst) for e in g.edges} else 0.08
+        reverse = (dst, src) in drawn or (dst, src) in {(e.src, e.dst) for e in g.edges}
+        # Edges that skip a column would cross the nodes in between: bend them more.
+        skips = abs(pos_grid[src][0] - pos_grid[dst][0]) > 1 and pos_grid[src][1] == pos_grid[dst][1]
+        bend = 0.35 if skips else (0.25 if reverse else 0.08)
         drawn.add((src, dst))
         patch = FancyArrowPatch(
             xy[src], xy[dst], arrowstyle="-|>", mutation_scale=14, color=colour, lw=width,
@@ -77,7 +80,8 @@ def draw_task_graph(
         )  # fmt: skip
         ax.add_patch(patch)
         (x0, y0), (x1, y1) = xy[src], xy[dst]
-        mx, my = (x0 + x1) / 2 - bend * (y1 - y0) / 2, (y0 + y1) / 2 + bend * (x1 - x0) / 2
+        # Midpoint of matplotlib's arc3 Bézier: halfway from the chord's midpoint to its control point.
+        mx, my = (x0 + x1) / 2 + bend * (y1 - y0) / 2, (y0 + y1) / 2 - bend * (x1 - x0) / 2
         ax.text(mx, my, text, fontsize=7, ha="center", va="center", color=colour,
                 bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.85})  # fmt: skip
 

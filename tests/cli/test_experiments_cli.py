@@ -12,7 +12,7 @@ def test_list_and_show_resolved(capsys) -> None:
     assert "zones" in out and "avoidance" in out
     assert main(["experiments", "zones", "--set", "seed=7", "--set", "env.num_envs=2"]) == 0
     shown = yaml.safe_load(capsys.readouterr().out)
-    assert shown["seed"] == 7 and shown["env"]["num_envs"] == 2 and shown["task_graph"]["goal_space"] == "reach+maintain_neg"
+    assert shown["seed"] == 7 and shown["env"]["num_envs"] == 2 and shown["task_graph"]["goal_space"] == "full"
 
 
 @pytest.mark.parametrize(
