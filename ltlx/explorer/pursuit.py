@@ -1,0 +1,156 @@
+"""Pursuing a task graph one edge at a time, with replanning (§3.2, Figure 1).
+
+A `Pursuit` holds one compiled formula's automaton state and the current plan. Every label the
+environment produces advances the automaton; the pursuit then reports what happened and which goal
+the low-level policy should pursue next:
+
+- the automaton stayed put → keep the current edge goal (its step counter grows);
+- it moved along the plan → next edge of the plan;
+- it reached a goal node → ACCEPTED; a rejecting node → VIOLATED (both end the task);
+- it moved somewhere unplanned → replan from there (OFF_PLAN);
+- the current edge used up its step budget → that (edge, goal) is excluded for the rest of the
+  episode and the pursuit replans (TIMEOUT); when nothing plannable is left, the exclusions are
+  cleared once, so a temporarily unlucky edge can be retried.
+
+The automaton reads the label of the *first* state too (LTL is evaluated on the state sequence
+s0 s1 ...), so a robot that starts inside a zone has already seen that proposition.
+
+Edge weights come from the caller (`weigh`) at each (re)planning, so the same pursuit serves the
+explorer during training and `ltlx eval` with a trained agent's values.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.goals import Goal
+from ltlx.taskgraph.model import TaskEdge
+from ltlx.taskgraph.plan import EdgeWeight, Plan, shortest_path, unit_weight
+
+
+class Event(enum.Enum):
+    STARTED = "started"
+    CONTINUE = "continue"
+    EDGE_DONE = "edge_done"
+    OFF_PLAN = "off_plan"
+    TIMEOUT = "timeout"
+    ACCEPTED = "accepted"
+    VIOLATED = "violated"
+    NO_PLAN = "no_plan"
+
+
+TERMINAL_EVENTS = frozenset({Event.ACCEPTED, Event.VIOLATED, Event.NO_PLAN})
+
+
+@dataclass(frozen=True, slots=True)
+class PursuitStep:
+    event: Event
+    node: int
+    """Automaton state after the label."""
+    goal: Goal | None
+    """The goal to pursue now (None once the task has ended)."""
+    edge: tuple[int, int] | None
+    """The planned edge that `goal` traverses."""
+
+    @property
+    def done(self) -> bool:
+        return self.event in TERMINAL_EVENTS
+
+
+class Pursuit:
+    """Plan-and-pursue controller for one episode of one formula."""
+
+    def __init__(self, compiled: CompiledFormula, *, edge_step_budget: int = 200) -> None:
+        if edge_step_budget < 1:
+            raise ValueError("edge_step_budget must be >= 1")
+        self.compiled = compiled
+        self.edge_step_budget = edge_step_budget
+        self.node = compiled.automaton.initial
+        self.plan: Plan | None = None
+        self.position = 0
+        self.steps_on_edge = 0
+        self.replans = 0
+        self._excluded: set[tuple[int, int, Goal]] = set()
+        self._retried = False
+
+    @property
+    def current(self) -> tuple[TaskEdge | None, Goal | None]:
+        if self.plan is None or self.position >= len(self.plan.steps):
+            return None, None
+        step = self.plan.steps[self.position]
+        return self.compiled.task_graph.edge(step.src, step.dst), step.goal
+
+    def reset(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
+        """Start an episode: read the first state's label, then plan."""
+        self.node = self.compiled.automaton.initial
+        self._excluded.clear()
+        self._retried = False
+        self.replans = 0
+        self.node = self.compiled.automaton.step(self.node, label)
+        ended = self._ended()
+        if ended is not None:
+            return ended
+        return self._replan(Event.STARTED, weigh)
+
+    def step(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
+        """Advance on the label of the state just reached; `weigh` is used only if we replan."""
+        if self.plan is None:
+            raise RuntimeError("call reset() first")
+        previous = self.node
+        self.node = self.compiled.automaton.step(previous, label)
+        ended = self._ended()
+        if ended is not None:
+            return ended
+        planned = self.plan.steps[self.position]
+        if self.node == previous:
+            self.steps_on_edge += 1
+            if self.steps_on_edge >= self.edge_step_budget:
+                self._excluded.add((planned.src, planned.dst, planned.goal))
+                return self._replan(Event.TIMEOUT, weigh)
+            return self._pursuing(Event.CONTINUE)
+        if self.node == planned.dst:
+            self.position += 1
+            self.steps_on_edge = 0
+            return self._pursuing(Event.EDGE_DONE)
+        return self._replan(Event.OFF_PLAN, weigh)
+
+    def _ended(self) -> PursuitStep | None:
+        graph = self.compiled.task_graph
+        if self.node in graph.goal_nodes:
+            return self._finish(Event.ACCEPTED)
+        if self.node in graph.rejecting:
+            return self._finish(Event.VIOLATED)
+        return None
+
+    def _finish(self, event: Event) -> PursuitStep:
+        self.plan = Plan(nodes=(self.node,), steps=())
+        self.position = 0
+        return PursuitStep(event, self.node, None, None)
+
+    def _pursuing(self, event: Event) -> PursuitStep:
+        step = self.plan.steps[self.position]  # type: ignore[union-attr]
+        return PursuitStep(event, self.node, step.goal, (step.src, step.dst))
+
+    def _replan(self, event: Event, weigh: EdgeWeight) -> PursuitStep:
+        if event is not Event.STARTED:
+            self.replans += 1
+
+        def weight(edge: TaskEdge, goal: Goal) -> float:
+            return math.inf if (edge.src, edge.dst, goal) in self._excluded else weigh(edge, goal)
+
+        plan = shortest_path(self.compiled.task_graph, self.node, weight)
+        if plan is None and self._excluded and not self._retried:
+            self._excluded.clear()
+            self._retried = True
+            plan = shortest_path(self.compiled.task_graph, self.node, weigh)
+        self.position = 0
+        self.steps_on_edge = 0
+        if plan is None or not plan.steps:
+            self.plan = Plan(nodes=(self.node,), steps=())
+            return PursuitStep(Event.NO_PLAN, self.node, None, None)
+        self.plan = plan
+        return self._pursuing(event)
