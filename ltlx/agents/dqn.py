@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch
@@ -90,6 +90,7 @@ class DQNAgent:
     num_actions: int
     device: torch.device
     num_updates: int = 0
+    loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:

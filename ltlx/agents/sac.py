@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import torch
@@ -95,6 +95,9 @@ class SACAgent:
     target_entropy: float
     device: torch.device
     num_updates: int = 0
+    loss_names: ClassVar[tuple[str, ...]] = (
+        "losses/critic", "losses/actor", "losses/alpha", "losses/q_mean", "losses/alpha_value",
+    )
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:

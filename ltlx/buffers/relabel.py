@@ -6,8 +6,11 @@ space) and builds a goal that the agent really did satisfy from s_i:
 
 - one reach literal, drawn uniformly from the literals true in l[j] that the space allows
   (reach(p) for p ∈ l[j]; reach(!p) for p ∉ l[j] if the space has reach(!p));
-- maintain literals drawn from those that held at every step i..j (the window that the goal
-  covers), each kept with probability `maintain_prob`, never on the reach proposition.
+- maintain literals drawn from those that held at the start state s_i (the default, so that a
+  hindsight goal can also end in a violation, R = -1, when the literal broke before step j),
+  or, with `hindsight_violations=False`, from those that held at every step i..j (the window
+  the goal covers, so the hindsight goal is a success); each kept with probability
+  `maintain_prob`, never on the reach proposition.
 
 Worked example, propositions (a, b, c), space reach+maintain_neg, labels of one segment
 
@@ -15,7 +18,8 @@ Worked example, propositions (a, b, c), space reach+maintain_neg, labels of one 
     label:  {}   {}   {b}  {a}
 
 For i = 0 and j = 3 the reach literal is a; over the window 0..3 proposition c stayed false
-(b did not), so the hindsight goal is reach(a) ∧ maintain(!c) or just reach(a).
+(b did not), so the window rule gives reach(a) ∧ maintain(!c) or just reach(a); the start-state
+rule may also give reach(a) ∧ maintain(!b), which R scores -1 at step 2.
 
 The reward of a relabelled transition is never computed here: the replay buffer evaluates the
 injected R on the sampled goal, so hindsight rewards and real rewards come from one function.
@@ -65,8 +69,8 @@ def hindsight_goals(
     """Build one hindsight goal per row.
 
     reach_labels: bool (B, P), the label l[j] of the chosen achieved step.
-    true_counts:  int (B, P), how many of the labels l[i..j] had each proposition true.
-    window:       int (B,), the number of labels in l[i..j]; 0 means "no maintain literals".
+    true_counts:  int (B, P), how many labels of the maintain window had each proposition true.
+    window:       int (B,), the number of labels in the maintain window; 0 means "no maintain literals".
     Returns (goals, ok): multi-hot float32 (B, layout.dim), and whether row b got a goal (False
     where l[j] offers no reach literal of the space; that row's goal is all zeros).
     """

@@ -73,6 +73,12 @@ class ReplayConfig:
     """Fraction of each minibatch offered a hindsight goal (0.8 is HER's k = 4)."""
     maintain_prob: float = 0.5
     """Probability of keeping each eligible maintain literal in a hindsight goal."""
+    hindsight_violations: bool = True
+    """Eligible maintain literals are those that held at the transition's start state s_i (as a
+    goal set there would have them), so a hindsight goal may be violated later in its window
+    and R = -1 teaches avoidance. False: only literals that held over the whole window i..j,
+    so hindsight goals are always successes (the agent then learns maintain only from the
+    collected goals' own violations)."""
 
     def __post_init__(self) -> None:
         if self.capacity <= 0:
@@ -106,6 +112,7 @@ class SegmentReplayBuffer:
             "action": np.zeros((cap, *action_shape), dtype=action_dtype),
             "next_obs": np.zeros((cap, *obs_shape), dtype=obs_dtype),
             "label": np.zeros((cap, props), dtype=bool),
+            "start_label": np.zeros((cap, props), dtype=bool),
             "goal": np.zeros((cap, layout.dim), dtype=np.float32),
             "env_terminal": np.zeros(cap, dtype=bool),
             "seg_start": np.zeros(cap, dtype=np.int64),
@@ -134,12 +141,14 @@ class SegmentReplayBuffer:
         actions: np.ndarray,
         next_obs: np.ndarray,
         labels: np.ndarray,
+        start_label: np.ndarray,
         goal: np.ndarray,
         env_terminated: bool,
     ) -> None:
         """Store one finished goal segment of T transitions.
 
         labels: bool (T, P), the label of each reached state (of next_obs), in proposition order.
+        start_label: bool (P,), the label of obs[0], where the goal was set.
         goal: the multi-hot goal pursued during the segment.
         env_terminated: whether the env itself terminated at the last step (not a truncation).
         """
@@ -161,6 +170,7 @@ class SegmentReplayBuffer:
             "action": actions,
             "next_obs": next_obs,
             "label": labels,
+            "start_label": np.concatenate([np.asarray(start_label, dtype=bool)[None], labels[:-1]]),
             "goal": np.broadcast_to(goal, (length, self.layout.dim)),
             "env_terminal": terminal,
             "seg_start": self.total,
@@ -239,9 +249,14 @@ class SegmentReplayBuffer:
         j_slot = j % cap
 
         # Maintain window: labels i..j when j >= i; an earlier j (episode strategy) gets none.
+        # With hindsight violations the window is just the start state s_i (count of the start label).
         forward = j >= idx
-        counts = d["true_cum"][j_slot] - d["true_cum"][slot] + d["label"][slot]
-        window = np.where(forward, j - idx + 1, 0)
+        if self.config.hindsight_violations:
+            counts = d["start_label"][slot].astype(np.int64)
+            window = forward.astype(np.int64)
+        else:
+            counts = d["true_cum"][j_slot] - d["true_cum"][slot] + d["label"][slot]
+            window = np.where(forward, j - idx + 1, 0)
         goals, has_goal = hindsight_goals(
             d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng
         )

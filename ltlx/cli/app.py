@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import sys
 
-import click
 import typer
 
-try:  # typer >= 0.20 vendors click as typer._click; older typer uses click itself
-    from typer._click import exceptions as _typer_click
-except ImportError:  # pragma: no cover - depends on the installed typer
-    _typer_click = click.exceptions
+try:  # recent typer vendors click as typer._click (click itself is then not installed)
+    from typer._click import exceptions as click_exceptions
+except ImportError:  # pragma: no cover - older typer depends on click
+    from click import exceptions as click_exceptions  # type: ignore[no-redef]
 
 from ltlx.cli.compile_cmd import compile_command
 from ltlx.cli.errors import EXIT_BAD_INPUT, CliError, report
@@ -35,15 +34,15 @@ def main(argv: list[str] | None = None) -> int:
     except CliError as err:
         report(err)
         return EXIT_BAD_INPUT
-    except (click.exceptions.UsageError, _typer_click.UsageError) as err:
+    except click_exceptions.UsageError as err:
         if type(err).__name__ == "NoArgsIsHelpError":  # bare `ltlx`: typer has printed the help
             return 0
         command = err.ctx.command_path if err.ctx else "ltlx"
         print(f"error: {err.format_message()} (see '{command} --help')", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except (click.exceptions.Exit, _typer_click.Exit) as err:
+    except click_exceptions.Exit as err:
         return int(err.exit_code)
-    except (click.exceptions.Abort, _typer_click.Abort):
+    except click_exceptions.Abort:
         print("error: aborted", file=sys.stderr)
         return 130
     return 0

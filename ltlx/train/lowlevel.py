@@ -47,6 +47,8 @@ class GoalConditionedLearner(Protocol):
     """What the loop needs from SACAgent / DQNAgent."""
 
     device: torch.device
+    loss_names: tuple[str, ...]
+    """The keys of `update`'s result, so metrics.csv has fixed columns from the first row."""
 
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray: ...
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]: ...
@@ -208,12 +210,15 @@ class _Segment:
     actions: list[np.ndarray] = field(default_factory=list)
     next_obs: list[np.ndarray] = field(default_factory=list)
     labels: list[np.ndarray] = field(default_factory=list)
+    start_label: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.labels)
 
-    def append(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray, label: np.ndarray) -> None:
+    def append(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray, label: np.ndarray, obs_label: np.ndarray) -> None:
         # copies: vector envs may reuse their output arrays
+        if self.start_label is None:
+            self.start_label = np.array(obs_label)
         self.obs.append(np.array(obs))
         self.actions.append(np.array(action))
         self.next_obs.append(np.array(next_obs))
@@ -225,6 +230,7 @@ class _Segment:
             actions=np.stack(self.actions),
             next_obs=np.stack(self.next_obs),
             labels=np.stack(self.labels),
+            start_label=self.start_label,
             goal=goal,
             env_terminated=env_terminated,
         )
@@ -353,8 +359,8 @@ def train_lowlevel(
             row.update(
                 evaluate(eval_venv, agent, eval_sampler, layout, buffer.reward_fn, episodes=cfg.eval_episodes, seed=cfg.eval_seed, max_steps=cfg.eval_max_steps)
             )
-        for k in sorted(state.loss_sums):
-            row[k] = state.loss_sums[k] / max(state.loss_counts, 1)
+        for k in agent.loss_names:
+            row[k] = state.loss_sums[k] / state.loss_counts if state.loss_counts else float("nan")
         steps_done = state.step - state.steps_at_last_row
         row["time/train_s"] = state.elapsed_s
         row["time/train_steps_per_s"] = steps_done / state.train_time_since_row if state.train_time_since_row > 0 else float("nan")
@@ -394,7 +400,7 @@ def train_lowlevel(
                     resetting[i] = False
                     need_goal.append(i)
                     continue
-                segments[i].append(obs[i], actions[i], reached_obs[i], reached_labels[i])
+                segments[i].append(obs[i], actions[i], reached_obs[i], reached_labels[i], labels[i])
                 stored += 1
                 timed_out = cfg.goal_timeout is not None and len(segments[i]) >= cfg.goal_timeout
                 if goal_done[i] or done[i] or timed_out:
@@ -410,7 +416,7 @@ def train_lowlevel(
             if need_goal:
                 ids = np.array(need_goal)
                 goals[ids] = layout.encode_many(sampler.sample(ids, next_obs[ids], next_labels[ids], rng))
-            obs = next_obs
+            obs, labels = next_obs, next_labels
             state.step += stored
 
             # --- gradient updates, `updates_per_step` per collected transition ---
