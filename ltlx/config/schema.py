@@ -69,6 +69,8 @@ class ExperimentConfig:
     """Task suite (a `suites:` entry) evaluated during and after training."""
     eval_every: int = 50_000
     """Environment steps between evaluations."""
+    eval_episodes: int = 20
+    """Episodes per evaluation during training (tasks of the suite taken in turn)."""
     device: str = "cpu"
     """torch device: cpu or cuda."""
 
@@ -79,6 +81,8 @@ class ExperimentConfig:
             raise ConfigError(f"total_steps: must be >= 1, got {self.total_steps}")
         if self.eval_every < 1:
             raise ConfigError(f"eval_every: must be >= 1, got {self.eval_every}")
+        if self.eval_episodes < 1:
+            raise ConfigError(f"eval_episodes: must be >= 1, got {self.eval_episodes}")
         if self.device not in ("cpu", "cuda") and not self.device.startswith("cuda:"):
             raise ConfigError(f"device: expected cpu, cuda or cuda:N, got {self.device!r}")
 

@@ -1,0 +1,92 @@
+"""Run folders: `<results>/runs/<experiment>/<env>__<method>__seed<k>__<UTC time>/`.
+
+Each run folder records what is needed to reproduce and audit it: the resolved configuration
+(`config.resolved.yaml`), and `run.json` with the command line, package versions, the git commit
+(and whether the tree was dirty) and the start time. Training writes its metrics CSVs and
+checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+import platform
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ltlx.config.schema import ExperimentConfig
+from ltlx.config.strict import ConfigError, from_mapping, to_plain
+from ltlx.files import write_text_atomic
+
+CONFIG_NAME = "config.resolved.yaml"
+RUN_INFO_NAME = "run.json"
+_PACKAGES = ("ltlx", "torch", "numpy", "gymnasium", "minigrid", "mujoco", "spottl", "networkx", "pandas")
+
+
+def package_versions() -> dict[str, str]:
+    versions = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def git_commit(cwd: Path | None = None) -> dict[str, Any]:
+    """The checkout's HEAD and whether tracked files differ from it (None outside a git checkout)."""
+    where = cwd or Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=where, capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return {"commit": None, "dirty": None}
+    return {"commit": head, "dirty": bool(dirty)}
+
+
+def runs_root(results: Path) -> Path:
+    return results / "runs"
+
+
+def create_run_dir(results: Path, config: ExperimentConfig, argv: list[str] | None = None, now: dt.datetime | None = None) -> Path:
+    """Make a new run folder and write the resolved config and run information into it."""
+    stamp = (now or dt.datetime.now(dt.UTC)).strftime("%Y%m%dT%H%M%SZ")
+    base = runs_root(results) / config.name
+    name = f"{config.env.name}__{config.method}__seed{config.seed}__{stamp}"
+    path, k = base / name, 1
+    while path.exists():  # two runs started in the same second
+        k += 1
+        path = base / f"{name}-{k}"
+    path.mkdir(parents=True)
+    write_text_atomic(path / CONFIG_NAME, yaml.safe_dump(to_plain(config), sort_keys=False))
+    info = {
+        "experiment": config.name,
+        "argv": list(sys.argv if argv is None else argv),
+        "started": stamp,
+        "versions": package_versions(),
+        "git": git_commit(),
+        "host": platform.node(),
+    }
+    write_text_atomic(path / RUN_INFO_NAME, json.dumps(info, indent=2) + "\n")
+    return path
+
+
+def load_run_config(run: Path) -> ExperimentConfig:
+    """The resolved config a run was started with (strictly re-validated)."""
+    path = run / CONFIG_NAME
+    if not path.is_file():
+        raise ConfigError(f"{run} is not a run folder (no {CONFIG_NAME})")
+    data = yaml.safe_load(path.read_text())
+    return from_mapping(ExperimentConfig, data, str(path))
+
+
+def newest_run(results: Path, experiment: str) -> Path | None:
+    """The most recently started run folder of `experiment`, or None."""
+    base = runs_root(results) / experiment
+    runs = [p for p in base.iterdir() if (p / CONFIG_NAME).is_file()] if base.is_dir() else []
+    return max(runs, key=lambda p: (p.name.split("__")[-1], p.name)) if runs else None
