@@ -18,7 +18,7 @@ itself is what LTL2Action conditions on.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from itertools import product
 
@@ -167,22 +167,29 @@ class PrefixOracle:
                     seen.add(t)
                     stack.append(t)
         new = [s for s in order if s not in self._good]
-        # Good = least fixpoint of "true, or every successor good" (a cycle avoiding true is not good).
-        good = {s: s == TRUE_STATE or self._good.get(s, False) for s in seen}
-        changed = True
-        while changed:
-            changed = False
-            for s in new:
-                if not good[s] and all(good[t] for t in self._succ[s]):
-                    good[s] = changed = True
-        # Satisfiable = true is reachable: least fixpoint of "true, or some successor satisfiable".
-        sat = {s: s == TRUE_STATE or self._satisfiable.get(s, False) for s in seen}
-        changed = True
-        while changed:
-            changed = False
-            for s in new:
-                if not sat[s] and any(sat[t] for t in self._succ[s]):
-                    sat[s] = changed = True
+        # Good = least fixpoint of "true, or every successor good" (a cycle avoiding true is not good);
+        # satisfiable = least fixpoint of "true, or some successor satisfiable" (true is reachable).
+        good = _least_fixpoint(new, seen, self._succ, self._good, all)
+        sat = _least_fixpoint(new, seen, self._succ, self._satisfiable, any)
         for s in new:
             self._good[s] = good[s]
             self._satisfiable[s] = sat[s]
+
+
+def _least_fixpoint(
+    new: list[Progressed],
+    seen: set[Progressed],
+    succ: dict[Progressed, list[Progressed]],
+    known: dict[Progressed, bool],
+    quantifier: Callable[[Iterable[bool]], bool],
+) -> dict[Progressed, bool]:
+    """Smallest marking with `true` marked where a state is marked once `quantifier` (all / any)
+    of its successors are; states decided earlier keep their verdicts."""
+    marked = {s: s == TRUE_STATE or known.get(s, False) for s in seen}
+    changed = True
+    while changed:
+        changed = False
+        for s in new:
+            if not marked[s] and quantifier(marked[t] for t in succ[s]):
+                marked[s] = changed = True
+    return marked
