@@ -97,6 +97,8 @@ def test_out_writes_the_file(capsys, tmp_path: Path, suffix: str) -> None:
         (["compile", "--format", "xml", "F a"], "Invalid value for '--format'"),
         (["compile"], "no formula given"),
         (["compile", "--bogus"], "No such option: --bogus"),
+        (["compile", "--from-file", "/nonexistent/formulas.txt"], "cannot read /nonexistent/formulas.txt"),
+        (["compile", "F a", "G b", "--format", "json"], "use --format jsonl"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_code_2(capsys, argv: list[str], message: str) -> None:

@@ -28,3 +28,11 @@ def test_bad_input(capsys, argv: list[str], message: str) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("error:") == 1 and message in err
+
+
+def test_bad_yaml_in_the_registry_is_one_line(capsys, tmp_path, monkeypatch) -> None:
+    (tmp_path / "broken.yaml").write_text("experiments:\n  e1: {description: d\n")
+    monkeypatch.setenv("LTLX_EXPERIMENTS", str(tmp_path))
+    assert main(["experiments"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "broken.yaml" in err and "invalid YAML" in err
