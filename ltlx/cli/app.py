@@ -13,7 +13,9 @@ except ImportError:  # pragma: no cover - older typer depends on click
 
 from ltlx.cli.compile_cmd import compile_command
 from ltlx.cli.errors import EXIT_BAD_INPUT, CliError, report
+from ltlx.cli.eval_cmd import eval_command
 from ltlx.cli.experiments_cmd import experiments_command
+from ltlx.cli.plot_cmd import plot_command
 
 app = typer.Typer(
     name="ltlx",
@@ -25,6 +27,8 @@ app = typer.Typer(
 )
 app.command("compile")(compile_command)
 app.command("experiments")(experiments_command)
+app.command("eval")(eval_command)
+app.command("plot")(plot_command)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,260 @@
+"""Evaluating a `TaskPolicy` on a task suite: episodes in parallel, scored by eval's own automata.
+
+Protocol (`evaluate_suite`):
+
+- **Episodes**: `episodes` episodes, numbered e = 0, 1, ...; episode e runs task e mod n_tasks of
+  the suite (tasks taken in turn), repeat r = e // n_tasks of that task, on the layout
+  `reset(seed=task.layout_seed + r)`. The first pass over the suite therefore uses exactly the
+  suite's fixed layouts; further repeats get fresh layouts that are just as reproducible (repeats
+  on the same layout would be identical for a deterministic policy and a deterministic env).
+  Training evaluates `eval_episodes` (20) episodes, i.e. the first 20 tasks, at every point, so
+  the points of a learning curve are comparable; `ltlx eval --episodes K` runs K per task.
+- **Scoring** is independent of the policy: per sub-env, eval steps the task's automaton on the
+  first state's label and then on `info["label"]` after every env step. Success: an accepting
+  state is reached; violation: a rejecting state is reached; otherwise a failure when the env ends
+  the episode (its time limit or termination) or after `max_steps` steps. R = +1 / −1 / 0 and
+  discounted_return = R · γ^(T−1) with γ the suite's (`ltlx.eval.stats.discounted_return`).
+- **Parallelism**: up to `num_envs` sub-envs of one vector env (ZoneEnv's batched vector env,
+  or a `SyncVectorEnv` of `gym.make` for the others), autoreset NEXT_STEP; a sub-env whose episode
+  ends is reset explicitly (`reset_mask`) with its next episode's layout seed. The result does not
+  depend on `num_envs` for policies whose actions per sub-env depend only on that sub-env.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+
+import ltlx.envs  # noqa: F401  (registers the gymnasium ids)
+from ltlx.config.schema import SuiteTask, TaskSuite
+from ltlx.envs.catalog import env_info
+from ltlx.eval.protocol import SeedablePolicy, TaskPolicy
+from ltlx.eval.results_csv import EpisodeRow
+from ltlx.eval.stats import discounted_return
+from ltlx.taskgraph.compile import CompiledFormula, compile_formula
+from ltlx.taskgraph.goals import GoalSpace
+
+__all__ = [
+    "EpisodeSpec",
+    "SuiteCompileError",
+    "compile_suite",
+    "episode_specs",
+    "evaluate_suite",
+    "label_matrix",
+    "make_eval_env",
+]
+
+
+class SuiteCompileError(ValueError):
+    """A suite task's formula does not compile for the suite's env (one line, names the task)."""
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeSpec:
+    episode: int
+    task: SuiteTask
+    layout_seed: int
+
+
+def episode_specs(suite: TaskSuite, episodes: int) -> list[EpisodeSpec]:
+    """Episode e: task e mod n of the suite, on layout seed task.layout_seed + e // n."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    n = len(suite.tasks)
+    return [EpisodeSpec(e, suite.tasks[e % n], suite.tasks[e % n].layout_seed + e // n) for e in range(episodes)]
+
+
+def compile_suite(suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, tasks: Any = None) -> dict[str, CompiledFormula]:
+    """Compile the suite's formulas (or those of `tasks`) for its env, checking propositions."""
+    info = env_info(suite.env)
+    compiled: dict[str, CompiledFormula] = {}
+    for task in suite.tasks if tasks is None else tasks:
+        if task.name in compiled:
+            continue
+        try:
+            compiled[task.name] = compile_formula(task.formula, goal_space, propositions=info.propositions, aliases=dict(info.aliases))
+        except ValueError as err:
+            raise SuiteCompileError(f"suite {suite.name!r}, task {task.name!r}: {err}") from None
+    return compiled
+
+
+def make_eval_env(env_name: str, num_envs: int, env_kwargs: Mapping[str, Any] | None = None) -> gym.vector.VectorEnv:
+    """A NEXT_STEP-autoreset vector env of `num_envs` copies of the catalog env `env_name`.
+
+    Envs with a batched implementation (ZoneEnv) use it through `gymnasium.make_vec`; the others
+    are a `SyncVectorEnv` of `gymnasium.make(gym_id, **env_kwargs)`.
+    """
+    gym_id = env_info(env_name).gym_id
+    kwargs = dict(env_kwargs or {})
+    if gym.spec(gym_id).vector_entry_point is not None:
+        return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    return gym.vector.SyncVectorEnv(
+        [lambda: gym.make(gym_id, **kwargs) for _ in range(num_envs)], autoreset_mode=AutoresetMode.NEXT_STEP
+    )
+
+
+def label_matrix(info: Mapping[str, Any], propositions: tuple[str, ...], num_envs: int) -> np.ndarray:
+    """`info["label"]` of a vector env as an (N, P) bool array in `propositions` order.
+
+    ZoneEnv's vector env already gives that array; a `SyncVectorEnv` gives an object array of
+    per-sub-env tuples of true propositions (None where `info["_label"]` is False: rows of
+    sub-envs that were not reset, which come back all False).
+    """
+    raw = info["label"]
+    if isinstance(raw, np.ndarray) and raw.dtype == np.bool_ and raw.shape == (num_envs, len(propositions)):
+        return raw.copy()
+    index = {p: j for j, p in enumerate(propositions)}
+    out = np.zeros((num_envs, len(propositions)), dtype=bool)
+    present = info.get("_label", np.ones(num_envs, dtype=bool))
+    for i in np.flatnonzero(present):
+        for p in raw[i]:
+            out[i, index[p]] = True
+    return out
+
+
+@dataclass(slots=True)
+class _Episode:
+    spec: EpisodeSpec
+    compiled: CompiledFormula
+    state: int
+    steps: int = 0
+
+
+def evaluate_suite(
+    policy: TaskPolicy,
+    suite: TaskSuite,
+    *,
+    episodes: int,
+    seed: int,
+    num_envs: int = 8,
+    max_steps: int | None = None,
+    goal_space: GoalSpace = GoalSpace.FULL,
+    env_kwargs: Mapping[str, Any] | None = None,
+    env: gym.vector.VectorEnv | None = None,
+    on_row: Callable[[EpisodeRow], None] | None = None,
+) -> list[EpisodeRow]:
+    """Run `episodes` episodes of `suite` with `policy` and score them (protocol: module docstring).
+
+    Args:
+        policy: the method under evaluation; its `run`, `method`, `seed`, `env_step` fill the rows.
+        suite: the task suite (its env, gamma and tasks).
+        episodes: total episodes; tasks are taken in turn (`episode_specs`).
+        seed: passed to `policy.seed_eval` if the policy is a `SeedablePolicy`; layouts come from
+            the suite alone, so a deterministic policy gives the same rows for every seed.
+        num_envs: sub-envs stepped together (at most `episodes` are built).
+        max_steps: optional step cap per episode below the env's own time limit.
+        goal_space: the goal space the policy plans in (the run's `task_graph.goal_space`).
+        env_kwargs: `gymnasium.make` kwargs of the env (the run's `env.kwargs`, e.g. observation).
+        env: a vector env of the suite's env to reuse (NEXT_STEP autoreset); it is not closed.
+            Without it, one is built with `make_eval_env` and closed at the end.
+        on_row: called with every row as soon as its episode ends (e.g. `EvalCsvWriter.append`).
+
+    Returns the rows ordered by episode.
+    """
+    if max_steps is not None and max_steps < 1:
+        raise ValueError(f"max_steps must be >= 1, got {max_steps}")
+    specs = episode_specs(suite, episodes)
+    compiled = compile_suite(suite, goal_space, [s.task for s in specs])
+    propositions = env_info(suite.env).propositions
+    if isinstance(policy, SeedablePolicy):
+        policy.seed_eval(seed)
+    vec = env if env is not None else make_eval_env(suite.env, min(num_envs, len(specs)), env_kwargs)
+    n = vec.num_envs
+    queue = deque(specs)
+    slots: list[_Episode | None] = [None] * n
+    rows: list[EpisodeRow] = []
+
+    def finish(i: int, success: bool, violation: bool) -> None:
+        ep = slots[i]
+        assert ep is not None
+        row = EpisodeRow(
+            run=policy.run,
+            method=policy.method,
+            seed=int(policy.seed),
+            env_step=int(policy.env_step),
+            suite=suite.name,
+            task=ep.spec.task.name,
+            layout_seed=ep.spec.layout_seed,
+            episode=ep.spec.episode,
+            success=success,
+            violation=violation,
+            steps=ep.steps,
+            discounted_return=discounted_return(success, violation, ep.steps, suite.gamma),
+        )
+        rows.append(row)
+        slots[i] = None
+        if on_row is not None:
+            on_row(row)
+
+    def names(row: np.ndarray) -> tuple[str, ...]:
+        return tuple(propositions[j] for j in np.flatnonzero(row))
+
+    def start(mask: np.ndarray, obs: np.ndarray | None, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Reset the sub-envs in `mask` into their next episodes (or leave them idle)."""
+        mask = mask.copy()
+        while True:
+            for i in np.flatnonzero(mask):
+                if not queue:
+                    mask[i] = False  # no episode left: the sub-env idles, its actions are ignored
+                    continue
+                spec = queue.popleft()
+                c = compiled[spec.task.name]
+                slots[i] = _Episode(spec, c, c.automaton.initial)
+            if not mask.any():
+                break
+            seeds = [slots[i].spec.layout_seed if mask[i] else None for i in range(n)]  # type: ignore[union-attr]
+            new_obs, info = vec.reset(seed=seeds, options={"reset_mask": mask})
+            obs = np.asarray(new_obs)
+            fresh = label_matrix(info, propositions, n)
+            labels = np.where(mask[:, None], fresh, labels)
+            again = np.zeros(n, dtype=bool)
+            for i in np.flatnonzero(mask):
+                ep = slots[i]
+                assert ep is not None
+                ep.state = ep.compiled.automaton.step(ep.state, names(labels[i]))
+                if ep.state in ep.compiled.automaton.accepting:
+                    finish(i, True, False)  # decided by the first state: T = 0
+                    again[i] = True
+                elif ep.state in ep.compiled.automaton.rejecting:
+                    finish(i, False, True)
+                    again[i] = True
+                else:
+                    policy.reset(int(i), ep.compiled, obs[i], labels[i].copy())
+            mask = again
+        assert obs is not None
+        return obs, labels
+
+    try:
+        obs, labels = start(np.ones(n, dtype=bool), None, np.zeros((n, len(propositions)), dtype=bool))
+        while any(s is not None for s in slots):
+            actions = policy.act(obs, labels.copy())
+            new_obs, _, terminated, truncated, info = vec.step(actions)
+            obs = np.asarray(new_obs)
+            labels = label_matrix(info, propositions, n)
+            ended = np.zeros(n, dtype=bool)
+            for i, ep in enumerate(slots):
+                if ep is None:
+                    continue
+                ep.steps += 1
+                ep.state = ep.compiled.automaton.step(ep.state, names(labels[i]))
+                if ep.state in ep.compiled.automaton.accepting:
+                    finish(i, True, False)
+                elif ep.state in ep.compiled.automaton.rejecting:
+                    finish(i, False, True)
+                elif terminated[i] or truncated[i] or (max_steps is not None and ep.steps >= max_steps):
+                    finish(i, False, False)
+                else:
+                    continue
+                ended[i] = True
+            if ended.any():
+                obs, labels = start(ended, obs, labels)
+    finally:
+        if env is None:
+            vec.close()
+    return sorted(rows, key=lambda r: r.episode)

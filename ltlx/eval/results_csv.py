@@ -1,0 +1,251 @@
+"""Evaluation results as a tidy CSV: one row per episode, appended crash-safely.
+
+Columns, in this order (the schema every eval file has):
+
+    run, method, seed, env_step, suite, task, layout_seed, episode,
+    success, violation, steps, discounted_return
+
+- `run`: the run folder's name (or the scripted method's name); `method`: ltlx, random, oracle, ...;
+  `seed`: the run's training seed (the unit Figure 3 averages over); `env_step`: env steps of the
+  evaluated checkpoint; `episode`: index within one evaluation (episode e runs task e mod n_tasks).
+- `success`, `violation`: 1 or 0; `steps`: env steps T of the episode; `discounted_return`:
+  R · γ^(T−1) (see `ltlx.eval.stats.discounted_return`).
+
+`EvalCsvWriter` appends: each row is written, flushed and fsynced before the next one, so a killed
+process loses at most the row it was writing. On opening an existing file, a last line without its
+newline (a row cut off by a crash) is removed, every other line is checked to have all columns,
+and rows already present are remembered: appending a row whose key (run, suite, env_step,
+episode) is present is a no-op, so a resumed training run does not duplicate its evaluations.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import io
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import astuple, dataclass, fields
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+__all__ = [
+    "COLUMNS",
+    "EpisodeRow",
+    "EvalCsvError",
+    "EvalCsvWriter",
+    "curve_csv_path",
+    "find_eval_csvs",
+    "parquet_available",
+    "read_eval_csv",
+    "read_eval_csvs",
+    "write_parquet",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class EpisodeRow:
+    """One evaluated episode (field order = CSV column order)."""
+
+    run: str
+    method: str
+    seed: int
+    env_step: int
+    suite: str
+    task: str
+    layout_seed: int
+    episode: int
+    success: bool
+    violation: bool
+    steps: int
+    discounted_return: float
+
+    @property
+    def key(self) -> tuple[str, str, int, int]:
+        return (self.run, self.suite, self.env_step, self.episode)
+
+    def to_record(self) -> list[str]:
+        values = astuple(self)
+        out = []
+        for f, v in zip(fields(self), values, strict=True):
+            if f.name in ("success", "violation"):
+                out.append("1" if v else "0")
+            elif f.name == "discounted_return":
+                out.append(repr(float(v)))
+            else:
+                out.append(str(v))
+        return out
+
+
+COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeRow))
+
+
+class EvalCsvError(ValueError):
+    """The file is not an ltlx evaluation CSV, or a complete line of it is malformed."""
+
+
+def curve_csv_path(run_dir: str | os.PathLike[str], suite: str) -> Path:
+    """Where a run's learning-curve evaluations of `suite` go: RUN/eval/<suite>.csv."""
+    return Path(run_dir) / "eval" / f"{suite}.csv"
+
+
+def _header_line() -> str:
+    return ",".join(COLUMNS) + "\n"
+
+
+def _repair(path: Path) -> list[list[str]]:
+    """Drop a cut-off last line, check the header and every row; return the rows (as strings)."""
+    with open(path, "rb+") as fh:
+        data = fh.read()
+        if data and not data.endswith(b"\n"):
+            cut = data.rfind(b"\n") + 1  # 0 if even the header was cut off
+            fh.truncate(cut)
+            fh.flush()
+            os.fsync(fh.fileno())
+            data = data[:cut]
+    if not data:
+        return []
+    text = data.decode("utf-8")
+    lines = text.splitlines()
+    if lines[0] != ",".join(COLUMNS):
+        raise EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {lines[0][:80]!r}, expected {','.join(COLUMNS)!r})")
+    rows = list(csv.reader(io.StringIO(text)))[1:]
+    for i, row in enumerate(rows, start=2):
+        if len(row) != len(COLUMNS):
+            raise EvalCsvError(f"{path}:{i}: expected {len(COLUMNS)} columns, got {len(row)}")
+    return rows
+
+
+class EvalCsvWriter:
+    """Append-only, crash-safe writer of `EpisodeRow`s (see the module docstring)."""
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        existing = _repair(self.path) if self.path.exists() else []
+        self._keys: set[tuple[str, str, int, int]] = set()
+        for row in existing:
+            record = dict(zip(COLUMNS, row, strict=True))
+            self._keys.add((record["run"], record["suite"], int(record["env_step"]), int(record["episode"])))
+        self._fh = open(self.path, "a", encoding="utf-8", newline="")
+        if self._fh.tell() == 0:
+            self._write(_header_line())
+
+    def _write(self, text: str) -> None:
+        self._fh.write(text)
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._keys
+
+    def complete(self, run: str, suite: str, env_step: int, episodes: int) -> bool:
+        """True if episodes 0 .. episodes−1 of this evaluation are all in the file already."""
+        return all((run, suite, env_step, e) in self._keys for e in range(episodes))
+
+    def append(self, row: EpisodeRow) -> bool:
+        """Write one row durably; False (and nothing written) if its key is already present."""
+        if row.key in self._keys:
+            return False
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(row.to_record())
+        self._write(buf.getvalue())
+        self._keys.add(row.key)
+        return True
+
+    def extend(self, rows: Iterable[EpisodeRow]) -> int:
+        """Append several rows; returns how many were new."""
+        return sum(self.append(r) for r in rows)
+
+    def close(self) -> None:
+        if not self._fh.closed:
+            self._fh.close()
+
+    def __enter__(self) -> EvalCsvWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        self.close()
+
+
+_DTYPES: dict[str, Any] = {
+    "run": "string",
+    "method": "string",
+    "seed": "int64",
+    "env_step": "int64",
+    "suite": "string",
+    "task": "string",
+    "layout_seed": "int64",
+    "episode": "int64",
+    "success": "int64",
+    "violation": "int64",
+    "steps": "int64",
+    "discounted_return": "float64",
+}
+
+
+def read_eval_csv(path: str | os.PathLike[str]) -> Any:
+    """An evaluation CSV as a pandas DataFrame with the schema's dtypes (success/violation as bool).
+
+    A cut-off last line (a crash while writing) is ignored; the file itself is not modified.
+    """
+    import pandas as pd
+
+    path = Path(path)
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        data = data[: data.rfind(b"\n") + 1]
+    text = data.decode("utf-8")
+    if not text or text.splitlines()[0] != ",".join(COLUMNS):
+        first = text.splitlines()[0][:80] if text else ""
+        raise EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {first!r}, expected {','.join(COLUMNS)!r})")
+    try:
+        df = pd.read_csv(io.StringIO(text), dtype=_DTYPES, keep_default_na=False)
+    except ValueError as err:
+        raise EvalCsvError(f"{path}: malformed evaluation CSV ({str(err).splitlines()[0]})") from None
+    df["success"] = df["success"].astype(bool)
+    df["violation"] = df["violation"].astype(bool)
+    return df
+
+
+def read_eval_csvs(paths: Sequence[str | os.PathLike[str]]) -> Any:
+    """Several evaluation CSVs concatenated (rows with the same key are kept once, the first)."""
+    import pandas as pd
+
+    frames = [read_eval_csv(p) for p in paths]
+    if not frames:
+        return pd.DataFrame({c: pd.Series(dtype=_DTYPES[c]) for c in COLUMNS})
+    df = pd.concat(frames, ignore_index=True)
+    return df.drop_duplicates(subset=["run", "suite", "env_step", "episode"], keep="first").reset_index(drop=True)
+
+
+def parquet_available() -> bool:
+    """pandas can write Parquet only with pyarrow or fastparquet installed."""
+    return any(importlib.util.find_spec(name) is not None for name in ("pyarrow", "fastparquet"))
+
+
+def write_parquet(df: Any, path: str | os.PathLike[str]) -> Path | None:
+    """Write `df` as Parquet beside the CSV (atomically); None, writing nothing, without an engine."""
+    if not parquet_available():
+        return None
+    from ltlx.files import atomic_path
+
+    target = Path(path)
+    with atomic_path(target) as tmp:
+        df.to_parquet(tmp, index=False)
+    return target
+
+
+def find_eval_csvs(path: str | os.PathLike[str]) -> list[Path]:
+    """The evaluation CSVs that `path` names: the file itself; for a run folder, its learning
+    curves RUN/eval/<suite>.csv (not the RUN/eval/<suite>.step<N>.csv files of `ltlx eval`);
+    for any other folder, the *.csv files in it."""
+    p = Path(path)
+    if p.is_file():
+        return [p]
+    if not p.is_dir():
+        raise FileNotFoundError(f"{p}: no such file or folder")
+    if (p / "eval").is_dir():
+        return sorted(f for f in (p / "eval").glob("*.csv") if "." not in f.stem)
+    return sorted(p.glob("*.csv"))

@@ -1,0 +1,115 @@
+"""Learning curves in the style of the paper's Figures 3 and 4: pure functions DataFrame → Figure.
+
+Input: episode rows in the eval CSV schema (`ltlx.eval.results_csv.COLUMNS`), e.g. from
+`read_eval_csvs`. Aggregation is `ltlx.eval.aggregate.learning_curve`: per method and env step,
+the mean over runs (seeds) with a 95 % percentile-bootstrap band.
+
+- `plot_learning_curves` (Figure 3): one panel per metric, success rate and discounted return by
+  default; x = env steps, one line per method (its label is the method name), band shaded.
+  Methods evaluated only at env step 0 (random, oracle) are dashed horizontal reference levels
+  when other methods have curves.
+- `plot_minigrid_figure` (Figure 4): an optional rendering of the environment beside the success
+  rate curve.
+
+Nothing here reads or writes files; the CLI saves the figure.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from ltlx.eval.aggregate import METRIC_LABELS, learning_curve  # noqa: E402
+
+__all__ = ["method_colours", "plot_learning_curves", "plot_minigrid_figure"]
+
+_Y_LIMITS = {"success_rate": (-0.02, 1.02), "violation_rate": (-0.02, 1.02), "discounted_return": (-1.02, 1.02)}
+
+
+def method_colours(methods: Sequence[str]) -> dict[str, tuple[float, float, float, float]]:
+    """A stable colour per method (sorted order through matplotlib's tab10)."""
+    cmap = matplotlib.colormaps["tab10"]
+    return {m: cmap(i % 10) for i, m in enumerate(sorted(set(methods)))}
+
+
+def _draw_metric(ax: Axes, df: pd.DataFrame, metric: str, colours: dict, confidence: float, resamples: int, seed: int) -> None:
+    curve = learning_curve(df, metric, confidence=confidence, resamples=resamples, seed=seed)
+    trained = bool((curve["env_step"] > 0).any())
+    for method, group in curve.groupby("method", sort=True):
+        group = group.sort_values("env_step")
+        x = group["env_step"].to_numpy()
+        colour = colours[str(method)]
+        if trained and (x == 0).all():
+            # A method without training (random, oracle) is a reference level, not a curve.
+            ax.axhline(float(group["mean"].iloc[0]), color=colour, linestyle="--", linewidth=1.2, label=f"{method} (untrained reference)")
+            continue
+        ax.plot(x, group["mean"].to_numpy(), color=colour, label=str(method), marker="o" if len(x) < 12 else None, ms=3)
+        ax.fill_between(x, group["low"].to_numpy(), group["high"].to_numpy(), color=colour, alpha=0.2, linewidth=0)
+    ax.set_title(METRIC_LABELS[metric])
+    ax.set_xlabel("env steps")
+    ax.set_ylabel(METRIC_LABELS[metric])
+    ax.set_ylim(*_Y_LIMITS[metric])
+    ax.grid(True, alpha=0.3)
+    ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
+
+
+def _check(df: pd.DataFrame) -> None:
+    if df.empty:
+        raise ValueError("no evaluation rows to plot")
+
+
+def plot_learning_curves(
+    df: pd.DataFrame,
+    *,
+    metrics: Sequence[str] = ("success_rate", "discounted_return"),
+    title: str | None = None,
+    confidence: float = 0.95,
+    resamples: int = 2000,
+    seed: int = 0,
+) -> Figure:
+    """Figure 3 style: one panel per metric, one line per method, mean over runs with a bootstrap band."""
+    _check(df)
+    colours = method_colours(df["method"].astype(str).unique())
+    fig = Figure(figsize=(5.2 * len(metrics), 3.8), layout="constrained")
+    axes = fig.subplots(1, len(metrics), squeeze=False)[0]
+    for ax, metric in zip(axes, metrics, strict=True):
+        _draw_metric(ax, df, metric, colours, confidence, resamples, seed)
+    axes[0].legend(loc="best", fontsize="small")
+    runs = df.groupby("method")["run"].nunique()
+    footer = ", ".join(f"{m}: {n} run{'s' if n != 1 else ''}" for m, n in runs.items())
+    head = f"{title}\n" if title else ""
+    fig.suptitle(f"{head}mean over runs with {confidence:.0%} bootstrap band ({footer})", fontsize="small")
+    return fig
+
+
+def plot_minigrid_figure(
+    df: pd.DataFrame,
+    *,
+    rendering: np.ndarray | None = None,
+    title: str | None = None,
+    confidence: float = 0.95,
+    resamples: int = 2000,
+    seed: int = 0,
+) -> Figure:
+    """Figure 4 style: (rendering of the env, if given) and the success rate curve."""
+    _check(df)
+    colours = method_colours(df["method"].astype(str).unique())
+    panels = 2 if rendering is not None else 1
+    fig = Figure(figsize=(4.4 * panels + 0.8, 3.8), layout="constrained")
+    axes = fig.subplots(1, panels, squeeze=False)[0]
+    if rendering is not None:
+        axes[0].imshow(rendering)
+        axes[0].set_axis_off()
+        axes[0].set_title("environment")
+    curve_ax = axes[-1]
+    _draw_metric(curve_ax, df, "success_rate", colours, confidence, resamples, seed)
+    curve_ax.legend(loc="best", fontsize="small")
+    fig.suptitle(title or "", fontsize="medium")
+    return fig

@@ -1,0 +1,70 @@
+"""Discounted return and interval maths on hand-made episodes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ltlx.eval.stats import bootstrap_ci, discounted_return, iqm, mean_ci, student_t_ppf, wilson_ci
+
+
+def test_discounted_return_conventions_on_hand_made_episodes() -> None:
+    g = 0.998
+    assert discounted_return(True, False, 1, g) == 1.0  # reward on the first step is not discounted
+    assert discounted_return(True, False, 10, g) == pytest.approx(g**9)
+    assert discounted_return(False, True, 300, g) == pytest.approx(-(g**299))
+    assert discounted_return(False, False, 1000, g) == 0.0
+    assert discounted_return(True, False, 0, g) == 1.0  # decided by the first state: γ^0
+    # GCRL-LTL's convention: γ^T for successes, violations count 0.
+    assert discounted_return(True, False, 10, g, convention="gcrl") == pytest.approx(g**10)
+    assert discounted_return(False, True, 10, g, convention="gcrl") == 0.0
+    with pytest.raises(ValueError):
+        discounted_return(True, True, 3, g)
+    with pytest.raises(ValueError):
+        discounted_return(True, False, 3, 1.5)
+
+
+def test_wilson_interval_matches_the_closed_form() -> None:
+    ci = wilson_ci(10, 20)
+    z = 1.959963984540054
+    half = z * math.sqrt(0.25 / 20 + z * z / 1600) / (1 + z * z / 20)
+    assert ci.estimate == 0.5 and ci.low == pytest.approx(0.5 - half) and ci.high == pytest.approx(0.5 + half)
+    all_won = wilson_ci(20, 20)
+    assert all_won.estimate == 1.0 and all_won.high == 1.0 and all_won.low == pytest.approx(0.8389, abs=1e-4)
+    none_won = wilson_ci(0, 20)
+    assert none_won.low == 0.0 and none_won.high == pytest.approx(1 - all_won.low)
+    assert math.isnan(wilson_ci(0, 0).estimate)
+
+
+@pytest.mark.parametrize(("df", "value"), [(1, 12.706204736), (4, 2.776445105), (9, 2.262157163), (30, 2.042272456)])
+def test_student_t_quantiles(df: int, value: float) -> None:
+    assert student_t_ppf(0.975, df) == pytest.approx(value, abs=1e-8)
+    assert student_t_ppf(0.025, df) == pytest.approx(-value, abs=1e-8)
+
+
+def test_mean_ci_on_five_seeds() -> None:
+    values = [0.2, 0.4, 0.6, 0.8, 1.0]
+    ci = mean_ci(values)
+    half = 2.776445105 * np.std(values, ddof=1) / math.sqrt(5)
+    assert ci.estimate == pytest.approx(0.6) and ci.low == pytest.approx(0.6 - half) and ci.high == pytest.approx(0.6 + half)
+    single = mean_ci([0.3])
+    assert (single.low, single.high, single.n) == (0.3, 0.3, 1)
+
+
+def test_bootstrap_is_seeded_and_brackets_the_mean() -> None:
+    values = [0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0]
+    a, b = bootstrap_ci(values, seed=3), bootstrap_ci(values, seed=3)
+    assert a == b
+    assert a.estimate == pytest.approx(0.625) and a.low < a.estimate < a.high
+    assert 0.0 <= a.low and a.high <= 1.0
+    constant = bootstrap_ci([0.5] * 6)
+    assert constant.low == constant.high == 0.5
+
+
+def test_iqm() -> None:
+    assert iqm([1, 2, 3, 4]) == pytest.approx(2.5)
+    assert iqm(list(range(8))) == pytest.approx(3.5)  # mean of 2, 3, 4, 5
+    assert iqm([0, 0, 0, 100]) == pytest.approx(0.0)  # the outlier is trimmed
+    assert iqm([7.0]) == 7.0
