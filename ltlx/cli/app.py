@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import typer
@@ -44,11 +45,16 @@ def main(argv: list[str] | None = None) -> int:
         command = err.ctx.command_path if err.ctx else "ltlx"
         print(f"error: {err.format_message()} (see '{command} --help')", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except click_exceptions.Exit as err:
+    except typer.Exit as err:
         return int(err.exit_code)
-    except click_exceptions.Abort:
+    except typer.Abort:
         print("error: aborted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # `ltlx ... | head`: the reader left; not an error of ours
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at interpreter exit
+        return 0
+    except SystemExit as err:  # typer exits on its own for a few conditions (e.g. a broken pipe in --help)
+        return err.code if isinstance(err.code, int) else 1
     return 0
 
 
