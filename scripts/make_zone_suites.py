@@ -23,13 +23,19 @@ import argparse
 import itertools
 import os
 import random
+import sys
 import tempfile
 from pathlib import Path
 
 import yaml
 
-# The canonical propositions of ltlx.envs.catalog ENVS["zones"]; the script avoids importing
-# ltlx so that it runs from a bare checkout. tests/envs/test_zones_suites.py checks they agree.
+# Run from a bare checkout too: the sampler lives in the package (pure Python, no Spot).
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from ltlx.ltl.formula import Formula  # noqa: E402
+from ltlx.ltl.samplers import UntilSampler  # noqa: E402
+
+# The canonical propositions of ltlx.envs.catalog ENVS["zones"] (the catalog is not imported, to
+# keep this script's imports minimal); tests/envs/test_zones_suites.py checks they agree.
 ZONE_PROPS = ("J", "R", "W", "Y")
 SPOT_OPERATOR_LETTERS = frozenset("FGXURWM")
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "experiments" / "suites" / "zones.yaml"
@@ -52,13 +58,29 @@ def ap(prop: str) -> str:
     return f'"{prop}"' if prop in SPOT_OPERATOR_LETTERS else prop
 
 
+UNTIL_1_2_1_1 = UntilSampler(ZONE_PROPS, 1, 2, 1, 1)
+
+
+def render(f: Formula) -> str:
+    """An until chain in the suite's spelling: `!a U b`, `!a U (b & (!c U d))`."""
+    if f.kind == "ap":
+        return ap(f.name)
+    if f.kind == "Not":
+        return "!" + render(f.args[0])
+    if f.kind == "U":
+        return f"{render(f.args[0])} U {_wrap(f.args[1])}"
+    if f.kind == "And":
+        return " & ".join(_wrap(a) for a in f.args)
+    raise ValueError(f"unexpected operator {f.kind} in an until chain")
+
+
+def _wrap(f: Formula) -> str:
+    return render(f) if f.kind in ("ap", "Not") else f"({render(f)})"
+
+
 def avoidance_formula(rng: random.Random) -> str:
-    """One draw of LTL2Action's `Until_1_2_1_1`: 1 conjunct, 1 or 2 levels, distinct propositions."""
-    if rng.random() < 0.5:
-        a, b = (ap(p) for p in rng.sample(ZONE_PROPS, 2))
-        return f"!{a} U {b}"
-    a, b, c, d = (ap(p) for p in rng.sample(ZONE_PROPS, 4))
-    return f"!{a} U ({b} & (!{c} U {d}))"
+    """One draw of LTL2Action's `Until_1_2_1_1` (`ltlx.ltl.samplers.UntilSampler`): 1 conjunct, 1 or 2 levels."""
+    return render(UNTIL_1_2_1_1.sample(rng))
 
 
 def chain_formula(order: tuple[str, ...]) -> str:

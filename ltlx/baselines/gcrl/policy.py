@@ -1,0 +1,239 @@
+"""GCRL-LTL's configuration, its test-time policy (`TaskPolicy`) and the loader for trained runs.
+
+Training (ltlx/train/gcrl.py) learns one goal-conditioned policy for reaching each proposition,
+without LTL: goals are reach(p) only (GoalSpace.REACH, a one-hot goal vector), reward 1 on
+reaching p. At test time, per episode (spec baselines.md §2.2, §2.5, §2.6):
+
+1. **Value map, once, from the initial observation**: V(s0, p) for every proposition p.
+2. **Plan** over ltlx's task graph with the paper's intended value-based edge costs,
+   cost(edge) = −log V(s0, p) for an edge goal reach(p ∧ !q …) ∧ maintain(!z …) (GCRL-LTL's released
+   code makes every cost 0; spec §2.2). Goals of any other shape (reach of several or of
+   negated propositions, maintain of a positive one) are not pursuable by a reach-only policy
+   and cost ∞ (`pursued_proposition`). The pairwise GCVF is not used (nor by the released planner); the `Pursuit`
+   controller pursues the plan goal by goal and replans from the same value map when the
+   automaton moves off plan. Büchi loops (OMEGA) do not arise: ltlx evaluates co-safe tasks only.
+3. **Act** toward the current goal's proposition; the goal's maintain(!z) literals are its avoid
+   set, handled by the avoidance rule (`avoidance.threat` / `avoidance.blend`).
+
+V(s, g) = min(Q1, Q2)(s, g, π_det(s, g)) from the SAC critic (the shared learner, instead of
+GCRL-LTL's PPO critic; see README). With reward 1 and discount γ, V ≈ γ^(steps to reach), so
+the 0.85 threshold keeps its meaning only at GCRL-LTL's γ = 0.998; that is the default here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from ltlx.agents.sac import SACAgent, SACConfig, make_sac
+from ltlx.baselines.gcrl.avoidance import VALUE_THRESHOLD, blend, candidate_actions, threat
+from ltlx.baselines.labels import label_set
+from ltlx.explorer.pursuit import Pursuit, PursuitStep
+from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+from ltlx.taskgraph.model import TaskEdge
+
+CHECKPOINT_NAME = "checkpoint.pt"
+META_NAME = "gcrl.json"
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class GCRLConfig:
+    sac: SACConfig = field(default_factory=lambda: SACConfig(gamma=0.998))
+    """The goal-conditioned learner (ltlx's shared SAC); γ = 0.998 as GCRL-LTL's PPO, so V's scale matches the threshold."""
+    value_threshold: float = VALUE_THRESHOLD
+    """Avoidance: steer away when V(s, z) exceeds this and V(s, g)."""
+    blend_weights: tuple[float, float] = (1.0, 1.0)
+    """Weights of the safe and the masked goal action under danger (GCRL-LTL: [1, 1])."""
+    min_value: float = 1e-3
+    """V is clamped to [min_value, 1] before the edge cost −log V."""
+    edge_step_budget: int = 1000
+    """Steps on one plan edge before the pursuit gives it up and replans (GCRL-LTL never does: one episode)."""
+    batch_size: int = 256
+    learning_starts: int = 1_000
+    updates_per_step: float = 1.0
+    goal_timeout: int | None = None
+    """Training goals end after this many steps (None: only on success or the env's end)."""
+    relabel_ratio: float = 0.0
+    """Hindsight relabelling fraction; 0 = none, as in GCRL-LTL's ZoneEnv training."""
+    replay_capacity: int = 1_000_000
+    checkpoint_every: int = 50_000
+    """Env steps per chunk (seeded reset at the start, checkpoint at the end)."""
+    eval_episodes: int = 100
+    """Fixed (layout, reach goal) pairs of the low-level evaluation during training."""
+    num_threads: int = 2
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.min_value < 1.0:
+            raise ValueError(f"min_value must be in (0, 1), got {self.min_value}")
+        if self.edge_step_budget < 1 or self.checkpoint_every < 1 or self.batch_size < 1:
+            raise ValueError("edge_step_budget, checkpoint_every and batch_size must be >= 1")
+
+
+def reach_layout(propositions: Sequence[str]) -> GoalLayout:
+    """One-hot reach(p) goals over the env's sorted propositions."""
+    return GoalLayout(tuple(sorted(propositions)), GoalSpace.REACH)
+
+
+def pursued_proposition(goal: Goal) -> str | None:
+    """p for a goal reach(p ∧ !q …) ∧ maintain(!z …); None for goals a reach-only policy cannot pursue.
+
+    As GCRL-LTL's edge filter (spec §2.2 step 2), a reach cube with exactly one positive
+    proposition is simplified to that proposition (negative reach literals are dropped: in
+    ZoneEnv the robot is in at most one zone at a time); cubes with several or no positive
+    propositions, and positive maintain literals, are not pursuable.
+    """
+    positive = [p for p, v in goal.reach if v]
+    if len(positive) != 1 or any(v for _, v in goal.maintain):
+        return None
+    return positive[0]
+
+
+def avoid_set(goal: Goal) -> tuple[str, ...]:
+    return tuple(p for p, v in goal.maintain if not v)
+
+
+class ValueCritic:
+    """V(s, p) and Q(s, c_k, p) over candidate actions, from a goal-conditioned SAC agent."""
+
+    def __init__(self, agent: SACAgent, layout: GoalLayout, action_dim: int) -> None:
+        self.agent, self.layout = agent, layout
+        self.candidates = candidate_actions(action_dim)
+        self._one_hot = {p: layout.encode(Goal.of(reach={p: True})) for p in layout.propositions}
+
+    @torch.no_grad()
+    def values(self, obs: np.ndarray, props: Sequence[str]) -> np.ndarray:
+        """V(obs_k, props_k) for paired rows (K,)."""
+        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.agent.device)
+        g = torch.as_tensor(np.stack([self._one_hot[p] for p in props]), device=self.agent.device)
+        a, _ = self.agent.actor(o, g, deterministic=True)
+        return torch.minimum(*self.agent.critic(o, g, a)).cpu().numpy()
+
+    @torch.no_grad()
+    def candidate_q(self, obs_row: np.ndarray, prop: str) -> np.ndarray:
+        """Q(s, c_k, p) for every candidate action c_k (K,)."""
+        k = len(self.candidates)
+        o = torch.as_tensor(np.repeat(np.asarray(obs_row, dtype=np.float32)[None], k, 0), device=self.agent.device)
+        g = torch.as_tensor(np.repeat(self._one_hot[prop][None], k, 0), device=self.agent.device)
+        c = torch.as_tensor(self.candidates, device=self.agent.device)
+        return torch.minimum(*self.agent.critic(o, g, c)).cpu().numpy()
+
+    @torch.no_grad()
+    def greedy(self, obs: np.ndarray, props: Sequence[str]) -> np.ndarray:
+        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.agent.device)
+        g = torch.as_tensor(np.stack([self._one_hot[p] for p in props]), device=self.agent.device)
+        return self.agent.actor(o, g, deterministic=True)[0].cpu().numpy()
+
+
+class GCRLTaskPolicy:
+    """`TaskPolicy` of the evaluation protocol (structural): reset(i, compiled, obs_i, label_i), act(obs, labels)."""
+
+    method = "gcrl-ltl"
+
+    def __init__(self, critic: ValueCritic, config: GCRLConfig, *, action_low: np.ndarray, action_high: np.ndarray, env_step: int, seed: int, run: str) -> None:
+        self.critic, self.config = critic, config
+        self.propositions = critic.layout.propositions
+        self.low, self.high = np.asarray(action_low, np.float32), np.asarray(action_high, np.float32)
+        self.env_step, self.seed, self.run = env_step, seed, run
+        self.pursuits: dict[int, Pursuit] = {}
+        self.steps: dict[int, PursuitStep] = {}
+        self.value_maps: dict[int, dict[str, float]] = {}
+        self._fresh: set[int] = set()
+
+    def _weigh(self, i: int):  # noqa: ANN202 - an EdgeWeight closure over env i's value map
+        values = self.value_maps[i]
+
+        def weigh(edge: TaskEdge, goal: Goal) -> float:
+            p = pursued_proposition(goal)
+            if p is None or p not in values:
+                return math.inf
+            return -math.log(min(max(values[p], self.config.min_value), 1.0))
+
+        return weigh
+
+    def reset(self, i: int, compiled: CompiledFormula, obs_i: Any, label_i: Any) -> None:
+        row = np.asarray(obs_i, dtype=np.float32)[None]
+        v = self.critic.values(np.repeat(row, len(self.propositions), 0), self.propositions)
+        self.value_maps[i] = {p: float(x) for p, x in zip(self.propositions, v, strict=True)}
+        self.pursuits[i] = Pursuit(compiled, edge_step_budget=self.config.edge_step_budget)
+        self.steps[i] = self.pursuits[i].reset(label_set(label_i, self.propositions), self._weigh(i))
+        self._fresh.add(i)
+
+    def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        """Labels are those of `obs`; the first call after reset(i) skips env i's, which reset already read."""
+        n = len(obs)
+        actions = np.zeros((n, len(self.low)), dtype=np.float32)
+        active: list[int] = []
+        for i in range(n):
+            if i not in self.pursuits:
+                raise RuntimeError(f"act() before reset() for sub-env {i}")
+            if i in self._fresh:
+                self._fresh.discard(i)
+            elif not self.steps[i].done:
+                self.steps[i] = self.pursuits[i].step(label_set(labels[i], self.propositions), self._weigh(i))
+            if not self.steps[i].done and self.steps[i].goal is not None and pursued_proposition(self.steps[i].goal) is not None:
+                active.append(i)
+        if not active:
+            return actions
+        goals = [pursued_proposition(self.steps[i].goal) for i in active]  # type: ignore[arg-type]
+        greedy = self.critic.greedy(obs[active], goals)  # type: ignore[arg-type]
+        for row, (i, g) in enumerate(zip(active, goals, strict=True)):
+            actions[i] = np.clip(greedy[row], self.low, self.high)
+            avoid = [z for z in avoid_set(self.steps[i].goal) if z in self.propositions]  # type: ignore[arg-type]
+            if not avoid:
+                continue
+            pair_obs = np.repeat(np.asarray(obs[i], dtype=np.float32)[None], len(avoid) + 1, 0)
+            v = self.critic.values(pair_obs, [g, *avoid])  # type: ignore[list-item]
+            z_star = threat(float(v[0]), dict(zip(avoid, map(float, v[1:]), strict=True)), self.config.value_threshold)
+            if z_star is not None:
+                actions[i] = blend(
+                    self.critic.candidate_q(obs[i], g), self.critic.candidate_q(obs[i], z_star),  # type: ignore[arg-type]
+                    self.critic.candidates, self.low, self.high, self.config.blend_weights,
+                )  # fmt: skip
+        return actions
+
+
+def write_metadata(run_dir: Path, *, obs_dim: int, action_low: np.ndarray, action_high: np.ndarray, propositions: Sequence[str], config: GCRLConfig, seed: int) -> dict[str, Any]:
+    """What `load_task_policy` needs besides the checkpoint's weights (JSON)."""
+    sac = config.sac
+    return {
+        "obs_dim": obs_dim,
+        "action_low": [float(x) for x in action_low],
+        "action_high": [float(x) for x in action_high],
+        "propositions": list(propositions),
+        "seed": seed,
+        "sac": {f: getattr(sac, f) for f in sac.__dataclass_fields__},
+        "value_threshold": config.value_threshold,
+        "blend_weights": list(config.blend_weights),
+        "min_value": config.min_value,
+        "edge_step_budget": config.edge_step_budget,
+    }
+
+
+def load_task_policy(run_dir: str | Path, device: str | torch.device = "cpu") -> GCRLTaskPolicy:
+    """The test-time policy of a trained `gcrl-ltl` run (its latest checkpoint)."""
+    run_dir = Path(run_dir)
+    meta = json.loads((run_dir / META_NAME).read_text())
+    sac_fields = dict(meta["sac"])
+    sac_fields["hidden"] = tuple(sac_fields["hidden"])
+    sac = SACConfig(**sac_fields)
+    config = GCRLConfig(
+        sac=sac, value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
+        min_value=meta["min_value"], edge_step_budget=meta["edge_step_budget"],
+    )  # fmt: skip
+    layout = reach_layout(meta["propositions"])
+    agent = make_sac(meta["obs_dim"], layout.dim, len(meta["action_low"]), sac, device=device)
+    ckpt = torch.load(run_dir / CHECKPOINT_NAME, map_location=device, weights_only=True)
+    agent.load_state_dict(ckpt["agent"])
+    critic = ValueCritic(agent, layout, len(meta["action_low"]))
+    return GCRLTaskPolicy(
+        critic, config, action_low=np.array(meta["action_low"]), action_high=np.array(meta["action_high"]),
+        env_step=int(ckpt["loop"]["step"]), seed=int(meta["seed"]), run=run_dir.name,
+    )  # fmt: skip

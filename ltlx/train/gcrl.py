@@ -1,0 +1,78 @@
+"""GCRL-LTL's training: one goal-conditioned policy for reaching each proposition, without LTL.
+
+Goals are reach(p) (one-hot over the env's propositions), drawn uniformly among the
+propositions false at the goal's start (GCRL-LTL cycles J → W → R → Y over episodes; uniform
+draws give the same marginal). The learner is ltlx's shared goal-conditioned SAC run by
+`train_lowlevel` (same chunked, resumable loop and metrics.csv as ltlx's own low-level learner);
+no hindsight relabelling by default, as in GCRL-LTL. The LTL part only happens at test time
+(`ltlx.baselines.gcrl.policy`).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import VectorEnv
+
+from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
+from ltlx.agents.sac import make_sac
+from ltlx.baselines.gcrl.policy import META_NAME, GCRLConfig, reach_layout, write_metadata
+from ltlx.buffers.relabel import RelabelStrategy
+from ltlx.buffers.replay import ReplayConfig, SegmentReplayBuffer
+from ltlx.files import write_text_atomic
+from ltlx.taskgraph.goals import goal_reward
+from ltlx.train.lowlevel import LowLevelConfig, ProgressFn, RunResult, as_vector_env, train_lowlevel
+from ltlx.train.seeding import seed_everything
+
+
+def train_gcrl(
+    env: gym.Env[Any, Any] | VectorEnv[Any, Any, Any],
+    config: GCRLConfig,
+    *,
+    propositions: Sequence[str],
+    total_steps: int,
+    seed: int,
+    run_dir: str | Path,
+    eval_env: gym.Env[Any, Any] | VectorEnv[Any, Any, Any] | None = None,
+    eval_every: int = 50_000,
+    resume: bool = False,
+    progress_fn: ProgressFn | None = None,
+    device: str = "cpu",
+) -> RunResult:
+    """Train GCRL-LTL's reach(p) policy on a continuous-action env (next-step or same-step autoreset)."""
+    venv = as_vector_env(env)
+    space = venv.single_action_space
+    if not isinstance(space, gym.spaces.Box):
+        raise ValueError("GCRL-LTL in ltlx needs continuous (Box) actions: the avoidance rule blends continuous actions")
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    layout = reach_layout(propositions)
+    obs_shape = venv.single_observation_space.shape
+    assert obs_shape is not None
+    obs_dim, action_dim = int(np.prod(obs_shape)), int(np.prod(space.shape))
+    meta = write_metadata(run_dir, obs_dim=obs_dim, action_low=space.low, action_high=space.high, propositions=layout.propositions, config=config, seed=seed)
+    write_text_atomic(run_dir / META_NAME, json.dumps(meta, indent=2) + "\n")
+
+    seed_everything(seed)
+    agent = make_sac(obs_dim, layout.dim, action_dim, config.sac, device=device)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
+        layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(
+            capacity=config.replay_capacity, relabel_ratio=config.relabel_ratio,
+            strategy=RelabelStrategy.NONE if config.relabel_ratio == 0 else RelabelStrategy.FUTURE,
+        ),
+    )  # fmt: skip
+    low = LowLevelConfig(
+        total_steps=total_steps, seed=seed, batch_size=config.batch_size, learning_starts=config.learning_starts,
+        updates_per_step=config.updates_per_step, goal_timeout=config.goal_timeout, eval_every=eval_every,
+        eval_episodes=config.eval_episodes, checkpoint_every=config.checkpoint_every, num_threads=config.num_threads,
+    )  # fmt: skip
+    sampler = SingleEdgeGoalSampler(layout)
+    return train_lowlevel(venv, agent, buffer, sampler, low, run_dir=run_dir, eval_env=eval_env, resume=resume, progress=progress_fn)
