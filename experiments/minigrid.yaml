@@ -11,3 +11,31 @@ experiments:
     total_steps: 1000000
     eval_suite: minigrid-unlock
     eval_every: 50000
+    checkpoint_every: 50000
+    agent:
+      dqn: {gamma: 0.99, encoder: cnn, eps_decay_steps: 100000}
+      replay: {capacity: 200000}
+      batch_size: 128
+      learning_starts: 5000
+      updates_per_step: 0.25
+    explorer:
+      edge_step_budget: 100
+      refresh_every: 5000
+      log_every: 10000
+      lspi: {every: 20000, warmup: 10000, samples: 5000}
+    presets:
+      # Symbolic observations and a short budget: a few minutes on a 2-core CPU.
+      quick:
+        total_steps: 20000
+        checkpoint_every: 10000
+        eval_every: 10000
+        env.num_envs: 4
+        env.kwargs: {observation: symbolic}
+        agent.dqn.encoder: flat
+        agent.dqn.eps_decay_steps: 10000
+        agent.replay.capacity: 50000
+        agent.learning_starts: 1000
+        explorer.refresh_every: 2000
+        explorer.log_every: 5000
+        explorer.lspi.every: 5000
+        explorer.lspi.warmup: 2000

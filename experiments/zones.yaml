@@ -13,3 +13,27 @@ experiments:
     total_steps: 1000000
     eval_suite: avoidance
     eval_every: 50000
+    checkpoint_every: 50000
+    agent:
+      sac: {gamma: 0.99}
+      replay: {capacity: 1000000}
+      batch_size: 256
+      learning_starts: 5000
+      updates_per_step: 0.25
+    explorer:
+      edge_step_budget: 300
+      refresh_every: 5000
+      log_every: 10000
+      lspi: {every: 20000, warmup: 10000, samples: 5000}
+    presets:
+      # The README's first command: finishes in under 10 minutes on a 2-core CPU.
+      quick:
+        total_steps: 40000
+        checkpoint_every: 20000
+        eval_every: 20000
+        env.num_envs: 8
+        agent.learning_starts: 2000
+        explorer.refresh_every: 2000
+        explorer.log_every: 5000
+        explorer.lspi.every: 10000
+        explorer.lspi.warmup: 4000

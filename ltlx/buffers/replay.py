@@ -262,6 +262,18 @@ class SegmentReplayBuffer:
         )
         return goals, ok & has_goal
 
+    def sample_indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """`n` absolute indices of stored transitions, uniformly with replacement."""
+        if self.total == 0:
+            raise ValueError("cannot sample from an empty buffer")
+        return self.total - len(self) + rng.integers(0, len(self), size=n)
+
+    def fields_at(self, index: np.ndarray, *names: str) -> tuple[np.ndarray, ...]:
+        """Copies of stored columns at absolute indices, as collected (no relabelling): e.g.
+        "obs", "action", "next_obs", "label" (of next_obs), "start_label", "goal", "env_terminal"."""
+        slot = np.asarray(index) % self.config.capacity
+        return tuple(self._data[name][slot] for name in names)
+
     # ---- checkpointing ------------------------------------------------------------------------
 
     def state_dict(self) -> dict[str, Any]:

@@ -16,6 +16,8 @@ from ltlx.cli.compile_cmd import compile_command
 from ltlx.cli.errors import EXIT_BAD_INPUT, CliError, report
 from ltlx.cli.eval_cmd import eval_command
 from ltlx.cli.experiments_cmd import experiments_command
+from ltlx.cli.inspect_cmd import inspect_command
+from ltlx.cli.train_cmd import train_command
 from ltlx.cli.plot_cmd import plot_command
 
 app = typer.Typer(
@@ -28,6 +30,8 @@ app = typer.Typer(
 )
 app.command("compile")(compile_command)
 app.command("experiments")(experiments_command)
+app.command("train")(train_command)
+app.command("inspect")(inspect_command)
 app.command("eval")(eval_command)
 app.command("plot")(plot_command)
 

@@ -11,8 +11,12 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+from ltlx.agents.dqn import DQNConfig
+from ltlx.agents.sac import SACConfig
+from ltlx.buffers.replay import ReplayConfig
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import ENVS
+from ltlx.explorer.config import ExplorerConfig
 from ltlx.ltl.templates import TEMPLATES
 from ltlx.taskgraph.goals import GoalSpace
 
@@ -52,6 +56,39 @@ class TaskGraphConfig:
             raise ConfigError(f"templates: unknown template {unknown[0]!r} (known: {', '.join(TEMPLATES)})")
 
 
+AGENT_ALGOS = ("auto", "sac", "dqn")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class AgentConfig:
+    """The goal-conditioned low-level learner (issue 5) and how the explorer trains it."""
+
+    algo: str = "auto"
+    """sac, dqn, or auto: SAC for Box action spaces (ZoneEnv), Double DQN for Discrete ones (MiniGrid, toy)."""
+    sac: SACConfig = field(default_factory=SACConfig)
+    """SAC hyperparameters (`ltlx.agents.sac.SACConfig`, field for field)."""
+    dqn: DQNConfig = field(default_factory=DQNConfig)
+    """Double DQN hyperparameters (`ltlx.agents.dqn.DQNConfig`, field for field); encoder: cnn for RGB."""
+    replay: ReplayConfig = field(default_factory=ReplayConfig)
+    """Replay buffer and hindsight relabelling (`ltlx.buffers.replay.ReplayConfig`)."""
+    batch_size: int = 256
+    learning_starts: int = 1_000
+    """Env steps collected before the first gradient update."""
+    updates_per_step: float = 0.25
+    """Gradient updates per collected env transition (fractions accumulate: 0.25 = one per 4)."""
+    num_threads: int = 1
+    """torch.set_num_threads. 1 by default: on the shared 2-core dev machines a second thread made
+    small-batch updates ~10x slower (contention), and LSPI's algebra runs in torch too."""
+
+    def __post_init__(self) -> None:
+        if self.algo not in AGENT_ALGOS:
+            raise ConfigError(f"algo: unknown learner {self.algo!r} (known: {', '.join(AGENT_ALGOS)})")
+        if self.batch_size < 1 or self.num_threads < 1:
+            raise ConfigError("batch_size and num_threads must be >= 1")
+        if self.learning_starts < 0 or self.updates_per_step < 0:
+            raise ConfigError("learning_starts and updates_per_step must be >= 0")
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class ExperimentConfig:
     name: str
@@ -73,8 +110,18 @@ class ExperimentConfig:
     """Episodes per evaluation during training (tasks of the suite taken in turn)."""
     device: str = "cpu"
     """torch device: cpu or cuda."""
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    """The low-level goal-conditioned learner."""
+    explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
+    """The LTL explorer (§3.2, Algorithms 2 and 3): thresholds, sampling, LSPI, recombination, logging."""
+    checkpoint_every: int = 50_000
+    """Env steps per training chunk; each chunk starts with a seeded reset and ends with a checkpoint."""
+    presets: Mapping[str, Mapping[str, Any]] = field(default_factory=lambda: MappingProxyType({}))
+    """Named override sets (`ltlx train NAME --preset quick`): dotted key -> value, applied before --set."""
 
     def __post_init__(self) -> None:
+        if self.checkpoint_every < 1:
+            raise ConfigError(f"checkpoint_every: must be >= 1, got {self.checkpoint_every}")
         if self.method not in METHODS:
             raise ConfigError(f"method: unknown method {self.method!r} (known: {', '.join(METHODS)})")
         if self.total_steps < 1:

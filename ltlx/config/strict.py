@@ -107,7 +107,7 @@ def from_mapping(cls: type[T], data: Any, where: str) -> T:
             raise ConfigError(f"{key_where}: required key is missing ({_type_name(hints[name])})")
     try:
         return cls(**kwargs)
-    except ConfigError as err:
+    except ValueError as err:  # ConfigError, or a lower layer's own check (e.g. SACConfig's)
         raise ConfigError(f"{where}: {err}") from None
 
 

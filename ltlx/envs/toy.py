@@ -1,8 +1,10 @@
 """A tiny grid with three propositions, for tests that train in seconds.
 
-Description: a `size` × `size` grid (5 × 5 by default). Each reset draws a fresh layout from the
-env's seeded RNG: three distinct cells for the propositions a, b, c and a start cell on none of
-them. `reset(seed=k)` therefore gives a reproducible layout.
+Description: a `size` × `size` grid (5 × 5 by default) that wraps around at its edges (a torus),
+so every action moves the agent and tests exercise goal conditioning rather than wall handling.
+Each reset draws a fresh layout from the env's seeded RNG: three distinct cells for the
+propositions a, b, c and a start cell on none of them. `reset(seed=k)` therefore gives a
+reproducible layout.
 
 Propositions: `a`, `b`, `c`; a proposition holds while the agent is in its cell.
 
@@ -11,10 +13,10 @@ Variants:
   Observations are symbolic (`obs_mode="symbolic"`, 8 floats) or an RGB image
   (`obs_mode="rgb"`, uint8 of shape (2·size, 2·size, 3)) for the CNN encoder.
 - `ToyContinuousEnv` (`ltlx/ToyContinuous-v0`): Box(-1, 1, (2,)) velocity actions; the agent
-  moves `speed · action` in the continuous square [0, size)², a miniature ZoneEnv.
+  moves `speed · action` in the continuous (wrapped) square [0, size)², a miniature ZoneEnv.
 
-Symbolic observation: the agent position / size, then for each proposition in order the offset
-(cell centre − agent) / size: 2 + 2·3 = 8 floats.
+Symbolic observation: the agent position / size, then for each proposition in order the shortest
+wrapped offset (cell centre − agent) / size, each coordinate in [-0.5, 0.5): 2 + 2·3 = 8 floats.
 
 Reward and termination: the env's own reward is 0 and it never terminates; goals (§3.1) are
 scored by the learner from `info["label"]`, and the registered TimeLimit truncates episodes.
@@ -67,7 +69,9 @@ class _ToyBase(gym.Env[np.ndarray, Any]):
         return tuple(p for p, c in zip(self.propositions, self.prop_cells, strict=True) if (c == cell).all())
 
     def _symbolic_obs(self) -> np.ndarray:
-        offsets = (self.prop_cells + 0.5 - self.pos) / self.size
+        # Shortest displacement on the torus, so the offset points the way the agent should go.
+        half = self.size / 2
+        offsets = (np.mod(self.prop_cells + 0.5 - self.pos + half, self.size) - half) / self.size
         return np.concatenate([self.pos / self.size, offsets.reshape(-1)]).astype(np.float32)
 
     def _obs(self) -> np.ndarray:
@@ -105,7 +109,7 @@ class ToyGridEnv(_ToyBase):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         move = _MOVES[int(action)]
-        self.pos = np.clip(self._cell() + move, 0, self.size - 1).astype(np.float64) + 0.5
+        self.pos = np.mod(self._cell() + move, self.size).astype(np.float64) + 0.5
         return self._obs(), 0.0, False, False, {"label": self.label()}
 
 
@@ -119,6 +123,6 @@ class ToyContinuousEnv(_ToyBase):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-        # Keep the agent strictly inside [0, size) so floor() always names a cell of the grid.
-        self.pos = np.clip(self.pos + self.speed * a, 0.0, self.size - 1e-6)
+        # Wrap around; floor() of a position in [0, size) always names a cell of the grid.
+        self.pos = np.mod(self.pos + self.speed * a, self.size)
         return self._obs(), 0.0, False, False, {"label": self.label()}

@@ -203,8 +203,8 @@ def evaluate(
 
 
 @dataclass
-class _Segment:
-    """The open goal segment of one sub-env."""
+class Segment:
+    """The open goal segment of one sub-env (shared with the explorer's loop)."""
 
     obs: list[np.ndarray] = field(default_factory=list)
     actions: list[np.ndarray] = field(default_factory=list)
@@ -260,8 +260,9 @@ class _LoopState:
         self.loss_counts += 1
 
 
-class _MetricsCsv:
-    """metrics.csv: one row per evaluation, flushed per row; columns fixed by the first row."""
+class CsvLog:
+    """A CSV log (metrics.csv and the like): flushed per row; columns fixed by the first row;
+    on resume, rows beyond `keep_rows` (written after the checkpoint) are dropped."""
 
     def __init__(self, path: Path, keep_rows: int) -> None:
         self.path = path
@@ -292,7 +293,10 @@ class _MetricsCsv:
             f.flush()
 
 
-def _chunk_seeds(seed: int, chunk: int, num_envs: int) -> list[int]:
+_MetricsCsv = CsvLog  # the name before the explorer shared it
+
+
+def chunk_seeds(seed: int, chunk: int, num_envs: int) -> list[int]:
     return [int(s) for s in np.random.SeedSequence([seed, chunk]).generate_state(num_envs)]
 
 
@@ -335,14 +339,14 @@ def train_lowlevel(
             buffer.load_state_dict(ckpt["buffer"])
         restore_rng_state(ckpt["rng"], rng)
         state = _LoopState(**ckpt["loop"])
-    metrics = _MetricsCsv(run_dir / METRICS_NAME, keep_rows=state.rows)
+    metrics = CsvLog(run_dir / METRICS_NAME, keep_rows=state.rows)
 
     def checkpoint() -> None:
         payload: dict[str, Any] = {
             "agent": agent.state_dict(),
             "rng": rng_state(rng),
             "loop": asdict(state),
-            "config": {k: v for k, v in asdict(cfg).items()},
+            "config": asdict(cfg),
         }
         if cfg.save_buffer:
             payload["buffer"] = buffer.state_dict()
@@ -377,10 +381,10 @@ def train_lowlevel(
 
     while state.step < cfg.total_steps:
         chunk_end = min((state.chunk + 1) * cfg.checkpoint_every, cfg.total_steps)
-        obs, info = venv.reset(seed=_chunk_seeds(cfg.seed, state.chunk, num_envs))
+        obs, info = venv.reset(seed=chunk_seeds(cfg.seed, state.chunk, num_envs))
         labels = read_labels(info["label"], props, num_envs)
         goals = layout.encode_many(sampler.sample(np.arange(num_envs), obs, labels, rng))
-        segments = [_Segment() for _ in range(num_envs)]
+        segments = [Segment() for _ in range(num_envs)]
         resetting = np.zeros(num_envs, dtype=bool)  # next-step autoreset: this step only resets the sub-env
 
         while state.step < chunk_end:
@@ -405,7 +409,7 @@ def train_lowlevel(
                 timed_out = cfg.goal_timeout is not None and len(segments[i]) >= cfg.goal_timeout
                 if goal_done[i] or done[i] or timed_out:
                     segments[i].store(buffer, goals[i], env_terminated=bool(terminated[i]))
-                    segments[i] = _Segment()
+                    segments[i] = Segment()
                     state.segments += 1
                     state.successes += int(reward[i] > 0)
                     state.violations += int(reward[i] < 0)

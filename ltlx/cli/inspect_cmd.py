@@ -1,0 +1,118 @@
+"""`ltlx inspect FORMULA --run RUN_DIR`: what a trained explorer makes of a formula's task graph.
+
+Shows the plausibility of every goal the graph's edges rest on, each edge goal's value and weight,
+what was pruned and why (implausible goals, unreachable nodes), and the planned path; `--out`
+draws the graph in the style of Figure 2 (pruned edges dashed, weights on edges).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from ltlx.cli.compiling import compile_or_explain
+from ltlx.cli.errors import CliError
+from ltlx.config.run_dir import load_run_config
+from ltlx.config.strict import ConfigError
+from ltlx.envs.catalog import ENVS
+from ltlx.files import atomic_path
+
+OUT_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _flag(v: bool | None) -> str:
+    return "?" if v is None else ("[green]yes[/green]" if v else "[red]no[/red]")
+
+
+def inspect_command(
+    formula: str = typer.Argument(..., help="A co-safe LTL formula over the run's env propositions (aliases allowed)."),
+    run: Path = typer.Option(..., "--run", help="A training run folder (with policy.pt)."),
+    out: Path | None = typer.Option(None, "--out", "-o", help="Also draw the annotated task graph to FILE (.png/.svg/.pdf)."),
+    device: str = typer.Option("cpu", "--device", help="torch device for the critic."),
+) -> None:
+    """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
+    from ltlx.explorer.goal_stats import sub_condition
+    from ltlx.explorer.policy import POLICY_NAME, load_explorer
+    from ltlx.explorer.recombination import mastered
+
+    if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
+        raise CliError(f"--out {out}: unsupported file type; use one of {', '.join(OUT_SUFFIXES)}")
+    try:
+        config = load_run_config(run)
+    except ConfigError as err:
+        raise CliError(str(err)) from None
+    if not (run / POLICY_NAME).is_file():
+        raise CliError(f"{run} has no {POLICY_NAME} yet (it is written at the first checkpoint)")
+    env = ENVS[config.env.name]
+    compiled = compile_or_explain(formula, config.task_graph.goal_space, env)
+    explorer, payload = load_explorer(run / POLICY_NAME, device)
+    ann = explorer.evaluator.annotate(compiled)
+    graph = compiled.task_graph
+    console = Console(highlight=False)
+    console.print(f"[bold]{compiled.formula}[/bold]   normalized: {compiled.normalized}   run: {run} (step {payload['step']:,})")
+
+    tracker, verdicts = explorer.tracker, explorer.verdicts
+    edge_goals = {g for e in graph.edges if not e.violation for g in e.goals}
+    relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
+    nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()
+    master = set(mastered(tracker, explorer.config.tau_mastered, explorer.config.min_attempts))
+    goals = Table(title="goals the edges rest on (tracked)", title_justify="left")
+    for col in ("goal", "N", "novelty", "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"):
+        goals.add_column(col)
+    for k in relevant:
+        g = tracker.goals[k]
+        v = verdicts[g]
+        goals.add_row(
+            str(g) + (" (mastered)" if k in master else ""), str(v.count), f"{nov[k]:.4f}", f"{rew[k]:.3f}",
+            "-" if math.isnan(rate[k]) else f"{rate[k]:.2f}", _flag(v.observed), _flag(v.reachable),
+            _flag(v.controllable), "yes" if v.passive else "no",
+            "-" if math.isnan(v.reach_value) else f"{v.reach_value:.3f}", "-" if math.isnan(v.gap) else f"{v.gap:.3f}",
+            _flag(v.plausible),
+        )  # fmt: skip
+    console.print(goals)
+
+    edges = Table(title="edges: v(n, n′) = mean V_seek over stored states of l_n(n); weight = −log v", title_justify="left")
+    for col in ("edge", "goal", "value", "weight", "states", "status"):
+        edges.add_column(col)
+    for e in graph.edges:
+        if e.violation:
+            edges.add_row(f"{e.src} → {e.dst}", "\n".join(map(str, e.goals)), "-", "-", "-", "[red]violation edge (never planned)[/red]")
+            continue
+        for g in e.goals:
+            info = ann.info(e.src, e.dst, g)
+            assert info is not None
+            status = f"[red]pruned: {info.pruned}[/red]" if info.pruned else "[green]plannable[/green]"
+            value = "-" if math.isnan(info.value) else f"{info.value:.3f}"
+            weight = "∞" if math.isinf(info.weight) else f"{info.weight:.3f}"
+            edges.add_row(f"{e.src} → {e.dst}", str(g), value, weight, str(info.states), status)
+    console.print(edges)
+    for d in graph.dropped:
+        console.print(f"dropped by the goal space: {d.src} → {d.dst} {d.goal or ''} ({d.reason})")
+    unreachable = sorted(n.id for n in graph.nodes if n.id not in ann.reachable_nodes and n.id not in graph.rejecting)
+    if unreachable:
+        console.print(f"nodes unreachable from the initial node after pruning: {', '.join(map(str, unreachable))}")
+    if ann.plan is None:
+        console.print("[red]no path from the initial node to a goal node survives pruning[/red]")
+    else:
+        console.print(f"planned path: [green]{' → '.join(map(str, ann.plan.nodes))}[/green] (cost {ann.plan.cost:.3f})")
+        for s in ann.plan.steps:
+            console.print(f"  {s.src} → {s.dst}: {s.goal}  (weight {s.weight:.3f})")
+    if out is not None:
+        import matplotlib.pyplot as plt
+
+        from ltlx.plots.taskgraph import draw_task_graph
+
+        weights: dict[tuple[int, int], float] = {}
+        for info in ann.goals:
+            if not math.isinf(info.weight):
+                key = (info.src, info.dst)
+                weights[key] = min(weights.get(key, math.inf), info.weight)
+        fig = draw_task_graph(compiled, weights=weights, pruned=ann.pruned_edges(), path=ann.plan.nodes if ann.plan else ())
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, format=out.suffix.lstrip(".").lower(), dpi=150, bbox_inches="tight")
+        plt.close(fig)
+        print(out)

@@ -1,0 +1,144 @@
+"""`ltlx train EXPERIMENT`: run the LTL explorer into a fresh run folder (or resume one).
+
+The last line printed on stdout is the run folder's path; the rich progress display goes to stderr.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import typer
+import yaml
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from ltlx.cli.errors import CliError
+from ltlx.config.registry import load_registry
+from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config
+from ltlx.config.schema import ExperimentConfig
+from ltlx.config.strict import ConfigError, to_plain
+from ltlx.files import write_text_atomic
+
+
+def _preset_overrides(config: ExperimentConfig, preset: str) -> list[str]:
+    if preset not in config.presets:
+        known = ", ".join(sorted(config.presets)) or "none"
+        raise CliError(f"experiment {config.name!r} has no preset {preset!r} (presets: {known})")
+    return [f"{key}={json.dumps(_plain(value))}" for key, value in config.presets[preset].items()]
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def resolve_config(
+    experiment: str, *, preset: str | None, overrides: list[str], seed: int | None, steps: int | None, device: str | None
+) -> ExperimentConfig:
+    """The registry entry with its preset, then --set overrides, then --seed/--steps/--device, re-validated."""
+    extra = list(overrides)
+    extra += [f"seed={seed}"] if seed is not None else []
+    extra += [f"total_steps={steps}"] if steps is not None else []
+    extra += [f"device={json.dumps(device)}"] if device is not None else []
+    try:
+        registry = load_registry()
+        base = registry.experiment(experiment)
+        preset_sets = _preset_overrides(base, preset) if preset else []
+        config = registry.experiment(experiment, preset_sets + extra)
+    except ConfigError as err:
+        raise CliError(str(err)) from None
+    if config.method != "ltlx":
+        raise CliError(f"experiment {experiment!r} runs method {config.method!r}; `ltlx train` trains the ltlx explorer")
+    return config
+
+
+class _Display:
+    """The rich progress display: steps, SPS, ETA, the current hypothesis, recent success, plausible goals."""
+
+    def __init__(self, total: int, console: Console, start: int) -> None:
+        self.progress = Progress(
+            TextColumn("[bold]train"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[sps]:>6.0f} SPS"),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+            TextColumn("\n  hypothesis [cyan]{task.fields[hyp]}[/cyan]   recent success {task.fields[succ]}   "
+                       "plausible goals {task.fields[plausible]}/{task.fields[tracked]}   hypotheses sampled {task.fields[sampled]}"),
+            console=console, refresh_per_second=4, transient=False,
+        )  # fmt: skip
+        self.task = self.progress.add_task("train", total=total, completed=start, sps=0.0, hyp="-", succ="-", plausible=0, tracked=0, sampled=0)
+        self.last = 0.0
+
+    def __enter__(self) -> _Display:
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.__exit__(*exc)  # type: ignore[arg-type]
+
+    def __call__(self, step: int, status: Mapping[str, Any]) -> None:
+        now = time.monotonic()
+        if now - self.last < 0.25 and step < status["total"]:
+            return
+        self.last = now
+        succ = status["recent_success"]
+        self.progress.update(
+            self.task, completed=step, sps=float(status["sps"]), hyp=str(status["hypothesis"])[:60],
+            succ="-" if succ != succ else f"{succ:.2f}", plausible=status["plausible_goals"],
+            tracked=status["tracked_goals"], sampled=status["hypotheses_sampled"],
+        )  # fmt: skip
+
+
+def train_command(
+    experiment: str = typer.Argument(None, help="Experiment name from experiments/*.yaml (zones, minigrid, toy); omit with --resume.", show_default=False),
+    seed: int | None = typer.Option(None, "--seed", help="Override the experiment's seed."),
+    steps: int | None = typer.Option(None, "--steps", help="Override total env steps (with --resume: extend the run to this many)."),
+    device: str | None = typer.Option(None, "--device", help="torch device: cpu, cuda or cuda:N."),
+    overrides: list[str] = typer.Option([], "--set", help="Override a config key, e.g. --set explorer.tau_reachable=0.2 (re-validated)."),
+    preset: str | None = typer.Option(None, "--preset", help="Apply a named override set of the experiment first, e.g. quick."),
+    resume: Path | None = typer.Option(None, "--resume", help="Continue the killed or finished run in RUN_DIR from its last checkpoint."),
+    results: Path = typer.Option(Path("results"), "--results", help="Results folder; runs go to RESULTS/runs/EXPERIMENT/..."),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress display."),
+) -> None:
+    """Train the LTL explorer (§3.2): hypothesise formulas, plan on their task graphs, pursue edge goals.
+
+    Writes config.resolved.yaml, run.json (versions, git commit), metrics.csv, goals.csv,
+    hypotheses.csv, checkpoint.pt and policy.pt into the run folder; prints its path last.
+    """
+    from ltlx.train.explore import ConfigMismatch, train_explorer  # torch and the envs load only when training
+
+    if resume is not None:
+        if experiment is not None or overrides or preset or seed is not None or device is not None:
+            raise CliError("--resume RUN_DIR continues a run with its own config; only --steps may change it")
+        try:
+            config = load_run_config(resume)
+        except ConfigError as err:
+            raise CliError(str(err)) from None
+        if steps is not None:
+            if steps < config.total_steps:
+                raise CliError(f"--steps {steps} is fewer than the run's {config.total_steps}")
+            config = dataclasses.replace(config, total_steps=steps)
+            write_text_atomic(resume / CONFIG_NAME, yaml.safe_dump(to_plain(config), sort_keys=False))
+        run_dir = resume
+    else:
+        if experiment is None:
+            raise CliError("name an EXPERIMENT (see `ltlx experiments`) or pass --resume RUN_DIR")
+        config = resolve_config(experiment, preset=preset, overrides=overrides, seed=seed, steps=steps, device=device)
+        run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
+    console = Console(stderr=True)
+    start = 0
+    try:
+        if quiet:
+            train_explorer(config, run_dir=run_dir, resume=resume is not None)
+        else:
+            with _Display(config.total_steps, console, start) as display:
+                train_explorer(config, run_dir=run_dir, resume=resume is not None, progress=display)
+    except ConfigMismatch as err:
+        raise CliError(str(err)) from None
+    print(run_dir)

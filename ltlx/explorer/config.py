@@ -1,0 +1,161 @@
+"""Settings of the LTL explorer (§3.2, Appendix A.2 Algorithm 2, Appendix B Algorithm 3).
+
+Frozen keyword-only dataclasses with attribute docstrings; `ltlx.config.schema.ExperimentConfig`
+holds one `ExplorerConfig` as its `explorer` section, so every field below is a YAML key
+(`explorer.tau_reachable`, `explorer.lspi.iterations`, ...). Checks raise ValueError, which the
+strict loader turns into a one-line ConfigError naming the key.
+
+Where the paper leaves a choice open, the field says which reading is the default and which
+alternatives exist (README "Explorer: choices" lists them all).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+COUNT_MODES = ("onset", "step")
+CONTROLLABLE_RULES = ("gap-above", "as-printed")
+WEIGHT_RULES = ("value", "value+utility")
+EDGE_VALUE_SOURCES = ("critic", "lspi")
+LSPI_FEATURES = ("critic-goal", "critic", "observation")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class LspiConfig:
+    """Seek/avoid general value functions by least-squares policy iteration (Lagoudakis & Parr 2003)."""
+
+    every: int = 10_000
+    """Env steps between refits of every tracked goal's V_seek and V_avoid."""
+    warmup: int = 2_000
+    """Env steps before the first fit; until then only the `observed` criterion can prune."""
+    iterations: int = 2
+    """Policy-iteration steps (the paper: two). Iteration 1 evaluates the uniform-random policy."""
+    samples: int = 5_000
+    """Transitions drawn uniformly from the replay buffer for each fit."""
+    gamma: float = 0.95
+    """Discount of the GVFs (the cumulant terminates on achievement, so V ∈ [0, 1] / [-1, 0])."""
+    ridge: float = 1e-2
+    """Ridge λ, relative to the mean diagonal of ΦᵀΦ: solves (A + λ·tr(ΦᵀΦ)/k · I) w = b."""
+    features: str = "critic-goal"
+    """ψ(s) for goal g's GVFs, frozen at fit time: `critic-goal` = the low-level critic's penultimate
+    layer with its goal input set to g (action input zero); `critic` = the same with the goal input
+    zero (one ψ for all goals); `observation` = the flattened observation."""
+    feature_dim: int = 16
+    """ψ is reduced to this many whitened principal components (plus a bias) before φ = ψ ⊗ e_a."""
+    action_bins: int = 3
+    """Box actions are discretised per dimension into this many values in [-1, 1] (3 → 9 actions in 2-D);
+    stored actions map to the nearest grid point. Discrete actions are used as they are."""
+
+    def __post_init__(self) -> None:
+        if self.every < 1 or self.warmup < 0 or self.iterations < 1 or self.samples < 2:
+            raise ValueError("lspi: every >= 1, warmup >= 0, iterations >= 1 and samples >= 2 are required")
+        if not 0.0 < self.gamma < 1.0 or self.ridge <= 0.0:
+            raise ValueError(f"lspi: need 0 < gamma < 1 and ridge > 0, got {self.gamma}, {self.ridge}")
+        if self.features not in LSPI_FEATURES:
+            raise ValueError(f"lspi.features: expected one of {', '.join(LSPI_FEATURES)}, got {self.features!r}")
+        if self.feature_dim < 1 or self.action_bins < 2:
+            raise ValueError("lspi: feature_dim >= 1 and action_bins >= 2 are required")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class RecombinationConfig:
+    """Goal recombination (§3.2): conjunctions of mastered goals enter tracking."""
+
+    enabled: bool = True
+    max_literals: int = 3
+    """Largest conjunction (reach and maintain literals together) that recombination creates."""
+    max_tracked: int = 64
+    """Cap on tracked goals (the single-literal goals of the goal space always count)."""
+
+    def __post_init__(self) -> None:
+        if self.max_literals < 2 or self.max_tracked < 1:
+            raise ValueError("recombination: max_literals >= 2 and max_tracked >= 1 are required")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class ExplorerConfig:
+    # --- plausibility (§3.2 "Goal Pruning") ---
+    tau_reachable: float = 0.1
+    """τ1: a goal is reachable if max over sampled buffer states of V_seek(s, g) > τ1."""
+    tau_controllable: float = 0.05
+    """τ2 of the controllability criterion on gap(g) = E[V_seek] − E[−V_avoid] (see controllable_rule)."""
+    controllable_rule: str = "gap-above"
+    """gap-above: controllable iff gap(g) > τ2 (the agent reaches g when seeking it clearly more
+    often than it is forced into g when avoiding it); as-printed: the paper's text, gap(g) < τ2."""
+    passive_fraction: float = 0.5
+    """Edge pruning only: a goal whose condition holds in at least this fraction of buffer states
+    (e.g. reach(!J), maintain(!Y)) is satisfied without control, so controllability does not prune
+    edges for it (it still keeps it out of hypotheses). Above 1 disables the exemption."""
+    # --- goal statistics ---
+    count_mode: str = "onset"
+    """N(g): onset = the number of times g became true (a first state counts); step = every step it holds."""
+    success_window: int = 20
+    """Recent pursuit outcomes kept per goal for its success rate."""
+    min_attempts: int = 5
+    """Pursuits of a goal needed before its success rate can make it mastered."""
+    tau_mastered: float = 0.7
+    """τ3: a goal whose recent pursuit success rate exceeds τ3 is mastered."""
+    recombination: RecombinationConfig = field(default_factory=RecombinationConfig)
+    lspi: LspiConfig = field(default_factory=LspiConfig)
+    """Seek/avoid GVFs behind the reachable and controllable criteria."""
+    # --- edge values and weights (§3.2, Algorithm 2) ---
+    weight_rule: str = "value"
+    """value: weight −log v (§3.2); value+utility: −log(v + u), u = R(g) + novel(g) (Algorithm 2).
+    The argument of the log is clipped to [value_floor, 1], so weights lie in [0, −log value_floor]."""
+    value_floor: float = 1e-3
+    edge_values: str = "critic"
+    """V_seek(s, l_e(e)) for edge goals: critic = the low-level critic Q(s, π(s, g), g) (any
+    conjunctive goal); lspi = the LSPI GVF where the edge goal's condition is a tracked goal's, else critic."""
+    states_per_node: int = 32
+    """Stored concrete states averaged for v(n, n′) (fewer if fewer satisfy l_n(n))."""
+    memory_per_label: int = 16
+    """Reservoir size of stored (obs, label) per observed label pattern."""
+    current_state_first_edge: bool = True
+    """Value edges out of the agent's current node at its current state instead of the node's stored states."""
+    strengthen_goals: bool = True
+    """Hand the low-level policy the edge goal with every reach literal that already holds turned
+    into a maintain literal (a sufficient condition: reach(w & !j & !r) ∧ maintain(!y) outside j and
+    r becomes reach(w) ∧ maintain(!j & !r & !y), the shape hindsight relabelling trains on); edges
+    are valued for the same goals. False: pursue l_e(e)'s goals exactly as Table 1 gives them."""
+    # --- hypotheses (§3.2 "Generating desirable LTL tasks", Algorithm 3) ---
+    novel_max: float = 0.1
+    """Algorithm 3's novelty budget: goals are drawn while Σ novel(g) < novel_max and |G| < l_max."""
+    l_max: int = 3
+    """Most goals in one hypothesis."""
+    max_resamples: int = 30
+    """Attempts per hypothesis before giving up (the loop then pursues F(p), p false now, drawn uniformly)."""
+    queue_pick: int = 5
+    """Hypotheses taken from the queue per task; the one whose first edge has the highest value is pursued."""
+    queue_refill: int = 10
+    """Hypotheses sampled whenever the queue holds fewer than queue_pick."""
+    return_unpicked: bool = False
+    """Put the queue_pick − 1 losers back at the end of the queue instead of discarding them."""
+    use_compile_cache: bool = True
+    """Memoise compiled hypotheses (ltlx.taskgraph.compile's cache)."""
+    edge_step_budget: int = 200
+    """Env steps an edge may take before the pursuit replans without it."""
+    refresh_every: int = 2_000
+    """Env steps between refreshes of plausibility, recombination and the cached edge values."""
+    # --- logging ---
+    log_every: int = 5_000
+    """Env steps between rows of metrics.csv and goals.csv."""
+
+    def __post_init__(self) -> None:
+        for name, allowed in (
+            ("count_mode", COUNT_MODES),
+            ("controllable_rule", CONTROLLABLE_RULES),
+            ("weight_rule", WEIGHT_RULES),
+            ("edge_values", EDGE_VALUE_SOURCES),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+        if not 0.0 < self.value_floor < 1.0:
+            raise ValueError(f"value_floor: must be in (0, 1), got {self.value_floor}")
+        if self.novel_max <= 0.0 or self.l_max < 1:
+            raise ValueError("novel_max must be > 0 and l_max >= 1")
+        for name in ("success_window", "min_attempts", "states_per_node", "memory_per_label", "max_resamples",
+                     "queue_pick", "queue_refill", "edge_step_budget", "refresh_every", "log_every"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}: must be >= 1, got {getattr(self, name)}")
+        if not 0.0 <= self.tau_mastered <= 1.0:
+            raise ValueError(f"tau_mastered: must be in [0, 1], got {self.tau_mastered}")

@@ -1,0 +1,329 @@
+"""Edge values and weights of a task graph (§3.2 "Estimating edge weights", Algorithm 2).
+
+    v(n, n′) = E_{s ~ S(l_n(n))} [ V_seek(s, l_e(n, n′)) ]
+
+S(l_n(n)) are stored concrete states whose label satisfies the node's formula l_n(n) (any cube of
+its DNF): a `StateMemory` keeps a reservoir of observations per observed label pattern, and the
+expectation averages up to `states_per_node` of them (the initial node's l_n is `true`, so all
+patterns count). l_e(e) is a disjunction of goals; each goal gets its own value and weight and the
+planner uses the cheapest (`ltlx.taskgraph.plan.shortest_path`).
+
+Pruning: a goal that is implausible (`ltlx.explorer.plausibility.edge_goal_failure`) gets weight
+∞; an edge all of whose goals are implausible is pruned, and so are the nodes no longer reachable
+from the initial node. Weights: −log v (`weight_rule: value`) or −log(v + u) with
+u = R(g) + novel(g) (`value+utility`, Algorithm 2), the argument clipped to [value_floor, 1].
+
+V_seek(s, g) comes from the low-level critic for any conjunctive goal (`edge_values: critic`), or
+from the LSPI GVF of a tracked goal with the same condition where one exists (`lspi`).
+Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
+plausibility verdicts change).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from ltlx.automaton.model import cube_holds
+from ltlx.explorer.goal_stats import GoalTracker, strengthen, sub_goal
+from ltlx.explorer.plausibility import Verdict, edge_goal_failure
+from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.goals import Goal, GoalLayout
+from ltlx.taskgraph.model import TaskEdge, TaskNode
+from ltlx.taskgraph.plan import Plan, shortest_path
+from ltlx.types import Cube
+
+ValueFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""(obs (n, ...), goal vectors (n, dim)) -> V_seek (n,) in [0, 1]."""
+GoalValueFn = Callable[[np.ndarray, Goal], "np.ndarray | None"]
+"""(obs (n, ...), goal) -> V_seek (n,), or None when there is no such GVF."""
+
+
+class StateMemory:
+    """A bounded reservoir of observations per observed label pattern (bit code over propositions)."""
+
+    def __init__(self, propositions: tuple[str, ...], per_label: int) -> None:
+        self.propositions = propositions
+        self.per_label = per_label
+        self.states: dict[int, list[np.ndarray]] = {}
+        self.seen: dict[int, int] = {}
+
+    def add(self, obs: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> None:
+        codes = np.asarray(labels, dtype=np.int64) @ (1 << np.arange(len(self.propositions), dtype=np.int64))
+        for row, code in enumerate(codes.tolist()):
+            n = self.seen.get(code, 0) + 1
+            self.seen[code] = n
+            store = self.states.setdefault(code, [])
+            if len(store) < self.per_label:
+                store.append(np.array(obs[row]))
+            else:
+                j = int(rng.integers(n))
+                if j < self.per_label:
+                    store[j] = np.array(obs[row])
+
+    def label_of(self, code: int) -> frozenset[str]:
+        return frozenset(p for k, p in enumerate(self.propositions) if code >> k & 1)
+
+    def states_for(self, cubes: tuple[Cube, ...], limit: int) -> np.ndarray | None:
+        """Up to `limit` stored observations whose label satisfies one of `cubes` (None if none)."""
+        found = self.labelled_states_for(cubes, limit)
+        return None if found is None else found[0]
+
+    def labelled_states_for(self, cubes: tuple[Cube, ...], limit: int) -> tuple[np.ndarray, list[frozenset[str]]] | None:
+        """Like `states_for`, with each state's label."""
+        chosen = [
+            (s, code) for code in sorted(self.states) if any(cube_holds(c, self.label_of(code)) for c in cubes)
+            for s in self.states[code]
+        ]  # fmt: skip
+        if not chosen:
+            return None
+        if len(chosen) > limit:  # evenly spaced, so every pattern keeps its share
+            chosen = [chosen[i] for i in np.linspace(0, len(chosen) - 1, limit).round().astype(int)]
+        return np.stack([s for s, _ in chosen]), [self.label_of(c) for _, c in chosen]
+
+    def state_dict(self) -> dict[str, Any]:
+        codes = sorted(self.states)
+        return {
+            "codes": codes,
+            "states": [torch.from_numpy(np.stack(self.states[c])) for c in codes],
+            "seen": [self.seen[c] for c in codes],
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.states = {int(c): [np.array(x) for x in s.numpy()] for c, s in zip(state["codes"], state["states"], strict=True)}
+        self.seen = {int(c): int(n) for c, n in zip(state["codes"], state["seen"], strict=True)}
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeGoalInfo:
+    src: int
+    dst: int
+    goal: Goal
+    value: float
+    """v(n, n′) for this goal (NaN when pruned or a violation edge)."""
+    weight: float
+    """−log v (or −log(v + u)); math.inf when pruned."""
+    pruned: str
+    """Why this goal cannot be planned on ('' if it can)."""
+    states: int
+    """How many concrete states the value averages (0: none stored; the value is then value_floor)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Annotation:
+    """A task graph with every edge goal valued, weighted, or pruned."""
+
+    compiled: CompiledFormula
+    goals: tuple[EdgeGoalInfo, ...]
+    reachable_nodes: frozenset[int]
+    """Nodes reachable from the initial node over unpruned edges."""
+    plan: Plan | None
+    """The cheapest path from the initial node to a goal node (None if pruning left none)."""
+    _by_key: dict[tuple[int, int, Goal], EdgeGoalInfo] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_by_key", {(i.src, i.dst, i.goal): i for i in self.goals})
+
+    def info(self, src: int, dst: int, goal: Goal) -> EdgeGoalInfo | None:
+        return self._by_key.get((src, dst, goal))
+
+    def weight(self, edge: TaskEdge, goal: Goal) -> float:
+        info = self._by_key.get((edge.src, edge.dst, goal))
+        return math.inf if info is None else info.weight
+
+    def pruned_edges(self) -> list[tuple[int, int]]:
+        """Plannable edges all of whose goals are pruned."""
+        edges = [e for e in self.compiled.task_graph.edges if not e.violation]
+        return [(e.src, e.dst) for e in edges if all(math.isinf(self.weight(e, g)) for g in e.goals)]
+
+
+@dataclass(frozen=True, slots=True)
+class WeightRules:
+    weight_rule: str = "value"
+    value_floor: float = 1e-3
+    states_per_node: int = 32
+    current_state_first_edge: bool = True
+    strengthen_goals: bool = True
+
+
+def edge_weight(value: float, utility: float, rules: WeightRules) -> float:
+    x = value + utility if rules.weight_rule == "value+utility" else value
+    return -math.log(min(max(x, rules.value_floor), 1.0))
+
+
+class EdgeEvaluator:
+    """Values, weights and pruning of task-graph edges from what the agent has learned."""
+
+    def __init__(
+        self,
+        *,
+        layout: GoalLayout,
+        memory: StateMemory,
+        tracker: GoalTracker,
+        values: ValueFn,
+        rules: WeightRules,
+        gvf_values: GoalValueFn | None = None,
+    ) -> None:
+        self.layout = layout
+        self.memory = memory
+        self.tracker = tracker
+        self.values = values
+        self.gvf_values = gvf_values
+        self.rules = rules
+        self.verdicts: Mapping[Goal, Verdict] = {}
+        self.version = 0
+        self._failure: dict[Goal, str] = {}
+        self._node_value: dict[tuple[tuple[Cube, ...], Goal], tuple[float, int]] = {}
+        self._node_states: dict[tuple[Cube, ...], tuple[np.ndarray, list[frozenset[str]]] | None] = {}
+
+    def refresh(self, verdicts: Mapping[Goal, Verdict]) -> None:
+        """New verdicts and/or a changed critic: drop every cached value and judgement."""
+        self.verdicts = verdicts
+        self.version += 1
+        self._failure.clear()
+        self._node_value.clear()
+        self._node_states.clear()
+
+    # ---- pieces ----------------------------------------------------------------------------------
+
+    def goal_failure(self, goal: Goal) -> str:
+        if goal not in self._failure:
+            self._failure[goal] = edge_goal_failure(goal, self.tracker, self.verdicts)
+        return self._failure[goal]
+
+    def utility(self, goal: Goal) -> float:
+        """u(g) = R(g) + novel(g) of a tracked goal; an untracked conjunction takes its most useful tracked sub-goal's."""
+        u = self.tracker.utility()
+        if goal in self.tracker:
+            return float(u[self.tracker.index(goal)])
+        subs = [float(u[k]) for k, h in enumerate(self.tracker.goals) if sub_goal(h, goal)]
+        return max(subs, default=0.0)
+
+    def _value_batch(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]] | None = None) -> np.ndarray:
+        """(len(goals),) mean V_seek over the rows of `obs` for each goal.
+
+        labels: each row's label; with `strengthen_goals`, each row is valued for the goal the
+        low-level policy would pursue from there (`ltlx.explorer.goal_stats.strengthen`).
+        """
+        out = np.zeros(len(goals))
+        if self.rules.strengthen_goals and labels is not None:
+            return self._value_batch_strengthened(obs, goals, labels)
+        critic_goals = []
+        for j, g in enumerate(goals):
+            v = self.gvf_values(obs, g) if self.gvf_values is not None else None
+            if v is None:
+                critic_goals.append(j)
+            else:
+                out[j] = float(np.mean(v))
+        if critic_goals:
+            n = len(obs)
+            vecs = self.layout.encode_many(goals[j] for j in critic_goals)
+            tiled_obs = np.concatenate([obs] * len(critic_goals))
+            tiled_goals = np.repeat(vecs, n, axis=0)
+            v = self.values(tiled_obs, tiled_goals).reshape(len(critic_goals), n).mean(axis=1)
+            out[critic_goals] = v
+        return out
+
+    def _value_batch_strengthened(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]]) -> np.ndarray:
+        space = self.layout.space
+        rows = [strengthen(g, lab, space) for g in goals for lab in labels]
+        n = len(obs)
+        if self.gvf_values is not None:
+            out = np.zeros(len(rows))
+            for j, g in enumerate(rows):
+                v = self.gvf_values(obs[j % n : j % n + 1], g)
+                out[j] = float(v[0]) if v is not None else float(self.values(obs[j % n : j % n + 1], self.layout.encode_many([g]))[0])
+            return out.reshape(len(goals), n).mean(axis=1)
+        v = self.values(np.concatenate([obs] * len(goals)), self.layout.encode_many(rows))
+        return v.reshape(len(goals), n).mean(axis=1)
+
+    def _states(self, node: TaskNode) -> tuple[np.ndarray, list[frozenset[str]]] | None:
+        if node.label_cubes not in self._node_states:
+            self._node_states[node.label_cubes] = self.memory.labelled_states_for(node.label_cubes, self.rules.states_per_node)
+        return self._node_states[node.label_cubes]
+
+    def _node_values(self, node: TaskNode, goals: list[Goal]) -> dict[Goal, tuple[float, int]]:
+        missing = [g for g in goals if (node.label_cubes, g) not in self._node_value]
+        if missing:
+            found = self._states(node)
+            if found is None:
+                for g in missing:
+                    self._node_value[(node.label_cubes, g)] = (self.rules.value_floor, 0)
+            else:
+                states, labels = found
+                for g, v in zip(missing, self._value_batch(states, missing, labels), strict=True):
+                    self._node_value[(node.label_cubes, g)] = (float(v), len(states))
+        return {g: self._node_value[(node.label_cubes, g)] for g in goals}
+
+    # ---- the whole graph -------------------------------------------------------------------------
+
+    def annotate(
+        self, compiled: CompiledFormula, current: tuple[int, np.ndarray] | None = None, current_label: frozenset[str] | None = None
+    ) -> Annotation:
+        """Value, weigh and prune every edge goal; `current` = (node, obs) values edges out of the
+        agent's current node at its current state (if current_state_first_edge), whose label is
+        `current_label`."""
+        graph = compiled.task_graph
+        plannable = [e for e in graph.edges if not e.violation]
+        by_src: dict[int, list[Goal]] = {}
+        for e in plannable:
+            for g in e.goals:
+                if not self.goal_failure(g):
+                    by_src.setdefault(e.src, [])
+                    if g not in by_src[e.src]:
+                        by_src[e.src].append(g)
+        values: dict[tuple[int, Goal], tuple[float, int]] = {}
+        for src, goals in by_src.items():
+            if current is not None and self.rules.current_state_first_edge and src == current[0]:
+                obs = np.asarray(current[1])[None]
+                labels = None if current_label is None else [current_label]
+                for g, v in zip(goals, self._value_batch(obs, goals, labels), strict=True):
+                    values[(src, g)] = (float(v), 1)
+            else:
+                for g, vn in self._node_values(graph.node(src), goals).items():
+                    values[(src, g)] = vn
+        infos = []
+        for e in plannable:
+            for g in e.goals:
+                why = self.goal_failure(g)
+                if why:
+                    infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, why, 0))
+                    continue
+                v, n = values[(e.src, g)]
+                u = self.utility(g) if self.rules.weight_rule == "value+utility" else 0.0
+                infos.append(EdgeGoalInfo(e.src, e.dst, g, v, edge_weight(v, u, self.rules), "", n))
+        usable = {(i.src, i.dst) for i in infos if not math.isinf(i.weight)}
+        seen, stack = {graph.initial}, [graph.initial]
+        while stack:
+            n = stack.pop()
+            for src, dst in usable:
+                if src == n and dst not in seen:
+                    seen.add(dst)
+                    stack.append(dst)
+        partial = Annotation(compiled, tuple(infos), frozenset(seen), None)
+        plan = shortest_path(graph, graph.initial, partial.weight)
+        return Annotation(compiled, tuple(infos), frozenset(seen), plan)
+
+    def weigher(
+        self, compiled: CompiledFormula, state_of: Callable[[], tuple[int, np.ndarray, frozenset[str], int]]
+    ) -> Callable[[TaskEdge, Goal], float]:
+        """An EdgeWeight for `Pursuit` that annotates lazily, only when the pursuit (re)plans.
+
+        state_of() -> (the pursuit's node, the agent's current observation and label, a tick that
+        changes whenever they do); one annotation serves every edge of one planning call.
+        """
+        last: list[Any] = [None, None]
+
+        def weigh(edge: TaskEdge, goal: Goal) -> float:
+            node, obs, label, tick = state_of()
+            key = (node, tick, self.version)
+            if last[0] != key:
+                last[0], last[1] = key, self.annotate(compiled, (node, obs), label)
+            return last[1].weight(edge, goal)
+
+        return weigh

@@ -1,0 +1,268 @@
+"""Goal tracking (§3.2): achievement counts N(g), novelty, reward relevance R(g), pursuit success.
+
+Tracked goals start as every single-literal goal the goal space allows — reach(p), reach(!p),
+maintain(p), maintain(!p) for each proposition p — and grow by recombination (conjunctions of
+mastered goals, `ltlx.explorer.recombination`).
+
+A goal's *condition* is the conjunction of all its literals, reach and maintain alike: goal g is
+achieved in state s iff every literal of g holds in s's label (this is also the seek cumulant of
+§3.2). So reach(l) and maintain(l) have the same counts and GVFs; they differ in how they are
+pursued and credited.
+
+- N(g): with count_mode "onset", how often g's condition became true (the first state of an
+  episode counts when it holds); with "step", in how many visited states it held.
+- novel(g) = 1 / N(g) (1 while N(g) = 0; such goals are unobserved, hence implausible anyway).
+- R(g): the mean extrinsic env reward summed over the goal segments in which g was actively pursued.
+- Pursuit success: when the low-level policy pursued an edge goal G, every tracked goal h whose
+  reach literals are among G's reach literals and whose maintain literals are among G's maintain
+  literals is credited with h's own outcome on the segment's labels: success iff h's R (§3.1)
+  reached +1 before −1 (a maintain-only h: iff it was never violated in the segment). The last `success_window` outcomes give the recent success rate.
+
+Label patterns (the exact set of true propositions) are counted too, so `condition_observed`
+answers N > 0 for *any* conjunction, tracked or not (Figure 2: reach(a) ∧ reach(b) never observed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from ltlx.ltl.formula import ap, to_spot
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, GoalType, goal_reward
+from ltlx.types import Literal
+
+
+def condition(goal: Goal) -> tuple[Literal, ...]:
+    """All literals of `goal`, sorted: the state condition that achieves it."""
+    return tuple(sorted(goal.reach + goal.maintain))
+
+
+def condition_holds(cond: Iterable[Literal], label: Iterable[str]) -> bool:
+    true = set(label)
+    return all((p in true) == v for p, v in cond)
+
+
+def sub_goal(h: Goal, g: Goal) -> bool:
+    """h's reach literals ⊆ g's reach literals and h's maintain literals ⊆ g's maintain literals."""
+    return set(h.reach) <= set(g.reach) and set(h.maintain) <= set(g.maintain)
+
+
+def sub_condition(h: Goal, g: Goal) -> bool:
+    """Every literal of h's condition is a literal of g's condition."""
+    return set(condition(h)) <= set(condition(g))
+
+
+def strengthen(goal: Goal, label: Iterable[str], space: GoalSpace) -> Goal:
+    """`goal` with every reach literal that already holds in `label` turned into a maintain literal
+    (where the goal space has that maintain type).
+
+    The result is a sufficient condition for the original: keeping a literal that holds now
+    makes it hold at the end. Table 1 gives reach(!b) wherever the self-loop leaves b free and
+    the out-edge needs !b, so edge goals often carry several reach literals of which all but one
+    hold already; hindsight relabelling only ever produces one reach literal plus maintain
+    literals, so the strengthened goal is the one the low-level policy has learned.
+    """
+    true = set(label)
+    keep, moved = [], []
+    for p, v in goal.reach:
+        kind = GoalType.MAINTAIN_POS if v else GoalType.MAINTAIN_NEG
+        (moved if (p in true) == v and kind in space.types else keep).append((p, v))
+    if not moved:
+        return goal
+    return Goal.of(reach=keep, maintain=list(goal.maintain) + moved)
+
+
+def single_literal_goals(layout: GoalLayout) -> list[Goal]:
+    """Every one-literal goal of the goal space, in goal-vector slot order."""
+    goals = []
+    for p in layout.propositions:
+        for t in layout.types:
+            value = t in (GoalType.REACH_POS, GoalType.MAINTAIN_POS)
+            if t in (GoalType.REACH_POS, GoalType.REACH_NEG):
+                goals.append(Goal.of(reach={p: value}))
+            else:
+                goals.append(Goal.of(maintain={p: value}))
+    return goals
+
+
+class GoalTracker:
+    """Statistics of every tracked goal; all updates are vectorised over sub-envs."""
+
+    def __init__(self, layout: GoalLayout, *, count_mode: str = "onset", success_window: int = 20) -> None:
+        if count_mode not in ("onset", "step"):
+            raise ValueError(f"count_mode must be 'onset' or 'step', got {count_mode!r}")
+        self.layout = layout
+        self.count_mode = count_mode
+        self.success_window = success_window
+        self.goals: list[Goal] = []
+        self.recombined: list[bool] = []
+        self._index: dict[Goal, int] = {}
+        num_props = len(layout.propositions)
+        self._pos = np.zeros((0, num_props), dtype=np.float32)
+        self._neg = np.zeros((0, num_props), dtype=np.float32)
+        self._size = np.zeros(0, dtype=np.float32)
+        self.counts = np.zeros(0, dtype=np.int64)
+        self.reward_sum = np.zeros(0, dtype=np.float64)
+        self.pursuits = np.zeros(0, dtype=np.int64)
+        self.recent: list[list[int]] = []
+        self.pattern_counts: dict[int, int] = {}
+        self.steps_observed = 0
+        for g in single_literal_goals(layout):
+            self.add(g, recombined=False)
+
+    # ---- membership ------------------------------------------------------------------------------
+
+    def __len__(self) -> int:
+        return len(self.goals)
+
+    def __contains__(self, goal: Goal) -> bool:
+        return goal in self._index
+
+    def index(self, goal: Goal) -> int:
+        return self._index[goal]
+
+    def add(self, goal: Goal, *, recombined: bool = True) -> bool:
+        """Start tracking `goal` (False if it already is). New goals start with N(g) = 0."""
+        if goal in self._index:
+            return False
+        if not goal.fits(self.layout.space):
+            raise ValueError(f"{goal} does not fit goal space {self.layout.space.value!r}")
+        props = self.layout.propositions
+        pos = np.zeros(len(props), dtype=np.float32)
+        neg = np.zeros(len(props), dtype=np.float32)
+        for p, v in condition(goal):
+            (pos if v else neg)[props.index(p)] = 1.0
+        self._index[goal] = len(self.goals)
+        self.goals.append(goal)
+        self.recombined.append(recombined)
+        self._pos = np.vstack([self._pos, pos])
+        self._neg = np.vstack([self._neg, neg])
+        self._size = np.append(self._size, pos.sum())
+        self.counts = np.append(self.counts, 0)
+        self.reward_sum = np.append(self.reward_sum, 0.0)
+        self.pursuits = np.append(self.pursuits, 0)
+        self.recent.append([])
+        return True
+
+    # ---- achievement -----------------------------------------------------------------------------
+
+    def achieved(self, labels: np.ndarray) -> np.ndarray:
+        """bool (..., G): each tracked goal's condition holds in each label (bool (..., P))."""
+        lab = np.asarray(labels, dtype=np.float32)
+        return (lab @ self._pos.T == self._size) & (lab @ self._neg.T == 0)
+
+    def observe(self, labels: np.ndarray, previous: np.ndarray | None = None) -> None:
+        """Count the labels (bool (N, P)) of N newly visited states.
+
+        previous: the labels of the states they were reached from, (N, P), with rows of NaN-free
+        bools; pass None for first states of episodes (every goal that holds counts as an onset).
+        """
+        labels = np.asarray(labels, dtype=bool)
+        now = self.achieved(labels)
+        if self.count_mode == "onset" and previous is not None:
+            now = now & ~self.achieved(np.asarray(previous, dtype=bool))
+        self.counts += now.sum(axis=0)
+        codes = labels.astype(np.int64) @ (1 << np.arange(labels.shape[1], dtype=np.int64))
+        for code in codes.tolist():
+            self.pattern_counts[code] = self.pattern_counts.get(code, 0) + 1
+        self.steps_observed += len(labels)
+
+    def condition_observed(self, goal: Goal) -> bool:
+        """Some visited state's label satisfied `goal`'s condition (any conjunction, tracked or not)."""
+        props = self.layout.propositions
+        want_true = sum(1 << props.index(p) for p, v in condition(goal) if v)
+        want_false = sum(1 << props.index(p) for p, v in condition(goal) if not v)
+        return any((code & want_true) == want_true and not code & want_false for code in self.pattern_counts)
+
+    # ---- pursuit ---------------------------------------------------------------------------------
+
+    def record_pursuit(self, pursued: Goal, labels: np.ndarray, extrinsic_return: float) -> list[int]:
+        """Credit a finished goal segment (labels bool (T, P) of the reached states) to every tracked
+        sub-goal of `pursued`; returns the indices credited."""
+        labels = np.asarray(labels, dtype=bool)
+        credited = [k for k, h in enumerate(self.goals) if sub_goal(h, pursued)]
+        if not credited or len(labels) == 0:
+            return []
+        vecs = self.layout.encode_many(self.goals[k] for k in credited)
+        reward, _ = goal_reward(labels[:, None, :], vecs[None, :, :], self.layout)  # (T, K)
+        nonzero = reward != 0
+        first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), -1)
+        for j, k in enumerate(credited):
+            if self.goals[k].reach:
+                success = int(first[j] >= 0 and reward[first[j], j] > 0)
+            else:  # a maintain-only goal succeeds when it held over the whole segment
+                success = int(not (reward[:, j] < 0).any())
+            self.recent[k].append(success)
+            del self.recent[k][: -self.success_window]
+            self.pursuits[k] += 1
+            self.reward_sum[k] += extrinsic_return
+        return credited
+
+    # ---- derived statistics ----------------------------------------------------------------------
+
+    def novelty(self) -> np.ndarray:
+        """novel(g) = 1 / N(g); 1 where N(g) = 0."""
+        return 1.0 / np.maximum(self.counts, 1).astype(np.float64)
+
+    def mean_reward(self) -> np.ndarray:
+        """R(g): mean extrinsic return of the segments pursuing g (0 if never pursued)."""
+        return np.where(self.pursuits > 0, self.reward_sum / np.maximum(self.pursuits, 1), 0.0)
+
+    def utility(self) -> np.ndarray:
+        """u(g) = R(g) + novel(g) (§3.2)."""
+        return self.mean_reward() + self.novelty()
+
+    def success_rate(self) -> np.ndarray:
+        """Recent pursuit success rate (NaN if never pursued)."""
+        return np.array([np.mean(r) if r else np.nan for r in self.recent], dtype=np.float64)
+
+    def attempts(self) -> np.ndarray:
+        """Pursuits in the recent window."""
+        return np.array([len(r) for r in self.recent], dtype=np.int64)
+
+    def fraction_holding(self) -> np.ndarray:
+        """Share of visited states whose label satisfies each goal (from the label-pattern counts)."""
+        if not self.pattern_counts:
+            return np.zeros(len(self.goals))
+        codes = np.array(list(self.pattern_counts), dtype=np.int64)
+        weights = np.array(list(self.pattern_counts.values()), dtype=np.float64)
+        bits = ((codes[:, None] >> np.arange(len(self.layout.propositions))) & 1).astype(bool)
+        return (self.achieved(bits) * weights[:, None]).sum(axis=0) / weights.sum()
+
+    # ---- checkpointing ---------------------------------------------------------------------------
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "goals": [[list(map(list, g.reach)), list(map(list, g.maintain))] for g in self.goals],
+            "recombined": list(self.recombined),
+            "counts": self.counts.tolist(),
+            "reward_sum": self.reward_sum.tolist(),
+            "pursuits": self.pursuits.tolist(),
+            "recent": [list(r) for r in self.recent],
+            "pattern_codes": list(self.pattern_counts),
+            "pattern_values": list(self.pattern_counts.values()),
+            "steps_observed": self.steps_observed,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        goals = [Goal.of(reach=[tuple(x) for x in r], maintain=[tuple(x) for x in m]) for r, m in state["goals"]]
+        for g, rec in zip(goals, state["recombined"], strict=True):
+            self.add(g, recombined=bool(rec))
+        order = [self._index[g] for g in goals]
+        if order != list(range(len(goals))):
+            raise ValueError("tracked goals in the checkpoint do not start with this goal space's single literals")
+        self.counts = np.array(state["counts"], dtype=np.int64)
+        self.reward_sum = np.array(state["reward_sum"], dtype=np.float64)
+        self.pursuits = np.array(state["pursuits"], dtype=np.int64)
+        self.recent = [list(map(int, r)) for r in state["recent"]]
+        self.pattern_counts = {int(c): int(v) for c, v in zip(state["pattern_codes"], state["pattern_values"], strict=True)}
+        self.steps_observed = int(state["steps_observed"])
+
+
+def goal_text(goal: Goal) -> str:
+    """The goal's condition as a propositional formula in Spot syntax (for filling templates);
+    propositions Spot would read as operators (ZoneEnv's W, R) are quoted."""
+    parts = [to_spot(ap(p)) if v else "!" + to_spot(ap(p)) for p, v in condition(goal)]
+    return " & ".join(parts) if parts else "true"

@@ -1,0 +1,184 @@
+"""Hypothesis sampling (§3.2 "Generating desirable LTL tasks", Appendix B Algorithm 3, B.1 templates).
+
+1. Candidates are the plausible tracked goals with at least one reach literal; p(g) ∝ u(g) =
+   R(g) + novel(g) (negative utilities count as 0; all-zero utilities give a uniform draw).
+2. Goals are drawn without replacement while Σ_{g ∈ G} novel(g) < novel_max and |G| < l_max
+   (Algorithm 3's inner loop, so at least one goal is drawn).
+3. A configured template of arity |G| is chosen uniformly and filled with the goals' conditions in
+   the order drawn (a conjunction such as `w & !j` for a recombined goal); if no template has that
+   arity, the largest smaller arity is used with the first goals drawn.
+4. The formula is compiled, its task graph pruned and weighted (`EdgeEvaluator.annotate`); the
+   attempt succeeds when a path from the initial node to a goal node survives. Otherwise the whole
+   draw is repeated, up to `max_resamples` attempts.
+
+At run time `pick_best` takes `queue_pick` (5) hypotheses from the queue and pursues the one whose
+first planned edge, from the agent's current state, has the highest value v.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ltlx.explorer.edge_values import Annotation, EdgeEvaluator
+from ltlx.explorer.goal_stats import GoalTracker, goal_text
+from ltlx.explorer.plausibility import Verdict
+from ltlx.ltl.formula import ap, to_spot
+from ltlx.ltl.templates import TEMPLATES, Template
+from ltlx.taskgraph.compile import CompiledFormula, compile_formula
+from ltlx.taskgraph.goals import Goal, GoalLayout
+
+
+@dataclass(frozen=True, slots=True)
+class Hypothesis:
+    id: int
+    formula: str
+    template: str
+    goals: tuple[Goal, ...]
+    compiled: CompiledFormula
+    step: int
+    """Env step at which it was sampled."""
+    attempts: int
+    """Draws it took (1 = the first draw had a path)."""
+    pruned_edges: int
+    fallback: bool = False
+    """F(p) for a proposition p false now, drawn uniformly: used when sampling found nothing."""
+
+    @property
+    def nodes(self) -> int:
+        return len(self.compiled.task_graph.nodes)
+
+    @property
+    def edges(self) -> int:
+        return len(self.compiled.task_graph.edges)
+
+
+def sampling_probabilities(utility: np.ndarray) -> np.ndarray:
+    """p(g) = u(g) / Σ u(g′) over the given goals, with u clipped at 0 (uniform if all are 0)."""
+    u = np.clip(np.asarray(utility, dtype=np.float64), 0.0, None)
+    total = u.sum()
+    return u / total if total > 0 else np.full(len(u), 1.0 / max(len(u), 1))
+
+
+def draw_goals(probabilities: np.ndarray, novelty: np.ndarray, novel_max: float, l_max: int, rng: np.random.Generator) -> list[int]:
+    """Algorithm 3's inner loop: indices drawn ∝ p without replacement until the budget is spent."""
+    p = np.asarray(probabilities, dtype=np.float64).copy()
+    chosen: list[int] = []
+    while len(chosen) < l_max and float(np.sum(novelty[chosen])) < novel_max and p.sum() > 0:
+        k = int(rng.choice(len(p), p=p / p.sum()))
+        chosen.append(k)
+        p[k] = 0.0
+    return chosen
+
+
+def choose_template(templates: Sequence[Template], num_goals: int, rng: np.random.Generator) -> Template | None:
+    """A template of arity num_goals (uniformly), else of the largest smaller arity, else None."""
+    arities = sorted({t.arity for t in templates if t.arity <= num_goals})
+    if not arities:
+        return None
+    options = [t for t in templates if t.arity == arities[-1]]
+    return options[int(rng.integers(len(options)))]
+
+
+class HypothesisSampler:
+    def __init__(
+        self,
+        *,
+        layout: GoalLayout,
+        templates: Sequence[str],
+        novel_max: float,
+        l_max: int,
+        max_resamples: int,
+        use_cache: bool = True,
+    ) -> None:
+        self.layout = layout
+        self.templates = [TEMPLATES[t] for t in templates]
+        self.novel_max = novel_max
+        self.l_max = l_max
+        self.max_resamples = max_resamples
+        self.use_cache = use_cache
+        self.attempts_total = 0
+        self.compile_failures = 0
+
+    def compile(self, text: str) -> CompiledFormula:
+        return compile_formula(text, self.layout.space, propositions=self.layout.propositions, use_cache=self.use_cache)
+
+    def candidates(self, tracker: GoalTracker, verdicts: dict[Goal, Verdict]) -> list[int]:
+        return [
+            k for k, g in enumerate(tracker.goals)
+            if g.reach and (g not in verdicts or verdicts[g].plausible) and tracker.counts[k] > 0
+        ]  # fmt: skip
+
+    def sample(
+        self, tracker: GoalTracker, verdicts: dict[Goal, Verdict], evaluator: EdgeEvaluator, rng: np.random.Generator, *, step: int, hyp_id: int
+    ) -> tuple[Hypothesis | None, Annotation | None]:
+        """One hypothesis with a path from the initial node to a goal node, or (None, None)."""
+        cands = self.candidates(tracker, verdicts)
+        if not cands:
+            return None, None
+        probs = sampling_probabilities(tracker.utility()[cands])
+        novelty = tracker.novelty()[cands]
+        for attempt in range(1, self.max_resamples + 1):
+            self.attempts_total += 1
+            drawn = draw_goals(probs, novelty, self.novel_max, self.l_max, rng)
+            template = choose_template(self.templates, len(drawn), rng)
+            if template is None:
+                continue
+            goals = tuple(tracker.goals[cands[k]] for k in drawn[: template.arity])
+            text = template.fill([goal_text(g) for g in goals])
+            try:
+                compiled = self.compile(text)
+            except ValueError:
+                self.compile_failures += 1
+                continue
+            ann = evaluator.annotate(compiled)
+            if ann.plan is None:
+                continue
+            hyp = Hypothesis(
+                id=hyp_id, formula=text, template=template.name, goals=goals, compiled=compiled, step=step,
+                attempts=attempt, pruned_edges=len(ann.pruned_edges()),
+            )  # fmt: skip
+            return hyp, ann
+        return None, None
+
+    def fallback(self, label: np.ndarray, rng: np.random.Generator, *, step: int, hyp_id: int) -> Hypothesis:
+        """F(p) for a proposition p false in `label` (bool (P,)), drawn uniformly (any p if all hold)."""
+        props = self.layout.propositions
+        free = [p for p, v in zip(props, np.asarray(label, dtype=bool), strict=True) if not v] or list(props)
+        p = free[int(rng.integers(len(free)))]
+        text = TEMPLATES["sequence-1"].fill([to_spot(ap(p))])
+        compiled = self.compile(text)
+        return Hypothesis(
+            id=hyp_id, formula=text, template="sequence-1", goals=(Goal.of(reach={p: True}),), compiled=compiled,
+            step=step, attempts=0, pruned_edges=0, fallback=True,
+        )  # fmt: skip
+
+
+class HypothesisQueue:
+    """FIFO of sampled hypotheses waiting to be pursued."""
+
+    def __init__(self) -> None:
+        self.items: deque[Hypothesis] = deque()
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def push(self, hyp: Hypothesis) -> None:
+        self.items.append(hyp)
+
+    def take(self, k: int) -> list[Hypothesis]:
+        return [self.items.popleft() for _ in range(min(k, len(self.items)))]
+
+
+def pick_best(candidates: Sequence[Hypothesis], first_edge_value: Callable[[Hypothesis], float | None]) -> int | None:
+    """Index of the candidate whose first planned edge has the highest value (None if none has a plan);
+    ties go to the earliest in the queue."""
+    best, best_value = None, -np.inf
+    for i, h in enumerate(candidates):
+        v = first_edge_value(h)
+        if v is not None and v > best_value:
+            best, best_value = i, v
+    return best

@@ -1,0 +1,138 @@
+"""Plausibility of goals and edge goals (§3.2 "Goal Pruning", Algorithm 2's pruning step).
+
+A tracked goal g is plausible when it is
+
+- observed:     N(g) > 0;
+- reachable:    max over sampled buffer states of V_seek(s, g) > τ1;
+- controllable: on gap(g) = E_s[V_seek(s, g)] − E_s[−V_avoid(s, g)] (s over the same states):
+                gap(g) > τ2 by default ("gap-above"), or gap(g) < τ2 as the paper prints it
+                ("as-printed"; with V_avoid ≤ 0, a goal the agent is forced into whether it seeks
+                it or not has gap ≈ 0, so the printed inequality would keep exactly those).
+
+Before the first LSPI fit (and for goals recombined since the last fit) reachability and
+controllability are unknown and do not prune.
+
+An edge goal G (a conjunction of reach and maintain literals) is implausible when its whole
+condition was never observed (from label-pattern counts, so any conjunction can be checked), or
+when some tracked goal whose condition is part of G's is unobserved, unreachable, or
+uncontrollable without being *passive* — holding in at least `passive_fraction` of visited states
+(reach(!J), maintain(!Y)): such a goal needs no control to be satisfied, so it is kept out of
+hypotheses but does not prune edges.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ltlx.explorer.goal_stats import GoalTracker, condition, sub_condition
+from ltlx.taskgraph.goals import Goal
+
+
+@dataclass(frozen=True, slots=True)
+class GvfSummary:
+    """What one LSPI fit says about each goal it covered, over the fit's sampled states."""
+
+    step: int
+    reach_value: Mapping[Goal, float]
+    """max_s V_seek(s, g)."""
+    seek_mean: Mapping[Goal, float]
+    """E_s[V_seek(s, g)]."""
+    forced_mean: Mapping[Goal, float]
+    """E_s[−V_avoid(s, g)]."""
+
+    @staticmethod
+    def from_values(step: int, goals: Sequence[Goal], v_seek: np.ndarray, v_avoid: np.ndarray) -> GvfSummary:
+        """v_seek, v_avoid: (n, G) values at n sampled states (clipped to [0, 1] and [-1, 0] here)."""
+        seek = np.clip(v_seek, 0.0, 1.0)
+        forced = -np.clip(v_avoid, -1.0, 0.0)
+        return GvfSummary(
+            step=step,
+            reach_value={g: float(seek[:, k].max()) for k, g in enumerate(goals)},
+            seek_mean={g: float(seek[:, k].mean()) for k, g in enumerate(goals)},
+            forced_mean={g: float(forced[:, k].mean()) for k, g in enumerate(goals)},
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    goal: Goal
+    count: int
+    observed: bool
+    reachable: bool | None
+    """None: no GVF for this goal yet."""
+    controllable: bool | None
+    passive: bool
+    reach_value: float
+    gap: float
+
+    @property
+    def plausible(self) -> bool:
+        """All three criteria (unknown ones pass): may enter hypotheses and recombination."""
+        return self.observed and self.reachable is not False and self.controllable is not False
+
+    @property
+    def edge_ok(self) -> bool:
+        """Does not prune an edge whose goal contains it (passive goals need no control)."""
+        return self.observed and self.reachable is not False and (self.controllable is not False or self.passive)
+
+    def failure(self, for_edge: bool) -> str:
+        """Why it is implausible ('' if it is not)."""
+        if not self.observed:
+            return f"{self.goal} unobserved (N = 0)"
+        if self.reachable is False:
+            return f"{self.goal} unreachable (max V_seek {self.reach_value:.3f})"
+        if self.controllable is False and not (for_edge and self.passive):
+            return f"{self.goal} uncontrollable (gap {self.gap:.3f})"
+        return ""
+
+
+@dataclass(frozen=True, slots=True)
+class PlausibilityRules:
+    tau_reachable: float
+    tau_controllable: float
+    controllable_rule: str = "gap-above"
+    passive_fraction: float = 0.5
+
+
+def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityRules) -> dict[Goal, Verdict]:
+    """A verdict for every tracked goal."""
+    holding = tracker.fraction_holding()
+    verdicts = {}
+    for k, g in enumerate(tracker.goals):
+        reachable = controllable = None
+        reach_value = gap = float("nan")
+        if summary is not None and g in summary.reach_value:
+            reach_value = summary.reach_value[g]
+            gap = summary.seek_mean[g] - summary.forced_mean[g]
+            reachable = reach_value > rules.tau_reachable
+            if rules.controllable_rule == "as-printed":
+                controllable = gap < rules.tau_controllable
+            else:
+                controllable = gap > rules.tau_controllable
+        verdicts[g] = Verdict(
+            goal=g,
+            count=int(tracker.counts[k]),
+            observed=bool(tracker.counts[k] > 0),
+            reachable=reachable,
+            controllable=controllable,
+            passive=bool(holding[k] >= rules.passive_fraction),
+            reach_value=reach_value,
+            gap=gap,
+        )
+    return verdicts
+
+
+def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, Verdict]) -> str:
+    """Why edge goal `goal` is implausible, or '' if it is plausible."""
+    if not tracker.condition_observed(goal):
+        lits = " & ".join(p if v else f"!{p}" for p, v in condition(goal))
+        return f"condition {lits} never observed"
+    for h, verdict in verdicts.items():
+        if sub_condition(h, goal):
+            why = verdict.failure(for_edge=True)
+            if why:
+                return why
+    return ""

@@ -1,0 +1,88 @@
+"""The pure pieces of SAC and Double DQN: targets cut bootstrapping on termination only, and the networks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from torch import distributions as D
+
+from ltlx.agents.dqn import DQNConfig, double_q_target, epsilon_at, make_dqn
+from ltlx.agents.networks import CNNEncoder, SquashedGaussianActor
+from ltlx.agents.sac import alpha_loss, polyak_update, soft_td_target
+
+
+def test_double_q_target_bootstraps_truncated_and_stops_at_terminal() -> None:
+    reward = torch.tensor([0.0, 1.0, -1.0, 0.0])
+    terminal = torch.tensor([False, True, True, False])  # row 3 is a time-limit truncation: not terminal
+    online = torch.tensor([[0.1, 0.9], [0.5, 0.0], [0.3, 0.2], [0.8, 0.2]])
+    target_q = torch.tensor([[0.4, 0.6], [7.0, 7.0], [7.0, 7.0], [0.3, 0.9]])
+    out = double_q_target(reward, terminal, online, target_q, gamma=0.9, bounds=(-1.0, 1.0))
+    # Double DQN: the online net picks the action (1, -, -, 0), the target net values it.
+    torch.testing.assert_close(out, torch.tensor([0.9 * 0.6, 1.0, -1.0, 0.9 * 0.3]))
+
+
+def test_double_q_target_is_clipped_to_the_return_range() -> None:
+    out = double_q_target(
+        torch.tensor([0.0, 0.0]), torch.tensor([False, False]), torch.tensor([[5.0], [-5.0]]),
+        torch.tensor([[5.0], [-5.0]]), gamma=0.9, bounds=(-1.0, 1.0),
+    )
+    torch.testing.assert_close(out, torch.tensor([1.0, -1.0]))
+
+
+def test_soft_td_target_uses_min_q_and_entropy_only_when_not_terminal() -> None:
+    out = soft_td_target(
+        reward=torch.tensor([0.0, 1.0]), terminal=torch.tensor([False, True]),
+        next_q1=torch.tensor([0.5, 3.0]), next_q2=torch.tensor([0.4, 3.0]),
+        next_log_prob=torch.tensor([-1.0, -1.0]), alpha=torch.tensor(0.1), gamma=0.9,
+    )
+    torch.testing.assert_close(out, torch.tensor([0.9 * (0.4 + 0.1), 1.0]))
+
+
+def test_alpha_loss_raises_alpha_when_entropy_is_below_target() -> None:
+    log_alpha = torch.zeros((), requires_grad=True)
+    # log π = 3 means entropy ≈ -3, below a target of -1: the gradient step must increase α.
+    alpha_loss(log_alpha, torch.full((8,), 3.0), target_entropy=-1.0).backward()
+    assert log_alpha.grad is not None and log_alpha.grad.item() < 0
+
+
+def test_polyak_update_moves_target_by_tau() -> None:
+    source, target = torch.nn.Linear(2, 1), torch.nn.Linear(2, 1)
+    before = target.weight.detach().clone()
+    polyak_update(target, source, tau=0.25)
+    torch.testing.assert_close(target.weight, 0.75 * before + 0.25 * source.weight.detach())
+
+
+def test_squashed_gaussian_log_prob_matches_torch_distributions() -> None:
+    torch.manual_seed(0)
+    actor = SquashedGaussianActor(obs_dim=3, goal_dim=2, action_dim=2, hidden=(16, 16))
+    obs, goal = torch.randn(64, 3), torch.randn(64, 2)
+    action, logp = actor(obs, goal)
+    assert action.abs().max() < 1.0
+    # Recompute the density of the same actions with torch's own tanh-transformed Normal.
+    h = torch.relu(actor.body(torch.cat([obs, goal], -1)))
+    lo, hi = actor.log_std_bounds
+    std = (lo + 0.5 * (hi - lo) * (torch.tanh(actor.log_std(h)) + 1.0)).exp()
+    dist = D.TransformedDistribution(D.Normal(actor.mean(h), std), [D.TanhTransform(cache_size=1)])
+    expected = dist.log_prob(action.clamp(-1 + 1e-6, 1 - 1e-6)).sum(-1)
+    torch.testing.assert_close(logp, expected, atol=2e-3, rtol=1e-3)
+
+
+def test_epsilon_schedule_is_linear_then_flat() -> None:
+    cfg = DQNConfig(eps_start=1.0, eps_end=0.1, eps_decay_steps=100)
+    assert epsilon_at(0, cfg) == 1.0 and math.isclose(epsilon_at(50, cfg), 0.55) and epsilon_at(500, cfg) == pytest.approx(0.1)
+
+
+def test_cnn_q_network_reads_rgb_images() -> None:
+    torch.manual_seed(0)
+    agent = make_dqn((10, 10, 3), goal_dim=6, num_actions=4, config=DQNConfig(encoder="cnn", hidden=(32,)))
+    assert isinstance(agent.q_net.encoder, CNNEncoder)
+    images = torch.zeros(2, 10, 10, 3, dtype=torch.uint8)
+    images[1, 3, 4] = 255  # one pixel differs
+    goal = torch.zeros(2, 6)
+    q = agent.q_net(images, goal)
+    assert q.shape == (2, 4) and not torch.allclose(q[0], q[1])
+    actions = agent.act(images.numpy(), goal.numpy(), explore=False, step=0)
+    assert actions.shape == (2,) and np.isin(actions, np.arange(4)).all()

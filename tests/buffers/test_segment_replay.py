@@ -1,0 +1,221 @@
+"""Hindsight relabelling in the segment buffer: goals come from what happened, R from the injected function."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from ltlx.buffers import RelabelStrategy, ReplayConfig, SegmentReplayBuffer
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
+
+PROPS = ("a", "b", "c", "d")
+
+
+@dataclass
+class Stored:
+    """Ground truth kept by the test: the segment of each absolute index and its labels."""
+
+    seg_of: list[tuple[int, int]]
+    labels: list[frozenset[str]]
+    terminated: list[bool]
+    start_labels: list[frozenset[str]]
+    """The label of each transition's start state s_i."""
+
+
+def _collected_goal(space: GoalSpace) -> Goal:
+    """The goal every stored segment was collected with: reach(a) ∧ maintain(!b) where the space allows it."""
+    return Goal.of(reach={"a": True}, maintain={"b": False} if space.value in ("reach+maintain_neg", "full") else {})
+
+
+def _fill(buffer: SegmentReplayBuffer, rng: np.random.Generator, segments: int, p_true: float = 0.25) -> Stored:
+    truth = Stored([], [], [], [])
+    layout = buffer.layout
+    for _ in range(segments):
+        length = int(rng.integers(1, 12))
+        labels = rng.random((length, len(PROPS))) < p_true
+        start = buffer.total
+        # obs carries the absolute index so tests can tell which transition was sampled
+        obs = np.arange(start, start + length, dtype=np.float32)[:, None]
+        goal = layout.encode(_collected_goal(layout.space))
+        terminated = bool(rng.random() < 0.3)
+        start_label = rng.random(len(PROPS)) < p_true
+        buffer.add_segment(
+            obs=obs, actions=np.zeros((length, 1), np.float32), next_obs=obs + 0.5, labels=labels,
+            start_label=start_label, goal=goal, env_terminated=terminated,
+        )
+        as_set = lambda row: frozenset(p for p, v in zip(PROPS, row, strict=True) if v)  # noqa: E731
+        for t in range(length):
+            truth.seg_of.append((start, start + length))
+            truth.labels.append(as_set(labels[t]))
+            truth.terminated.append(terminated and t == length - 1)
+            truth.start_labels.append(as_set(start_label if t == 0 else labels[t - 1]))
+    return truth
+
+
+def _buffer(
+    space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True
+) -> SegmentReplayBuffer:
+    layout = GoalLayout(PROPS, space)
+    return SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(
+            capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations
+        ),
+    )
+
+
+def _consistent_steps(goal: Goal, i: int, truth: Stored, backwards: bool, violations: bool = False) -> list[int]:
+    """Steps j of i's segment where the goal's reach literals hold and its maintain literals held
+    over i..j (or, with hindsight violations, at i's start state)."""
+    start, end = truth.seg_of[i]
+    found = []
+    for j in range(start if backwards else i, end):
+        reach_ok = all((p in truth.labels[j]) == v for p, v in goal.reach)
+        if violations:
+            maintain_ok = all((p in truth.start_labels[i]) == v for p, v in goal.maintain)
+        else:
+            window = range(i, j + 1) if j >= i else range(0)
+            maintain_ok = all((p in truth.labels[k]) == v for k in window for p, v in goal.maintain)
+        if reach_ok and maintain_ok and (j >= i or not goal.maintain):
+            found.append(j)
+    return found
+
+
+@pytest.mark.parametrize("violations", [True, False])
+@pytest.mark.parametrize("space", list(GoalSpace))
+@pytest.mark.parametrize("strategy", [RelabelStrategy.FUTURE, RelabelStrategy.FINAL, RelabelStrategy.EPISODE])
+def test_relabelled_goals_match_stored_labels_and_reward(space: GoalSpace, strategy: RelabelStrategy, violations: bool) -> None:
+    rng = np.random.default_rng(0)
+    buffer = _buffer(space, strategy, violations=violations)
+    truth = _fill(buffer, rng, segments=200)
+    layout = buffer.layout
+    relabelled_seen = 0
+    for _ in range(20):
+        batch = buffer.sample(64, rng)
+        for b in range(64):
+            i = int(batch.index[b])
+            assert batch.obs[b, 0] == i and batch.next_obs[b, 0] == i + 0.5
+            goal = layout.decode(batch.goal[b])
+            assert goal.fits(space)
+            # R recomputed by hand on the stored label of the reached state
+            expected = goal.reward(truth.labels[i])
+            assert batch.reward[b] == expected
+            assert bool(batch.terminal[b]) == (expected != 0 or truth.terminated[i])
+            if batch.relabelled[b]:
+                relabelled_seen += 1
+                assert len(goal.reach) == 1
+                steps = _consistent_steps(goal, i, truth, strategy is RelabelStrategy.EPISODE, violations)
+                assert steps, f"hindsight goal {goal} was never achieved from step {i}"
+                if not violations:
+                    assert expected >= 0  # window-constant maintain literals are never violated
+            else:
+                assert goal == _collected_goal(space)
+    assert relabelled_seen > 300
+
+
+def test_hindsight_violations_produce_negative_rewards() -> None:
+    rng = np.random.default_rng(7)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.FUTURE, ratio=1.0)
+    _fill(buffer, rng, segments=200)
+    batch = buffer.sample(2000, rng)
+    assert (batch.reward[batch.relabelled] < 0).sum() > 20
+
+
+def test_final_strategy_uses_last_achieved_step_of_segment() -> None:
+    rng = np.random.default_rng(1)
+    buffer = _buffer(GoalSpace.REACH, RelabelStrategy.FINAL, ratio=1.0)
+    truth = _fill(buffer, rng, segments=100)
+    batch = buffer.sample(500, rng)
+    for b in np.flatnonzero(batch.relabelled):
+        i = int(batch.index[b])
+        start, end = truth.seg_of[i]
+        last = max(j for j in range(start, end) if truth.labels[j])
+        (prop, _), = buffer.layout.decode(batch.goal[b]).reach
+        assert prop in truth.labels[last] and last >= i
+
+
+def test_future_relabels_every_offered_transition_that_has_an_achieved_future() -> None:
+    rng = np.random.default_rng(2)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.FUTURE, ratio=1.0)
+    truth = _fill(buffer, rng, segments=100)
+    batch = buffer.sample(1000, rng)
+    for b in range(1000):
+        i = int(batch.index[b])
+        has_future = any(truth.labels[j] for j in range(i, truth.seg_of[i][1]))
+        assert bool(batch.relabelled[b]) == has_future
+
+
+def test_sampling_never_mutates_stored_data() -> None:
+    rng = np.random.default_rng(3)
+    buffer = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE)
+    _fill(buffer, rng, segments=50)
+    before = {k: v.copy() for k, v in buffer._data.items()}
+    for _ in range(10):
+        batch = buffer.sample(128, rng)
+        batch.goal[:] = 7.0  # writing to a batch must not reach the store either
+        batch.obs[:] = -1.0
+    for k, v in buffer._data.items():
+        np.testing.assert_array_equal(v, before[k], err_msg=k)
+
+
+def test_none_strategy_keeps_collected_goals() -> None:
+    rng = np.random.default_rng(4)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.NONE)
+    _fill(buffer, rng, segments=30)
+    batch = buffer.sample(256, rng)
+    assert not batch.relabelled.any()
+    expected = buffer.layout.encode(Goal.of(reach={"a": True}, maintain={"b": False}))
+    np.testing.assert_array_equal(batch.goal, np.broadcast_to(expected, batch.goal.shape))
+
+
+def test_truncation_keeps_bootstrapping_and_termination_stops_it() -> None:
+    layout = GoalLayout(PROPS, GoalSpace.REACH_MAINTAIN_NEG)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.NONE)
+    goal = layout.encode(Goal.of(reach={"a": True}, maintain={"b": False}))
+    nothing, reached, violated = (
+        layout.encode_label(()),
+        layout.encode_label(("a",)),
+        layout.encode_label(("b",)),
+    )
+    one = np.zeros((1, 1), np.float32)
+    # A segment cut by the time limit, one ended by R = 1, one by R = -1, one by the env terminating.
+    for labels, env_terminated in (([nothing], False), ([reached], False), ([violated], False), ([nothing], True)):
+        buffer.add_segment(
+            obs=one, actions=one, next_obs=one, labels=np.array(labels), start_label=nothing, goal=goal,
+            env_terminated=env_terminated,
+        )
+    batch = buffer.sample(200, np.random.default_rng(0))
+    by_index = {int(i): (float(r), bool(t)) for i, r, t in zip(batch.index, batch.reward, batch.terminal, strict=True)}
+    assert by_index == {0: (0.0, False), 1: (1.0, True), 2: (-1.0, True), 3: (0.0, True)}
+
+
+@pytest.mark.parametrize("strategy", [RelabelStrategy.FUTURE, RelabelStrategy.EPISODE])
+def test_ring_overwrite_keeps_relabelling_inside_stored_segments(strategy: RelabelStrategy) -> None:
+    rng = np.random.default_rng(5)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, strategy, capacity=37, violations=False)
+    truth = _fill(buffer, rng, segments=80)
+    assert len(buffer) == 37 and buffer.total > 37
+    for _ in range(20):
+        batch = buffer.sample(64, rng)
+        assert (batch.index >= buffer.total - 37).all() and (batch.index < buffer.total).all()
+        np.testing.assert_array_equal(batch.obs[:, 0], batch.index)
+        for b in np.flatnonzero(batch.relabelled):
+            i = int(batch.index[b])
+            goal = buffer.layout.decode(batch.goal[b])
+            steps = _consistent_steps(goal, i, truth, backwards=strategy is RelabelStrategy.EPISODE)
+            assert any(j >= buffer.total - 37 for j in steps)
+
+
+def test_state_dict_round_trip_samples_identically() -> None:
+    rng = np.random.default_rng(6)
+    buffer = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=50)
+    _fill(buffer, rng, segments=20)
+    copy = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=50)
+    copy.load_state_dict(buffer.state_dict())
+    a, b = buffer.sample(100, np.random.default_rng(9)), copy.sample(100, np.random.default_rng(9))
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)

@@ -1,0 +1,61 @@
+"""`ltlx inspect FORMULA --run RUN_DIR`: tables of plausibility, values, weights, pruning, the path; a drawing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import yaml
+
+from ltlx.cli.app import main
+from ltlx.config.registry import load_registry
+from ltlx.config.run_dir import CONFIG_NAME
+from ltlx.config.strict import to_plain
+from ltlx.train.explore import train_explorer
+
+pytestmark = pytest.mark.spot
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("inspect") / "run"
+    cfg = load_registry().experiment("toy", ["total_steps=800", "env.num_envs=2", "explorer.log_every=400",
+                                             "explorer.refresh_every=200", "explorer.lspi.warmup=200", "agent.learning_starts=100"])  # fmt: skip
+    path.mkdir(parents=True)
+    (path / CONFIG_NAME).write_text(yaml.safe_dump(to_plain(cfg), sort_keys=False))
+    train_explorer(cfg, run_dir=path)
+    return path
+
+
+def test_inspect_shows_goals_edges_pruning_and_the_path(
+    run_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("COLUMNS", "220")  # rich wraps tables to the terminal width
+    out = tmp_path / "graph.png"
+    code = main(["inspect", "!c U (a & (!c U b))", "--run", str(run_dir), "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    assert "reach(a)" in text and "plausible" in text and "max V_seek" in text
+    assert "pruned: condition a & b & !c never observed" in text  # a and b are different cells
+    assert "violation edge" in text and "planned path: " in text and "0 → 2 → 3" in text
+    assert out.is_file() and out.stat().st_size > 10_000 and out.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["inspect", "F x"], "unknown proposition x"),
+        (["inspect", "G a"], "not co-safe"),
+        (["inspect", "F a", "--out", "g.gif"], "unsupported file type"),
+    ],
+)
+def test_inspect_errors(run_dir: Path, capsys: pytest.CaptureFixture[str], argv: list[str], message: str) -> None:
+    code = main([*argv, "--run", str(run_dir)])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+def test_inspect_needs_a_run_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["inspect", "F a", "--run", str(tmp_path)]) == 2
+    assert "is not a run folder" in capsys.readouterr().err

@@ -1,0 +1,70 @@
+"""`ltlx train`: run folders, presets, overrides, resume, and one-line errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from ltlx.cli.app import main
+
+pytestmark = pytest.mark.spot
+TINY = ["--set", "env.num_envs=2", "--set", "explorer.log_every=200", "--set", "explorer.refresh_every=200",
+        "--set", "explorer.lspi.warmup=200", "--set", "agent.learning_starts=100"]  # fmt: skip
+
+
+def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["train", "toy", "--preset", "quick", "--steps", "400", "--seed", "3", "--results", str(tmp_path), "-q", *TINY])
+    out = capsys.readouterr().out.strip().splitlines()
+    assert code == 0
+    run = Path(out[-1])
+    assert run.parent == tmp_path / "runs" / "toy" and run.name.startswith("toy__ltlx__seed3__")
+    config = yaml.safe_load((run / "config.resolved.yaml").read_text())
+    assert config["total_steps"] == 400 and config["seed"] == 3 and config["checkpoint_every"] == 3000  # preset, then --steps
+    assert config["env"]["num_envs"] == 2
+    for name in ("run.json", "metrics.csv", "goals.csv", "hypotheses.csv", "checkpoint.pt", "policy.pt"):
+        assert (run / name).is_file(), name
+    assert pd.read_csv(run / "metrics.csv")["step"].iloc[-1] == 400
+
+    # --resume with more steps continues the same folder
+    code = main(["train", "--resume", str(run), "--steps", "600", "-q"])
+    assert code == 0 and capsys.readouterr().out.strip().splitlines()[-1] == str(run)
+    m = pd.read_csv(run / "metrics.csv")
+    assert m["step"].iloc[-1] == 600 and m["step"].is_unique
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["train", "toy", "--preset", "fast"], "has no preset 'fast' (presets: quick)"),
+        (["train", "toy", "--set", "explorer.tau_reachable=high"], "explorer.tau_reachable: expected a number"),
+        (["train", "toy", "--set", "explorer.count_mode=often"], "count_mode: expected one of onset, step"),
+        (["train", "toy", "--set", "agent.algo=sac"], "agent.algo sac needs a Box action space"),
+        (["train", "nope"], "unknown experiment 'nope'"),
+        (["train"], "name an EXPERIMENT"),
+        (["train", "toy", "--resume", "x"], "only --steps may change it"),
+        (["train", "--resume", "/nonexistent/run"], "is not a run folder"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], message: str) -> None:
+    code = main([*argv, "--results", str(tmp_path), "-q"] if argv[:2] != ["train", "--resume"] else argv)
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def _presets() -> list[tuple[str, str]]:
+    from ltlx.config.registry import load_registry
+
+    reg = load_registry()
+    return [(name, p) for name, exp in sorted(reg.experiments.items()) for p in sorted(exp.presets)]
+
+
+@pytest.mark.parametrize(("experiment", "preset"), _presets())
+def test_every_preset_resolves_to_a_valid_config(experiment: str, preset: str) -> None:
+    from ltlx.cli.train_cmd import resolve_config
+
+    cfg = resolve_config(experiment, preset=preset, overrides=[], seed=None, steps=None, device=None)
+    assert cfg.name == experiment and cfg.total_steps <= 100_000

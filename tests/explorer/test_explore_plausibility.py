@@ -1,0 +1,97 @@
+"""Plausibility filters on crafted statistics, and recombination of mastered goals."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ltlx.explorer.goal_stats import GoalTracker
+from ltlx.explorer.plausibility import GvfSummary, PlausibilityRules, edge_goal_failure, judge
+from ltlx.explorer.recombination import conjoin, mastered, recombine
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+
+LAYOUT = GoalLayout(("a", "b", "c"), GoalSpace.FULL)
+A, B, C = (Goal.of(reach={p: True}) for p in "abc")
+NOT_A = Goal.of(reach={"a": False})
+RULES = PlausibilityRules(tau_reachable=0.2, tau_controllable=0.1)
+
+
+def labels(*rows: str) -> np.ndarray:
+    return np.array([[p in row for p in "abc"] for row in rows], dtype=bool)
+
+
+def tracker_with(*rows: str) -> GoalTracker:
+    t = GoalTracker(LAYOUT)
+    seq = labels(*rows)
+    t.observe(seq[:1], None)
+    t.observe(seq[1:], seq[:-1])
+    return t
+
+
+def summary(values: dict[Goal, tuple[float, float, float]]) -> GvfSummary:
+    """goal -> (max V_seek, mean V_seek, mean forced)."""
+    return GvfSummary(
+        step=1,
+        reach_value={g: v[0] for g, v in values.items()},
+        seek_mean={g: v[1] for g, v in values.items()},
+        forced_mean={g: v[2] for g, v in values.items()},
+    )
+
+
+def test_observed_reachable_controllable() -> None:
+    t = tracker_with("", "a", "", "b", "", "", "", "", "", "")
+    s = summary({A: (0.9, 0.5, 0.0), B: (0.1, 0.05, 0.0), NOT_A: (1.0, 0.99, 0.98), C: (0.9, 0.5, 0.0)})
+    v = judge(t, s, RULES)
+    assert v[A].plausible and v[A].reachable and v[A].controllable
+    assert v[B].observed and v[B].reachable is False and not v[B].plausible  # seen, but max V_seek 0.1 < τ1
+    assert not v[C].observed and not v[C].plausible  # the GVF says reachable, but c was never seen
+    assert v[NOT_A].controllable is False and v[NOT_A].passive  # happens whether sought or avoided
+    assert not v[NOT_A].plausible and v[NOT_A].edge_ok  # kept out of hypotheses, but prunes no edge
+    # Goals without a GVF yet: only "observed" can prune.
+    unknown = judge(t, None, RULES)
+    assert unknown[A].plausible and unknown[A].reachable is None and not unknown[C].plausible
+
+
+def test_as_printed_rule_inverts_the_controllability_test() -> None:
+    t = tracker_with("", "a")
+    s = summary({A: (0.9, 0.5, 0.0), NOT_A: (1.0, 0.99, 0.98)})
+    v = judge(t, s, PlausibilityRules(0.2, 0.1, controllable_rule="as-printed"))
+    assert v[A].controllable is False and v[NOT_A].controllable is True
+
+
+def test_edge_goal_failures_name_the_reason() -> None:
+    t = tracker_with("", "a", "", "b", "", "", "", "")
+    s = summary({A: (0.9, 0.5, 0.0), B: (0.9, 0.5, 0.0), NOT_A: (1.0, 0.99, 0.98), C: (0.9, 0.5, 0.0)})
+    v = judge(t, s, RULES)
+    assert edge_goal_failure(Goal.of(reach={"a": True}, maintain={"b": False}), t, v) == ""
+    assert "never observed" in edge_goal_failure(Goal.of(reach={"a": True, "b": True}), t, v)  # Figure 2
+    assert "unobserved" in edge_goal_failure(Goal.of(reach={"c": True}), t, v) or "never observed" in edge_goal_failure(C, t, v)
+    v2 = judge(t, summary({A: (0.05, 0.01, 0.0)}), RULES)
+    assert "unreachable" in edge_goal_failure(Goal.of(reach={"a": True}, maintain={"c": False}), t, v2)
+
+
+def test_recombination_conjoins_mastered_goals_only() -> None:
+    t = GoalTracker(LAYOUT)
+    keep_b = Goal.of(maintain={"b": False})
+    for _ in range(6):
+        t.record_pursuit(Goal.of(reach={"a": True}, maintain={"b": False}), labels("", "a"), 0.0)
+        t.record_pursuit(C, labels("c"), 0.0)
+        t.record_pursuit(B, labels(""), 0.0)  # never reached: not mastered
+    done = {t.goals[k] for k in mastered(t, tau_mastered=0.7, min_attempts=5)}
+    assert done == {A, keep_b, C}
+    added = recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=2, max_tracked=64)
+    assert set(added) == {Goal.of(reach={"a": True}, maintain={"b": False}), Goal.of(reach={"a": True, "c": True}),
+                          Goal.of(reach={"c": True}, maintain={"b": False})}  # fmt: skip
+    assert all(t.recombined[t.index(g)] for g in added) and all(t.counts[t.index(g)] == 0 for g in added)
+    assert recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=2, max_tracked=64) == []  # nothing new
+    assert conjoin(A, NOT_A) is None
+    assert conjoin(Goal.of(reach={"a": True}), Goal.of(maintain={"a": True})) == A
+
+
+def test_recombination_respects_caps_and_plausibility() -> None:
+    t = GoalTracker(LAYOUT)
+    for _ in range(5):
+        t.record_pursuit(A, labels("a"), 0.0)
+        t.record_pursuit(C, labels("c"), 0.0)
+    assert recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=3, max_tracked=len(t)) == []
+    v = judge(t, summary({C: (0.01, 0.0, 0.0)}), RULES)  # c unreachable (and unobserved)
+    assert recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=3, max_tracked=64, verdicts=v) == []

@@ -1,0 +1,100 @@
+"""The explorer's training loop on the toy grid: outputs, behaviour, exact resume, and (slow) end to end."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+import pytest
+
+from ltlx.config.registry import load_registry
+from ltlx.explorer.policy import load_task_policy
+from ltlx.taskgraph.compile import compile_formula
+from ltlx.train.explore import GOALS_NAME, HYPOTHESES_NAME, METRICS_NAME, run_policy_episodes, train_explorer
+
+pytestmark = pytest.mark.spot
+PROPS = ("a", "b", "c")
+# Sequencing with avoidance, none of them a template the explorer fills (held out).
+HELD_OUT = ["!c U (a & (!c U b))", "!a U (b & (!a U c))", "!b U (c & (!b U a))", "!c U (b & F a)", "!a U c",
+            "!b U (a & (!c U b))", "!a U (c & (!a U b))", "!b U (c & F a)"]  # fmt: skip
+
+
+def toy(*overrides: str):  # noqa: ANN201
+    return load_registry().experiment("toy", list(overrides))
+
+
+SHORT = ("total_steps=2400", "checkpoint_every=1200", "explorer.log_every=400", "explorer.refresh_every=400",
+         "explorer.lspi.warmup=400", "explorer.lspi.every=800", "agent.learning_starts=200", "env.num_envs=4")  # fmt: skip
+
+
+def _steady(path: Path) -> pd.DataFrame:
+    df = pd.read_csv(path)
+    return df[[c for c in df.columns if not c.startswith("time/")]]
+
+
+def test_a_short_run_writes_its_logs_and_judges_goals(tmp_path: Path) -> None:
+    evaluated: list[int] = []
+    result = train_explorer(toy(*SHORT, "eval_every=1200"), run_dir=tmp_path, evaluator=lambda step, policy: evaluated.append(step))
+    assert result.finished and result.steps >= 2400 and evaluated == [0, 1200, 2400]
+    m = pd.read_csv(tmp_path / METRICS_NAME)
+    assert list(m["step"])[:2] == [0, 400] and m["step"].iloc[-1] == result.steps
+    assert m["losses/td"].iloc[1:].notna().all() and (m["explorer/hypotheses_sampled"].diff().iloc[1:] >= 0).all()
+    assert m["time/env_s"].iloc[-1] > 0 and m["time/lspi_s"].iloc[-1] > 0
+    h = pd.read_csv(tmp_path / HYPOTHESES_NAME)
+    assert {"formula", "template", "nodes", "edges", "pursued", "outcome", "satisfied"} <= set(h.columns)
+    assert h["id"].is_unique and (h["pursued"] == 1).sum() > 10
+    assert set(h["outcome"]) <= {"accepted", "violated", "no_plan", "time_limit", "unpicked", "interrupted", "queued", "env_terminated"}
+    assert (h.loc[h["outcome"] == "accepted", "satisfied"] == 1).all()
+    g = pd.read_csv(tmp_path / GOALS_NAME)
+    last = g[g["step"] == g["step"].max()].set_index("goal")
+    # Every proposition was visited; "not in a" holds almost everywhere, whatever the agent does.
+    assert (last.loc[["reach(a)", "reach(b)", "reach(c)"], "observed"] == 1).all()
+    assert (last.loc[["reach(!a)", "reach(!b)", "reach(!c)"], "passive"] == 1).all()
+    assert (last.loc[["reach(!a)", "reach(!b)", "reach(!c)"], "controllable"] == 0).all()
+    assert (last.loc[["reach(a)", "reach(b)", "reach(c)"], "plausible"] == 1).all()
+    policy = load_task_policy(tmp_path)
+    env = gym.make_vec("ltlx/Toy-v0", num_envs=4)
+    outcomes = run_policy_episodes(env, policy, [compile_formula(f, propositions=PROPS) for f in HELD_OUT[:4]],
+                                   propositions=PROPS, seeds=[5, 6, 7, 8], max_steps=50)  # fmt: skip
+    assert len(outcomes) == 4 and set(outcomes) <= {"accepted", "violated", "no_plan", "timeout"}
+
+
+def test_killed_then_resumed_run_repeats_the_uninterrupted_one(tmp_path: Path) -> None:
+    cfg = toy(*SHORT)
+    train_explorer(cfg, run_dir=tmp_path / "straight")
+
+    class Crash(Exception):
+        pass
+
+    def crash(step: int, status: object) -> None:
+        if step >= 1900:  # mid-chunk 2: rows at 1600 are already written after the checkpoint at 1200
+            raise Crash
+
+    with pytest.raises(Crash):
+        train_explorer(cfg, run_dir=tmp_path / "killed", progress=crash)
+    assert len(pd.read_csv(tmp_path / "killed" / METRICS_NAME)) == 5  # 0, 400, ..., 1600
+    train_explorer(cfg, run_dir=tmp_path / "killed", resume=True)
+    for name in (METRICS_NAME, HYPOTHESES_NAME, GOALS_NAME):
+        pd.testing.assert_frame_equal(_steady(tmp_path / "straight" / name), _steady(tmp_path / "killed" / name))
+
+
+def test_stop_after_a_chunk_and_resume(tmp_path: Path) -> None:
+    cfg = toy(*SHORT)
+    first = train_explorer(cfg, run_dir=tmp_path, stop_after_chunks=1)
+    assert not first.finished and first.steps == 1200
+    second = train_explorer(cfg, run_dir=tmp_path, resume=True)
+    assert second.finished and second.steps == 2400
+    m = pd.read_csv(tmp_path / METRICS_NAME)
+    assert list(m["step"]) == [0, 400, 800, 1200, 1600, 2000, 2400]
+
+
+@pytest.mark.slow
+def test_trained_agent_satisfies_held_out_avoidance_formulas(tmp_path: Path) -> None:
+    train_explorer(toy("total_steps=30000", "checkpoint_every=30000", "agent.updates_per_step=1.0"), run_dir=tmp_path)
+    policy = load_task_policy(tmp_path)
+    env = gym.make_vec("ltlx/Toy-v0", num_envs=8)
+    tasks = [compile_formula(f, propositions=PROPS) for f in HELD_OUT] * 5
+    outcomes = run_policy_episodes(env, policy, tasks, propositions=PROPS, seeds=list(range(1000, 1040)), max_steps=50)
+    assert np.mean([o == "accepted" for o in outcomes]) >= 0.9

@@ -1,0 +1,71 @@
+"""Behavioural learning tests: both learners learn reach-with-maintain goals on the toy envs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from gymnasium.vector import AutoresetMode
+from toy_runs import run_toy
+
+from ltlx.train.lowlevel import LowLevelConfig
+
+RANDOM_POLICY_SUCCESS = 0.2  # the untrained policies' success on the same 100 eval pairs is 0.19
+
+
+@pytest.mark.parametrize(("algo", "updates_per_step"), [("dqn", 1.0), ("sac", 0.5)])
+def test_learner_reaches_095_success_on_reach_with_maintain_goals(tmp_path: Path, algo: str, updates_per_step: float) -> None:
+    cfg = LowLevelConfig(
+        total_steps=15_000, seed=0, batch_size=128, learning_starts=500, updates_per_step=updates_per_step,
+        eval_every=7_500, eval_episodes=100, checkpoint_every=100_000, num_threads=1,
+    )
+    result, _ = run_toy(tmp_path, algo, cfg)
+    df = pd.read_csv(result.metrics_path)
+    assert list(df["step"]) == [0, 7_500, 15_000]
+    assert df["eval/success_rate"].iloc[0] < RANDOM_POLICY_SUCCESS
+    assert result.final_eval["eval/success_rate"] >= 0.95
+    assert result.final_eval["eval/violation_rate"] <= 0.05
+    assert not df.iloc[1:].isna().any().any()
+
+
+def test_same_seed_gives_identical_runs_on_cpu(tmp_path: Path) -> None:
+    cfg = LowLevelConfig(
+        total_steps=1_200, seed=5, batch_size=32, learning_starts=200, updates_per_step=0.5,
+        eval_every=600, eval_episodes=8, checkpoint_every=100_000, num_threads=1,
+    )
+    a, buf_a = run_toy(tmp_path / "a", "sac", cfg)
+    b, buf_b = run_toy(tmp_path / "b", "sac", cfg)
+    da, db = pd.read_csv(a.metrics_path), pd.read_csv(b.metrics_path)
+    keep = [c for c in da.columns if not c.startswith("time/")]
+    pd.testing.assert_frame_equal(da[keep], db[keep])
+    for k in buf_a._data:
+        np.testing.assert_array_equal(buf_a._data[k], buf_b._data[k])
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_collected_segments_never_cross_episode_or_goal_boundaries(tmp_path: Path, mode: AutoresetMode) -> None:
+    cfg = LowLevelConfig(
+        total_steps=600, seed=1, batch_size=32, learning_starts=10_000, eval_every=10_000, eval_episodes=4,
+        checkpoint_every=10_000, num_threads=1,
+    )
+    _, buffer = run_toy(tmp_path, "dqn", cfg, num_envs=3, mode=mode)
+    d, n = buffer._data, len(buffer)
+    assert n >= 600
+    size = 5
+    for i in range(n):
+        # a stored step moves the agent by one cell (the grid wraps); a reset in between would teleport it
+        pos, nxt = d["obs"][i, :2] * size, d["next_obs"][i, :2] * size
+        delta = np.abs(nxt - pos)
+        assert np.minimum(delta, size - delta).sum() == pytest.approx(1.0, abs=1e-4)
+        # the stored label is the label of next_obs: agent cell == proposition cell
+        offsets = d["next_obs"][i, 2:].reshape(3, 2) * size
+        on_prop = np.all(np.abs(offsets) < 0.5 + 1e-5, axis=1)
+        np.testing.assert_array_equal(on_prop, d["label"][i])
+        start, end = d["seg_start"][i], d["seg_end"][i]
+        if i + 1 < end:  # consecutive steps of one segment chain up
+            np.testing.assert_array_equal(d["next_obs"][i], d["obs"][i + 1])
+        # only a segment's last step may end its goal (R != 0)
+        r = buffer.reward_fn(d["label"][i][None], d["goal"][i][None])[0][0]
+        assert r == 0 or i == end - 1, (i, start, end)
