@@ -18,7 +18,7 @@ experiments:
       replay: {capacity: 100000}
       batch_size: 128
       learning_starts: 500
-      updates_per_step: 0.5
+      updates_per_step: 1.0
     explorer:
       edge_step_budget: 25
       refresh_every: 1000

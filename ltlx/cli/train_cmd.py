@@ -9,7 +9,7 @@ import dataclasses
 import json
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +59,30 @@ def resolve_config(
     if config.method != "ltlx":
         raise CliError(f"experiment {experiment!r} runs method {config.method!r}; `ltlx train` trains the ltlx explorer")
     return config
+
+
+def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
+    """The learning-curve hook: every evaluation appends `config.eval_episodes` episodes of the
+    experiment's suite to RUN/eval/<suite>.csv (flushed per row); evaluations already complete in
+    the file (a resumed run) are skipped, so rows are never duplicated."""
+    if config.eval_suite is None:
+        return None
+    from ltlx.eval.evaluate import evaluate_suite, make_eval_env
+    from ltlx.eval.results_csv import EvalCsvWriter, curve_csv_path
+
+    suite = load_registry().suite(config.eval_suite)
+    writer = EvalCsvWriter(curve_csv_path(run_dir, suite.name))
+    env = make_eval_env(suite.env, min(config.env.num_envs, config.eval_episodes), config.env.kwargs)
+
+    def evaluate(env_step: int, policy: Any) -> None:
+        if writer.complete(policy.run, suite.name, env_step, config.eval_episodes):
+            return
+        evaluate_suite(
+            policy, suite, episodes=config.eval_episodes, seed=config.seed, goal_space=config.task_graph.goal_space,
+            env_kwargs=config.env.kwargs, env=env, on_row=writer.append,
+        )  # fmt: skip
+
+    return evaluate
 
 
 class _Display:
@@ -133,12 +157,13 @@ def train_command(
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     console = Console(stderr=True)
     start = 0
+    evaluator = suite_evaluator(config, run_dir)
     try:
         if quiet:
-            train_explorer(config, run_dir=run_dir, resume=resume is not None)
+            train_explorer(config, run_dir=run_dir, resume=resume is not None, evaluator=evaluator)
         else:
             with _Display(config.total_steps, console, start) as display:
-                train_explorer(config, run_dir=run_dir, resume=resume is not None, progress=display)
+                train_explorer(config, run_dir=run_dir, resume=resume is not None, progress=display, evaluator=evaluator)
     except ConfigMismatch as err:
         raise CliError(str(err)) from None
     print(run_dir)

@@ -79,7 +79,11 @@ def load_run_policy(run_dir: str | Path, device: str = "cpu") -> tuple[TaskPolic
     if loader is None:
         known = ", ".join(run_loaders()) or "none"
         raise PolicyLoadError(f"run {run} has method {config.method!r}, which has no policy loader yet (loadable methods: {known})")
-    return _check(loader(run, device), f"the {config.method!r} loader"), config
+    try:
+        policy = loader(run, device)
+    except (FileNotFoundError, ValueError) as err:  # no policy file yet, or not one of ours
+        raise PolicyLoadError(str(err).splitlines()[0]) from None
+    return _check(policy, f"the {config.method!r} loader"), config
 
 
 def scripted_policy(method: str, env_name: str, env_kwargs: Mapping[str, Any] | None = None, seed: int = 0) -> TaskPolicy:

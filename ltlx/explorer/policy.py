@@ -40,7 +40,13 @@ POLICY_FORMAT = "ltlx.policy/1"
 class LtlxTaskPolicy:
     """Plan-and-pursue over any formula's task graph with a trained explorer's values."""
 
-    def __init__(self, explorer: Explorer, *, edge_step_budget: int | None = None) -> None:
+    method = "ltlx"
+
+    def __init__(
+        self, explorer: Explorer, *, edge_step_budget: int | None = None, env_step: int = 0, seed: int = 0, run: str = ""
+    ) -> None:
+        self.env_step, self.seed, self.run = env_step, seed, run
+        """Metadata of the eval protocol: env steps behind the weights, training seed, run folder name."""
         self.explorer = explorer
         self.agent = explorer.agent
         self.layout = explorer.layout
@@ -130,11 +136,14 @@ def explorer_config_from_plain(data: dict[str, Any]) -> ExplorerConfig:
     return ExplorerConfig(**d)
 
 
-def save_policy(path: str | os.PathLike[str], explorer: Explorer, *, spec: dict[str, Any], templates: tuple[str, ...], step: int) -> None:
+def save_policy(
+    path: str | os.PathLike[str], explorer: Explorer, *, spec: dict[str, Any], templates: tuple[str, ...], step: int, seed: int = 0
+) -> None:
     """Write what `load_task_policy` needs, atomically."""
     payload = {
         "format": POLICY_FORMAT,
         "step": step,
+        "seed": seed,
         "spec": spec,
         "agent": explorer.agent.state_dict(),
         "layout": {"propositions": list(explorer.layout.propositions), "space": explorer.layout.space.value},
@@ -169,8 +178,8 @@ def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device
     path = Path(run_dir) / POLICY_NAME
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} has no {POLICY_NAME}: is it an ltlx training run that reached a checkpoint?")
-    explorer, _ = load_explorer(path, device)
-    return LtlxTaskPolicy(explorer)
+    explorer, payload = load_explorer(path, device)
+    return LtlxTaskPolicy(explorer, env_step=int(payload["step"]), seed=int(payload.get("seed", 0)), run=Path(run_dir).name)
 
 
 def _plain(cfg: Any) -> dict[str, Any]:

@@ -262,11 +262,11 @@ def train_explorer(
             "loop": asdict(state),
         }
         save_checkpoint(ckpt_path, payload)
-        save_policy(run_dir / POLICY_NAME, explorer, spec=spec, templates=cfg.task_graph.templates, step=state.step)
+        save_policy(run_dir / POLICY_NAME, explorer, spec=spec, templates=cfg.task_graph.templates, step=state.step, seed=cfg.seed)
 
     def evaluate() -> None:
         if evaluator is not None:
-            evaluator(state.step, LtlxTaskPolicy(explorer))
+            evaluator(state.step, LtlxTaskPolicy(explorer, env_step=state.step, seed=cfg.seed, run=run_dir.name))
         state.last_eval_step = state.step
 
     if state.metric_rows == 0:  # the untrained agent, at step 0

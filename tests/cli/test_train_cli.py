@@ -27,12 +27,18 @@ def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: p
     for name in ("run.json", "metrics.csv", "goals.csv", "hypotheses.csv", "checkpoint.pt", "policy.pt"):
         assert (run / name).is_file(), name
     assert pd.read_csv(run / "metrics.csv")["step"].iloc[-1] == 400
+    # The learning curve: the toy suite evaluated at step 0 and at the end, 20 episodes each.
+    curve = pd.read_csv(run / "eval" / "toy.csv")
+    assert curve.groupby("env_step").size().to_dict() == {0: 20, 400: 20}
+    assert not curve.isna().any().any() and set(curve["method"]) == {"ltlx"} and set(curve["run"]) == {run.name}
 
     # --resume with more steps continues the same folder
     code = main(["train", "--resume", str(run), "--steps", "600", "-q"])
     assert code == 0 and capsys.readouterr().out.strip().splitlines()[-1] == str(run)
     m = pd.read_csv(run / "metrics.csv")
     assert m["step"].iloc[-1] == 600 and m["step"].is_unique
+    curve = pd.read_csv(run / "eval" / "toy.csv")  # resuming appends, never duplicates
+    assert curve.groupby("env_step").size().to_dict() == {0: 20, 400: 20, 600: 20}
 
 
 @pytest.mark.parametrize(
