@@ -103,7 +103,8 @@ def main() -> None:
     agent = make_sac(obs_dim, layout.dim, 2, SACConfig(gamma=0.99, init_alpha=args.alpha, autotune_alpha=args.autotune_alpha), device=args.device)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(2,), action_dtype=np.float32, layout=layout,
-        reward_fn=functools.partial(goal_reward, layout=layout), config=ReplayConfig(capacity=args.steps, hindsight_violations=not args.window_maintain),
+        reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(capacity=args.steps, hindsight_violations=not args.window_maintain),
     )
     start = time.time()
     printed = [0]  # the last 10k-step mark reported

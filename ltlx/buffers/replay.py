@@ -204,10 +204,11 @@ class SegmentReplayBuffer:
         relabelled = np.zeros(batch_size, dtype=bool)
         if self.config.strategy is not RelabelStrategy.NONE:
             offer = rng.random(batch_size) < self.config.relabel_ratio
-            new_goal, ok = self._hindsight(idx[offer], rng)
-            rows = np.flatnonzero(offer)[ok]
-            goal[rows] = new_goal[ok]
-            relabelled[rows] = True
+            if offer.any():  # a small ratio (or 0) may offer no row at all
+                new_goal, ok = self._hindsight(idx[offer], rng)
+                rows = np.flatnonzero(offer)[ok]
+                goal[rows] = new_goal[ok]
+                relabelled[rows] = True
 
         label = d["label"][slot]
         reward, goal_terminal = self.reward_fn(label, goal)

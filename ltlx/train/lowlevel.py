@@ -293,7 +293,6 @@ class CsvLog:
             f.flush()
 
 
-_MetricsCsv = CsvLog  # the name before the explorer shared it
 
 
 def chunk_seeds(seed: int, chunk: int, num_envs: int) -> list[int]:

@@ -38,7 +38,7 @@ from ltlx.ltl.formula import FALSE, TRUE, Formula
 from ltlx.ltl.ltl2action_progression import progress
 from ltlx.ltl.samplers import UntilSampler
 from ltlx.train.checkpoint import load_checkpoint, save_checkpoint
-from ltlx.train.lowlevel import METRICS_NAME, ProgressFn, RunResult, _MetricsCsv, read_labels
+from ltlx.train.lowlevel import METRICS_NAME, CsvLog, ProgressFn, RunResult, read_labels
 from ltlx.train.seeding import configure_torch, restore_rng_state, rng_state, seed_everything
 
 EvaluateFn = Callable[[LTL2ActionTaskPolicy], Mapping[str, float]]
@@ -130,7 +130,7 @@ def train_ltl2action(
         agent.load_state_dict(ckpt["agent"])
         restore_rng_state(ckpt["rng"], np.random.default_rng())
         state = _LoopState(**ckpt["loop"])
-    metrics = _MetricsCsv(run_dir / METRICS_NAME, keep_rows=state.rows)
+    metrics = CsvLog(run_dir / METRICS_NAME, keep_rows=state.rows)
     num_updates = -(-total_steps // ppo.rollout_size)
 
     def policy() -> LTL2ActionTaskPolicy:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from pathlib import Path
 
 import gymnasium as gym
@@ -21,6 +23,7 @@ def _vec() -> gym.vector.VectorEnv:
     return gym.vector.SyncVectorEnv([lambda: gym.make("ltlx/ToyContinuous-v0") for _ in range(4)], autoreset_mode=AutoresetMode.NEXT_STEP)
 
 
+@pytest.mark.slow  # ~20-30 s of training; runs with `bash scripts/test.sh --slow` (CI runs both)
 def test_reach_policy_plus_planning_solves_until_tasks(tmp_path: Path):
     # The toy budget needs hindsight relabelling (GCRL-LTL trains without it; the ZoneEnv default is 0).
     cfg = GCRLConfig(

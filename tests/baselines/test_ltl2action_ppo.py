@@ -53,6 +53,7 @@ SUCCESS_LEVEL = 0.8
 """Deterministic success on 48 fixed `!x U y` toy tasks after 60k steps (≈ 20–30 s on 2 shared cores; 0.875 measured); the untrained policy scores below 0.5."""
 
 
+@pytest.mark.slow  # ~20-30 s of training; runs with `bash scripts/test.sh --slow` (CI runs both)
 def test_learns_until_tasks_on_the_toy_grid(tmp_path: Path):
     untrained = _train(tmp_path / "untrained", 1)  # one update: essentially the initial policy
     before = run_tasks(load_task_policy(tmp_path / "untrained"), "ltlx/Toy-v0", toy_tasks(48, 7))

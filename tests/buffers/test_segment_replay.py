@@ -172,6 +172,17 @@ def test_none_strategy_keeps_collected_goals() -> None:
     np.testing.assert_array_equal(batch.goal, np.broadcast_to(expected, batch.goal.shape))
 
 
+@pytest.mark.parametrize("strategy", [RelabelStrategy.FUTURE, RelabelStrategy.FINAL, RelabelStrategy.EPISODE])
+def test_ratio_zero_offers_no_row_and_keeps_collected_goals(strategy: RelabelStrategy) -> None:
+    rng = np.random.default_rng(5)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, strategy, ratio=0.0)
+    _fill(buffer, rng, segments=10)
+    batch = buffer.sample(64, rng)
+    assert not batch.relabelled.any()
+    expected = buffer.layout.encode(Goal.of(reach={"a": True}, maintain={"b": False}))
+    np.testing.assert_array_equal(batch.goal, np.broadcast_to(expected, batch.goal.shape))
+
+
 def test_truncation_keeps_bootstrapping_and_termination_stops_it() -> None:
     layout = GoalLayout(PROPS, GoalSpace.REACH_MAINTAIN_NEG)
     buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.NONE)
