@@ -14,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from ltlx.cli.errors import CliError
+from ltlx.cli.eval_files import load_suite_rows
 from ltlx.config.registry import Registry, load_registry
 from ltlx.config.run_dir import newest_run
 from ltlx.config.schema import TaskSuite
@@ -23,7 +24,7 @@ from ltlx.eval.evaluate import SuiteCompileError, evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_methods, scripted_policy
 from ltlx.eval.protocol import TaskPolicy
 from ltlx.eval.reference import load_published, published_for_suite
-from ltlx.eval.results_csv import COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, find_eval_csvs, read_eval_csv, read_eval_csvs, write_parquet
+from ltlx.eval.results_csv import COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
 from ltlx.files import write_text_atomic
 from ltlx.taskgraph.goals import GoalSpace
 
@@ -153,27 +154,7 @@ def _evaluate_one(
 def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None, threshold: float, published: bool, out: Path | None, confidence: float) -> None:
     if not paths:
         raise CliError("--compare needs RUN_DIR or CSV arguments, e.g. ltlx eval --compare results/runs/zones/*")
-    files: list[Path] = []
-    for p in paths:
-        try:
-            found = find_eval_csvs(p)
-        except FileNotFoundError as err:
-            raise CliError(str(err)) from None
-        if not found:
-            raise CliError(f"{p}: no evaluation CSV found (a run folder keeps them in eval/<suite>.csv)")
-        files += found
-    try:
-        df = read_eval_csvs(files)
-    except EvalCsvError as err:
-        raise CliError(str(err)) from None
-    suites = sorted(df["suite"].unique())
-    if suite_name is None:
-        if len(suites) != 1:
-            raise CliError(f"the files hold suites {', '.join(suites)}; pick one with --tasks SUITE")
-        suite_name = suites[0]
-    df = df[df["suite"] == suite_name]
-    if df.empty:
-        raise CliError(f"no rows of suite {suite_name!r} in the given files (suites: {', '.join(suites)})")
+    df, suite_name = load_suite_rows(paths, suite_name, "--tasks SUITE")
     budgets = None
     if budgets_text:
         try:

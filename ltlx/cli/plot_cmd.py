@@ -12,10 +12,11 @@ from ltlx.cli.compile_cmd import OUT_SUFFIXES
 from ltlx.cli.compile_cmd import _write_out as write_compiled  # the compile command's drawing, reused
 from ltlx.cli.compiling import compile_or_explain, resolve_env, resolve_goal_space
 from ltlx.cli.errors import CliError
+from ltlx.cli.eval_files import load_suite_rows
 from ltlx.config.registry import load_registry
 from ltlx.config.strict import ConfigError
 from ltlx.eval.aggregate import METRICS
-from ltlx.eval.results_csv import EvalCsvError, find_eval_csvs, read_eval_csvs
+
 from ltlx.files import atomic_path
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
@@ -86,27 +87,7 @@ def plot_command(
         raise CliError(f"unknown metric {unknown[0]!r} (known: {', '.join(METRICS)})")
     if out is not None and out.suffix.lower() not in FIGURE_SUFFIXES:
         raise CliError(f"--out {out}: unsupported figure type; use one of {', '.join(FIGURE_SUFFIXES)}")
-    files: list[Path] = []
-    for p in paths:
-        try:
-            found = find_eval_csvs(p)
-        except FileNotFoundError as err:
-            raise CliError(str(err)) from None
-        if not found:
-            raise CliError(f"{p}: no evaluation CSV found (a run folder keeps its learning curves in eval/<suite>.csv)")
-        files += found
-    try:
-        df = read_eval_csvs(files)
-    except EvalCsvError as err:
-        raise CliError(str(err)) from None
-    suites = sorted(df["suite"].unique())
-    if suite is None:
-        if len(suites) != 1:
-            raise CliError(f"the files hold suites {', '.join(suites) or 'none'}; pick one with --suite")
-        suite = suites[0]
-    df = df[df["suite"] == suite]
-    if df.empty:
-        raise CliError(f"no rows of suite {suite!r} (the files hold: {', '.join(suites)})")
+    df, suite = load_suite_rows(paths, suite, "--suite")
 
     from ltlx.plots.curves import plot_learning_curves, plot_minigrid_figure
 

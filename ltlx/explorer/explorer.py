@@ -158,7 +158,7 @@ class Explorer:
         fmaps, w_seek, w_avoid, v_seek, v_avoid = [], [], [], [], []
         for k, g in enumerate(goals):
             if shared and fmaps:
-                fmap, psi, psi_next = fmaps[0], psi, psi_next  # noqa: PLW0127 (same ψ for every goal)
+                fmap = fmaps[0]  # goal-independent features: ψ, ψ' of the first goal serve every goal
             else:
                 vec = self.layout.encode(g)
                 raw, raw_next = features(obs, vec), features(next_obs, vec)

@@ -56,7 +56,7 @@ def test_exactly_one_edge_matches_every_letter(formula: Formula) -> None:
 
 def test_oracle_on_the_papers_example() -> None:
     # !y U (w & (!j U r)): visit w avoiding y, then r avoiding j (§4.1).
-    from ltlx.ltl.spot_backend import parse, parse_tree
+    from ltlx.ltl.spot_backend import parse_tree
 
     oracle = PrefixOracle(parse_tree("!y U (w & (!j U r))"))
     verdicts = [(oracle.is_good(s), oracle.is_bad(s)) for s in oracle.run([{"w"}, set(), {"r"}])]
