@@ -18,3 +18,35 @@ experiments:
     total_steps: 1000000
     eval_suite: avoidance
     eval_every: 50000
+  # Small versions on the toy grids, for tests and quick looks (`ltlx train toy-ltl2action`).
+  toy-ltl2action:
+    description: "LTL2Action on the toy grid (PPO + R-GCN), trained on Until_1_1_1_1 tasks; evaluated on the toy suite."
+    method: ltl2action
+    env: {name: toy, num_envs: 8}
+    seed: 0
+    total_steps: 60000
+    eval_suite: toy
+    eval_every: 20000
+    ltl2action:
+      sampler: Until_1_1_1_1
+      checkpoint_every: 10
+      num_threads: 1
+      ppo: {frames_per_proc: 64, epochs: 4, batch_size: 256, gamma: 0.94, lr: 0.003, entropy_coef: 0.01}
+  toy-gcrl:
+    description: "GCRL-LTL on the continuous toy grid: reach(p) SAC primitives; LTL tasks via ltlx eval --run RUN --tasks toy-continuous."
+    method: gcrl-ltl
+    env: {name: toy-continuous, num_envs: 4}
+    seed: 0
+    total_steps: 8000
+    eval_suite: toy-continuous
+    eval_every: 4000
+    gcrl:
+      sac: {gamma: 0.9, actor_lr: 0.001, critic_lr: 0.001, hidden: [64, 64]}
+      batch_size: 128
+      learning_starts: 500
+      updates_per_step: 0.5
+      checkpoint_every: 100000
+      eval_episodes: 50
+      num_threads: 1
+      edge_step_budget: 50
+      relabel_ratio: 0.8

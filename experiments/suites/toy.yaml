@@ -7,7 +7,7 @@ suites:
     env: toy
     gamma: 0.99
     generator: ""
-    tasks:
+    tasks: &toy_tasks
       - {name: toy-reach-a, formula: "F a", layout_seed: 0}
       - {name: toy-avoid-b-until-a, formula: "!b U a", layout_seed: 1}
       - {name: toy-seq-ab, formula: "F(a & F b)", layout_seed: 2}
@@ -16,3 +16,9 @@ suites:
       - {name: toy-until-2, formula: "!b U (a & (!c U b))", layout_seed: 5}
       - {name: toy-avoid-a-until-c, formula: "!a U c", layout_seed: 6}
       - {name: toy-seq-cb-avoid-a, formula: "!a U (c & (!a U b))", layout_seed: 7}
+  toy-continuous:
+    description: "The toy suite's tasks on the continuous-action toy grid (ltlx/ToyContinuous-v0)."
+    env: toy-continuous
+    gamma: 0.99
+    generator: ""
+    tasks: *toy_tasks

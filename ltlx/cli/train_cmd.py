@@ -56,9 +56,16 @@ def resolve_config(
         config = registry.experiment(experiment, preset_sets + extra)
     except ConfigError as err:
         raise CliError(str(err)) from None
-    if config.method != "ltlx":
-        raise CliError(f"experiment {experiment!r} runs method {config.method!r}; `ltlx train` trains the ltlx explorer")
+    if config.method not in TRAINABLE:
+        raise CliError(
+            f"experiment {experiment!r} runs method {config.method!r}, which `ltlx train` cannot train yet "
+            f"(trainable: {', '.join(TRAINABLE)})"
+        )
     return config
+
+
+TRAINABLE = ("ltlx", "ltl2action", "gcrl-ltl")
+"""Methods `ltlx train` runs; Proto-goal RL (issue #8) is not among them yet."""
 
 
 def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
@@ -83,6 +90,89 @@ def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, A
         )  # fmt: skip
 
     return evaluate
+
+
+def _suite_summary(config: ExperimentConfig, run_dir: Path) -> Callable[[Any], dict[str, float]] | None:
+    """For loops that log evaluations into their metrics rows (LTL2Action): run the suite hook, then
+    summarise that evaluation's rows from the CSV (so a resumed run logs the same numbers)."""
+    hook = suite_evaluator(config, run_dir)
+    if hook is None:
+        return None
+    import pandas as pd
+
+    from ltlx.eval.results_csv import curve_csv_path
+
+    path = curve_csv_path(run_dir, str(config.eval_suite))
+
+    def evaluate(policy: Any) -> dict[str, float]:
+        hook(policy.env_step, policy)
+        rows = pd.read_csv(path)
+        rows = rows[rows["env_step"] == policy.env_step]
+        return {
+            "eval/success_rate": float(rows["success"].mean()),
+            "eval/violation_rate": float(rows["violation"].mean()),
+            "eval/discounted_return": float(rows["discounted_return"].mean()),
+        }
+
+    return evaluate
+
+
+def _train_baseline(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Callable[[int, Mapping[str, float]], None] | None) -> None:
+    """LTL2Action and GCRL-LTL through the same run folders, CSVs and resume as the explorer."""
+    from ltlx.envs.catalog import ENVS
+
+    info = ENVS[config.env.name]
+    common = dict(
+        propositions=info.propositions, total_steps=config.total_steps, seed=config.seed, run_dir=run_dir,
+        eval_every=config.eval_every, resume=resume, progress_fn=progress, device=config.device,
+    )  # fmt: skip
+    if config.method == "ltl2action":
+        from ltlx.baselines.ltl2action.policy import LTL2ActionConfig
+        from ltlx.train.ltl2action import make_task_env, train_ltl2action
+
+        cfg = config.ltl2action or LTL2ActionConfig()
+        # PPO's parallel envs are the experiment's sub-envs.
+        cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, num_envs=config.env.num_envs))
+        env = make_task_env(info.gym_id, config.env.num_envs, **config.env.kwargs)
+        train_ltl2action(env, cfg, evaluate=_suite_summary(config, run_dir), **common)
+    else:
+        import gymnasium as gym
+
+        from ltlx.baselines.gcrl.policy import GCRLConfig
+        from ltlx.train.gcrl import train_gcrl
+
+        def vec() -> gym.vector.VectorEnv:
+            kind = "vector_entry_point" if gym.spec(info.gym_id).vector_entry_point else "sync"
+            return gym.make_vec(info.gym_id, num_envs=config.env.num_envs, vectorization_mode=kind, **config.env.kwargs)
+
+        # GCRL-LTL trains reach(p) primitives without LTL; its metrics log their reach success. Its
+        # LTL suite results come from `ltlx eval --run RUN` (plan + avoid with the trained critic).
+        train_gcrl(vec(), config.gcrl or GCRLConfig(), eval_env=vec(), **common)
+
+
+class _StepDisplay:
+    """Progress for the baselines' loops: steps, SPS, ETA."""
+
+    def __init__(self, total: int, console: Console) -> None:
+        self.progress = Progress(
+            TextColumn("[bold]train"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[sps]:>6.0f} SPS"),
+            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console, refresh_per_second=4,
+        )  # fmt: skip
+        self.task = self.progress.add_task("train", total=total, sps=0.0)
+        self.start, self.first = time.monotonic(), None
+
+    def __enter__(self) -> _StepDisplay:
+        self.progress.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.__exit__(*exc)  # type: ignore[arg-type]
+
+    def __call__(self, step: int, row: Mapping[str, float]) -> None:
+        if self.first is None:
+            self.first = step
+        elapsed = time.monotonic() - self.start
+        self.progress.update(self.task, completed=step, sps=(step - self.first) / elapsed if elapsed > 0 else 0.0)
 
 
 class _Display:
@@ -157,6 +247,16 @@ def train_command(
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     console = Console(stderr=True)
     start = 0
+    if config.method != "ltlx":
+        if config.method not in TRAINABLE:
+            raise CliError(f"run {run_dir} has method {config.method!r}, which `ltlx train` cannot train yet")
+        if quiet:
+            _train_baseline(config, run_dir, resume is not None, None)
+        else:
+            with _StepDisplay(config.total_steps, console) as display:
+                _train_baseline(config, run_dir, resume is not None, display)
+        print(run_dir)
+        return
     evaluator = suite_evaluator(config, run_dir)
     try:
         if quiet:

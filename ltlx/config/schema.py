@@ -13,6 +13,8 @@ from typing import Any
 
 from ltlx.agents.dqn import DQNConfig
 from ltlx.agents.sac import SACConfig
+from ltlx.baselines.gcrl.policy import GCRLConfig
+from ltlx.baselines.ltl2action.policy import LTL2ActionConfig
 from ltlx.buffers.replay import ReplayConfig
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import ENVS
@@ -114,6 +116,10 @@ class ExperimentConfig:
     """The low-level goal-conditioned learner."""
     explorer: ExplorerConfig = field(default_factory=ExplorerConfig)
     """The LTL explorer (§3.2, Algorithms 2 and 3): thresholds, sampling, LSPI, recombination, logging."""
+    ltl2action: LTL2ActionConfig | None = None
+    """Method ltl2action: PPO + R-GCN settings (None: LTL2Action's ZoneEnv defaults)."""
+    gcrl: GCRLConfig | None = None
+    """Method gcrl-ltl: reach-primitive SAC and run-time avoidance settings (None: the defaults)."""
     checkpoint_every: int = 50_000
     """Env steps per training chunk; each chunk starts with a seeded reset and ends with a checkpoint."""
     presets: Mapping[str, Mapping[str, Any]] = field(default_factory=lambda: MappingProxyType({}))

@@ -1,0 +1,53 @@
+"""`ltlx train` for the baselines: same run folders, learning-curve CSVs and resume as the explorer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from ltlx.cli.app import main
+
+pytestmark = pytest.mark.spot
+
+
+def _last_line(capsys: pytest.CaptureFixture[str]) -> Path:
+    return Path(capsys.readouterr().out.strip().splitlines()[-1])
+
+
+def test_ltl2action_trains_evaluates_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "toy-ltl2action", "--steps", "1000", "--results", str(tmp_path), "-q"]) == 0
+    run = _last_line(capsys)
+    assert run.name.startswith("toy__ltl2action__seed0__") and (run / "checkpoint.pt").is_file()
+    metrics = pd.read_csv(run / "metrics.csv")
+    assert metrics["step"].iloc[0] == 0 and metrics["step"].iloc[-1] >= 1000
+    curve = pd.read_csv(run / "eval" / "toy.csv")
+    end = int(metrics["step"].iloc[-1])
+    assert curve.groupby("env_step").size().to_dict() == {0: 20, end: 20} and set(curve["method"]) == {"ltl2action"}
+    # the summary logged in metrics.csv is the one of the CSV rows
+    assert metrics["eval/success_rate"].iloc[0] == pytest.approx(curve[curve["env_step"] == 0]["success"].mean())
+
+    assert main(["train", "--resume", str(run), "--steps", "1600", "-q"]) == 0 and _last_line(capsys) == run
+    curve = pd.read_csv(run / "eval" / "toy.csv")
+    assert curve.groupby("env_step").size().min() == 20 and not curve.duplicated(["env_step", "episode"]).any()
+    assert main(["eval", "--tasks", "toy", "--run", str(run), "--episodes", "1"]) == 0
+
+
+def test_gcrl_trains_and_is_evaluated_on_ltl_tasks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "toy-gcrl", "--steps", "600", "--set", "gcrl.learning_starts=200", "--results", str(tmp_path), "-q"]) == 0
+    run = _last_line(capsys)
+    assert run.name.startswith("toy-continuous__gcrl-ltl__seed0__") and (run / "gcrl.json").is_file()
+    assert main(["eval", "--tasks", "toy-continuous", "--run", str(run), "--episodes", "1"]) == 0
+    rows = pd.read_csv(next((run / "eval").glob("toy-continuous.step*.csv")))
+    assert len(rows) == 8 and set(rows["method"]) == {"gcrl-ltl"}
+
+
+def test_untrainable_method_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "exp.yaml").write_text(
+        "experiments:\n  pg:\n    description: d\n    method: protogoal\n    env: {name: toy}\n    total_steps: 10\n"
+    )
+    monkeypatch.setenv("LTLX_EXPERIMENTS", str(tmp_path))
+    assert main(["train", "pg", "--results", str(tmp_path), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot train yet" in err
