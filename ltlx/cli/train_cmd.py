@@ -64,8 +64,10 @@ def resolve_config(
     return config
 
 
-TRAINABLE = ("ltlx", "ltl2action", "gcrl-ltl")
-"""Methods `ltlx train` runs; Proto-goal RL (issue #8) is not among them yet."""
+TRAINABLE = ("ltlx", "protogoal", "ltl2action", "gcrl-ltl")
+"""Methods `ltlx train` runs; ltlx and protogoal (Proto-goal RL: the explorer with a bandit high
+level) go through `train_explorer`, the others through their own loops."""
+EXPLORER_METHODS = ("ltlx", "protogoal")
 
 
 def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
@@ -220,7 +222,9 @@ def train_command(
     results: Path = typer.Option(Path("results"), "--results", help="Results folder; runs go to RESULTS/runs/EXPERIMENT/..."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress display."),
 ) -> None:
-    """Train the LTL explorer (§3.2): hypothesise formulas, plan on their task graphs, pursue edge goals.
+    """Train an experiment: the LTL explorer (§3.2) or a baseline (protogoal, ltl2action, gcrl-ltl).
+
+    The explorer hypothesises formulas, plans on their task graphs and pursues their edge goals.
 
     Writes config.resolved.yaml, run.json (versions, git commit), metrics.csv, goals.csv,
     hypotheses.csv, checkpoint.pt and policy.pt into the run folder; prints its path last.
@@ -247,7 +251,7 @@ def train_command(
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     console = Console(stderr=True)
     start = 0
-    if config.method != "ltlx":
+    if config.method not in EXPLORER_METHODS:
         if config.method not in TRAINABLE:
             raise CliError(f"run {run_dir} has method {config.method!r}, which `ltlx train` cannot train yet")
         if quiet:

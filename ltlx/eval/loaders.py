@@ -2,8 +2,8 @@
 
 - **Run loaders** (`register_run_loader`): `method -> loader(run_dir, device) -> TaskPolicy`. The
   run's method comes from its `config.resolved.yaml`. "ltlx" delegates to the explorer's
-  `ltlx.explorer.policy.load_task_policy(run_dir, device)`, "ltl2action" and "gcrl-ltl" to the
-  baselines' loaders. A method without a loader is a `PolicyLoadError` (one line, CLI-ready).
+  `ltlx.explorer.policy.load_task_policy(run_dir, device)`, "ltl2action", "gcrl-ltl" and "protogoal" to
+  the baselines' loaders. A method without a loader is a `PolicyLoadError` (one line, CLI-ready).
 - **Scripted methods** (`register_scripted`): `method -> factory(env_name, env_kwargs, seed) ->
   TaskPolicy`, for reference rows without a run: "random" (any env) and "oracle" (toy grid).
 """
@@ -118,6 +118,12 @@ def _load_gcrl(run: Path, device: str) -> TaskPolicy:
     return load_task_policy(run, device)
 
 
+def _load_protogoal(run: Path, device: str) -> TaskPolicy:
+    from ltlx.baselines.protogoal.policy import load_task_policy
+
+    return load_task_policy(run, device)
+
+
 def _random(env_name: str, env_kwargs: Mapping[str, Any], seed: int) -> TaskPolicy:
     env = gym.make(env_info(env_name).gym_id, **env_kwargs)
     try:
@@ -137,5 +143,6 @@ def _oracle(env_name: str, env_kwargs: Mapping[str, Any], seed: int) -> TaskPoli
 register_run_loader("ltlx", _load_ltlx)
 register_run_loader("ltl2action", _load_ltl2action)
 register_run_loader("gcrl-ltl", _load_gcrl)
+register_run_loader("protogoal", _load_protogoal)
 register_scripted("random", _random)
 register_scripted("oracle", _oracle)

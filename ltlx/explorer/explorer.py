@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import torch
@@ -32,6 +32,14 @@ from ltlx.taskgraph.plan import EdgeWeight, shortest_path, unit_weight
 HypothesisLog = Callable[[dict[str, Any]], None]
 
 
+class HighLevel(Protocol):
+    """A replacement for the explorer's own high level (hypotheses, queue, best first edge): it
+    gives sub-env `env` its next `Task` at state (obs, label). Injected by baselines (Proto-goal
+    RL's bandit, `ltlx.baselines.protogoal.bandit`); None keeps the LTL explorer's behaviour."""
+
+    def start_task(self, explorer: Explorer, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task: ...
+
+
 def label_names(label: np.ndarray, propositions: tuple[str, ...]) -> frozenset[str]:
     return frozenset(p for p, v in zip(propositions, np.asarray(label, dtype=bool), strict=True) if v)
 
@@ -41,6 +49,8 @@ class Task:
     """One sub-env's current hypothesis and its pursuit."""
 
     hypothesis: Hypothesis
+    """What is pursued; an injected high level may put its own record with the fields `_log`
+    reads (Proto-goal RL's `GoalTarget`, with a single-goal pursuit)."""
     pursuit: Pursuit
     last: PursuitStep
     started: int
@@ -93,8 +103,10 @@ class Explorer:
         agent: Any,
         actions: ActionSpec,
         on_hypothesis: HypothesisLog | None = None,
+        high_level: HighLevel | None = None,
     ) -> None:
         self.config = config
+        self.high_level = high_level
         self.layout = layout
         self.agent = agent
         self.actions = actions
@@ -208,7 +220,7 @@ class Explorer:
 
     # ---- tasks -------------------------------------------------------------------------------------
 
-    def _log(self, h: Hypothesis, *, step: int, pursued: bool, outcome: str, env: int = -1, steps: int = 0, replans: int = 0) -> None:
+    def _log(self, h: Hypothesis | Any, *, step: int, pursued: bool, outcome: str, env: int = -1, steps: int = 0, replans: int = 0) -> None:
         if self.on_hypothesis is None:
             return
         self.on_hypothesis({
@@ -247,7 +259,10 @@ class Explorer:
         return None if info is None else info.value
 
     def start_task(self, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task:
-        """Pick the next hypothesis for sub-env `env` at state (obs, label) and start pursuing it."""
+        """Pick the next hypothesis for sub-env `env` at state (obs, label) and start pursuing it
+        (or let the injected high level pick the task)."""
+        if self.high_level is not None:
+            return self.high_level.start_task(self, env, obs, label, rng, step)
         cfg = self.config
         names = label_names(label, self.layout.propositions)
         for _ in range(3):

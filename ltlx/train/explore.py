@@ -46,7 +46,7 @@ from ltlx.agents.sac import make_sac
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.config.schema import ExperimentConfig
 from ltlx.envs.catalog import ENVS
-from ltlx.explorer.explorer import ActionSpec, Explorer, Task
+from ltlx.explorer.explorer import ActionSpec, Explorer, HighLevel, Task
 from ltlx.explorer.policy import POLICY_NAME, LtlxTaskPolicy, agent_spec, save_policy
 from ltlx.explorer.pursuit import Event
 from ltlx.explorer.recombination import mastered
@@ -152,6 +152,20 @@ class _LoopState:
     """Outcomes (1 accepted) of the last 100 pursued tasks, for the progress display."""
 
 
+def high_level_for(method: str) -> tuple[HighLevel | None, Callable[..., Any]]:
+    """The explorer's high level and evaluation policy for `method`: ltlx = the explorer's own
+    (hypotheses, `LtlxTaskPolicy`); protogoal = Proto-goal RL's bandit over plausible goals, evaluated
+    greedily edge by edge (`ltlx.baselines.protogoal`)."""
+    if method == "ltlx":
+        return None, LtlxTaskPolicy
+    if method == "protogoal":
+        from ltlx.baselines.protogoal.bandit import ProtoGoalBandit
+        from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy
+
+        return ProtoGoalBandit(), ProtoGoalTaskPolicy
+    raise ConfigMismatch(f"train_explorer runs methods ltlx and protogoal, not {method!r}")
+
+
 def train_explorer(
     config: ExperimentConfig,
     *,
@@ -161,7 +175,9 @@ def train_explorer(
     evaluator: Evaluator | None = None,
     stop_after_chunks: int | None = None,
 ) -> ExploreResult:
-    """Train the ltlx explorer as `config` says, writing into `run_dir` (see the module docstring)."""
+    """Train the ltlx explorer as `config` says, writing into `run_dir` (see the module docstring).
+    With `method: protogoal` the same loop trains Proto-goal RL: the explorer's goal manager and
+    learner with the bandit high level of `ltlx.baselines.protogoal.bandit` (one goal per task)."""
     cfg, xcfg = config, config.explorer
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -173,9 +189,10 @@ def train_explorer(
     rng = np.random.default_rng([cfg.seed, 7])
     state = _LoopState()
     hyp_rows: list[dict[str, Any]] = []
+    high_level, task_policy = high_level_for(cfg.method)
     explorer = Explorer(
         config=xcfg, layout=layout, templates=cfg.task_graph.templates, agent=agent, actions=comp.actions,
-        on_hypothesis=hyp_rows.append,
+        on_hypothesis=hyp_rows.append, high_level=high_level,
     )  # fmt: skip
     spec = agent_spec(agent, comp.obs_shape, layout.dim)
 
@@ -266,7 +283,7 @@ def train_explorer(
 
     def evaluate() -> None:
         if evaluator is not None:
-            evaluator(state.step, LtlxTaskPolicy(explorer, env_step=state.step, seed=cfg.seed, run=run_dir.name))
+            evaluator(state.step, task_policy(explorer, env_step=state.step, seed=cfg.seed, run=run_dir.name))
         state.last_eval_step = state.step
 
     if state.metric_rows == 0:  # the untrained agent, at step 0

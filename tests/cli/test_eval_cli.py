@@ -88,7 +88,11 @@ def test_bad_input_is_one_line(registry: Path, capsys, argv: list[str], message:
     assert err.count("error:") == 1 and message in err and "Traceback" not in err
 
 
-def test_newest_run_without_a_loader_is_a_clear_error(registry: Path, tmp_path: Path, capsys) -> None:
+def test_newest_run_without_a_loader_is_a_clear_error(registry: Path, tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch) -> None:
+    from ltlx.eval import loaders
+
+    # every method has a loader now; unregister one to exercise the error
+    monkeypatch.setattr(loaders, "_RUN_LOADERS", {k: v for k, v in loaders._RUN_LOADERS.items() if k != "protogoal"})
     run = _run_dir(tmp_path / "results", "protogoal")
     assert main(["eval", "--tasks", "toy"]) == 2
     err = capsys.readouterr().err

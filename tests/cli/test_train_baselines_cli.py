@@ -7,6 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from ltlx.cli import train_cmd
 from ltlx.cli.app import main
 
 pytestmark = pytest.mark.spot
@@ -48,6 +49,25 @@ def test_untrainable_method_is_one_line(tmp_path: Path, capsys: pytest.CaptureFi
         "experiments:\n  pg:\n    description: d\n    method: protogoal\n    env: {name: toy}\n    total_steps: 10\n"
     )
     monkeypatch.setenv("LTLX_EXPERIMENTS", str(tmp_path))
+    # every method is trainable now; take one away to exercise the error
+    monkeypatch.setattr(train_cmd, "TRAINABLE", tuple(m for m in train_cmd.TRAINABLE if m != "protogoal"))
     assert main(["train", "pg", "--results", str(tmp_path), "-q"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot train yet" in err
+
+
+def test_protogoal_trains_through_the_explorer_loop_evaluates_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    sets = ["--set", "checkpoint_every=600", "--set", "eval_every=600"]
+    assert main(["train", "toy-protogoal", "--steps", "1200", *sets, "--results", str(tmp_path), "-q"]) == 0
+    run = _last_line(capsys)
+    assert run.name.startswith("toy__protogoal__seed0__") and (run / "policy.pt").is_file()
+    hyps = pd.read_csv(run / "hypotheses.csv")
+    assert set(hyps["template"]) == {"protogoal"} and (hyps["nodes"] == 0).all()
+    assert set(hyps["outcome"]) <= {"accepted", "violated", "timeout", "time_limit", "env_terminated", "interrupted"}
+    curve = pd.read_csv(run / "eval" / "toy.csv")
+    assert set(curve["method"]) == {"protogoal"} and sorted(set(curve["env_step"])) == [0, 600, 1200]
+    assert main(["train", "--resume", str(run), "--steps", "1800", "-q"]) == 0 and _last_line(capsys) == run
+    assert pd.read_csv(run / "metrics.csv")["step"].iloc[-1] == 1800
+    assert main(["eval", "--tasks", "toy", "--run", str(run), "--episodes", "1"]) == 0
+    rows = pd.read_csv(next((run / "eval").glob("toy.step*.csv")))
+    assert set(rows["method"]) == {"protogoal"}

@@ -31,7 +31,9 @@ def test_scripted_methods_are_task_policies() -> None:
         scripted_policy("nope", "toy")
 
 
-def test_a_method_without_loader_is_a_clear_error(tmp_path: Path) -> None:
+def test_a_method_without_loader_is_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # every method has a loader now; unregister one to exercise the error
+    monkeypatch.setattr(loaders, "_RUN_LOADERS", {k: v for k, v in loaders._RUN_LOADERS.items() if k != "protogoal"})
     run = _run(tmp_path, "protogoal")
     with pytest.raises(PolicyLoadError, match=r"method 'protogoal', which has no policy loader yet \(loadable methods: .*ltlx"):
         load_run_policy(run)
