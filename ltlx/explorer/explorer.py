@@ -10,7 +10,7 @@ schedule (`refresh`). It does no file I/O: resolved hypotheses are handed to `on
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -42,6 +42,14 @@ class HighLevel(Protocol):
 
 def label_names(label: np.ndarray, propositions: tuple[str, ...]) -> frozenset[str]:
     return frozenset(p for p, v in zip(propositions, np.asarray(label, dtype=bool), strict=True) if v)
+
+
+def as_label(label: Any, propositions: tuple[str, ...]) -> frozenset[str]:
+    """A label given as a bool row over `propositions`, as proposition names, or as one name."""
+    arr = np.asarray(label)
+    if arr.dtype == bool and arr.shape == (len(propositions),):
+        return label_names(arr, propositions)
+    return frozenset(label if isinstance(label, Iterable) and not isinstance(label, str) else [label])
 
 
 @dataclass

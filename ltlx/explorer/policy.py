@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +26,7 @@ import torch
 from ltlx.agents.dqn import DQNAgent, DQNConfig, make_dqn
 from ltlx.agents.sac import SACAgent, SACConfig, make_sac
 from ltlx.explorer.config import ExplorerConfig, LspiConfig, RecombinationConfig
-from ltlx.explorer.explorer import ActionSpec, Explorer, label_names
+from ltlx.explorer.explorer import ActionSpec, Explorer, as_label
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.files import atomic_path
 from ltlx.taskgraph.compile import CompiledFormula
@@ -61,10 +60,7 @@ class LtlxTaskPolicy:
         self._label: dict[int, frozenset[str]] = {}
 
     def _names(self, label: Any) -> frozenset[str]:
-        arr = np.asarray(label)
-        if arr.dtype == bool and arr.shape == (len(self.layout.propositions),):
-            return label_names(arr, self.layout.propositions)
-        return frozenset(label if isinstance(label, Iterable) and not isinstance(label, str) else [label])
+        return as_label(label, self.layout.propositions)
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
         pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget)

@@ -26,7 +26,6 @@ LTL explorer's: agent, goal layout, explorer statistics and settings).
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +33,7 @@ import numpy as np
 import torch
 
 from ltlx.explorer.agent_values import goal_values
-from ltlx.explorer.explorer import Explorer, label_names
+from ltlx.explorer.explorer import Explorer, as_label
 from ltlx.explorer.policy import POLICY_NAME, load_explorer
 from ltlx.explorer.pursuit import Event, PursuitStep
 from ltlx.taskgraph.compile import CompiledFormula
@@ -75,10 +74,7 @@ class ProtoGoalTaskPolicy:
         self.fresh: dict[int, bool] = {}
 
     def _names(self, label: Any) -> frozenset[str]:
-        arr = np.asarray(label)
-        if arr.dtype == bool and arr.shape == (len(self.layout.propositions),):
-            return label_names(arr, self.layout.propositions)
-        return frozenset(label if isinstance(label, Iterable) and not isinstance(label, str) else [label])
+        return as_label(label, self.layout.propositions)
 
     def values(self, obs: np.ndarray, goals: list[Goal], label: frozenset[str]) -> np.ndarray:
         """V(s, g) of the low-level critic for each goal, strengthened at `label` as in training."""
