@@ -1,5 +1,10 @@
 """Benchmark: goal-conditioned SAC + HER on ltlx/Zones-v0 with single-edge goals (issue 5).
 
+The defaults are ltlx's ZoneEnv recipe (README "Low-level learner"): pink exploration noise
+(β = 1), 10-step returns, no entropy term in the critic's target, 0.25 updates per env step;
+`--noise-beta -1 --n-step 1 --backup-entropy --updates-per-step 0.125` is the plain SAC + HER
+that did not learn (results/lowlevel_zones/white_noise_1step/).
+
 Goals are reach(X) ∧ maintain(!Y) for colours X ≠ Y (SingleEdgeGoalSampler). Every
 `--eval-every` env steps the greedy policy is evaluated on 100 fixed (layout, goal) pairs; the
 curve (success and violation rate against env steps, training throughput) is written to
@@ -30,14 +35,8 @@ from ltlx.train.lowlevel import METRICS_NAME, LowLevelConfig, train_lowlevel
 from ltlx.train.seeding import seed_everything
 
 
-IMU_SCALE = np.ones(76, dtype=np.float32)
-IMU_SCALE[:3] = 0.1
-"""The accelerometer reads up to ~15 (its z is gravity, 9.81); scale it to the other inputs' range."""
-
-
 def _make_env(num_envs: int) -> gym.vector.VectorEnv:
-    env = gym.make_vec("ltlx/Zones-v0", num_envs=num_envs)
-    return gym.wrappers.vector.TransformObservation(env, lambda o: (o * IMU_SCALE).astype(np.float32))
+    return gym.make_vec("ltlx/Zones-v0", num_envs=num_envs)
 
 
 def _plot(metrics: Path, out: Path) -> None:
@@ -70,7 +69,7 @@ def main() -> None:
     p.add_argument("--eval-episodes", type=int, default=100)
     p.add_argument("--eval-max-steps", type=int, default=500)
     p.add_argument("--goal-timeout", type=int, default=500)
-    p.add_argument("--updates-per-step", type=float, default=0.125)
+    p.add_argument("--updates-per-step", type=float, default=0.25)
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--alpha", type=float, default=0.01, help="fixed SAC entropy temperature")
     p.add_argument("--autotune-alpha", action="store_true", help="learn alpha instead (collapsed exploration in our runs)")
@@ -78,6 +77,17 @@ def main() -> None:
         "--window-maintain", action="store_true",
         help="hindsight maintain literals must hold over the whole window (ReplayConfig.hindsight_violations=False)",
     )
+    p.add_argument(
+        "--noise-beta", type=float, default=1.0,
+        help="colored exploration noise 1/f^beta (1 pink, 2 red); a negative value means SAC's own white noise",
+    )
+    p.add_argument("--n-step", type=int, default=10, help="n-step returns (1: one-step TD targets)")
+    p.add_argument(
+        "--backup-entropy", action="store_true",
+        help="standard soft targets with -alpha log pi (pays the agent for not ending goals; see SACConfig)",
+    )
+    p.add_argument("--hidden", type=int, nargs="+", default=[256, 256])
+    p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--device", default="cpu")
     p.add_argument("--threads", type=int, default=2)
@@ -94,17 +104,19 @@ def main() -> None:
         total_steps=args.steps, seed=args.seed, batch_size=args.batch_size, learning_starts=5_000,
         updates_per_step=args.updates_per_step, goal_timeout=args.goal_timeout, eval_every=args.eval_every,
         eval_episodes=args.eval_episodes, eval_max_steps=args.eval_max_steps, checkpoint_every=args.eval_every,
-        save_buffer=True, num_threads=args.threads,
+        save_buffer=True, num_threads=args.threads, action_noise_beta=args.noise_beta if args.noise_beta >= 0 else None,
     )
     seed_everything(cfg.seed)
     layout = GoalLayout(ENVS["zones"].propositions, GoalSpace.REACH_MAINTAIN_NEG)
     env, eval_env = _make_env(args.num_envs), _make_env(args.num_envs)
     obs_dim = int(np.prod(env.single_observation_space.shape))
-    agent = make_sac(obs_dim, layout.dim, 2, SACConfig(gamma=0.99, init_alpha=args.alpha, autotune_alpha=args.autotune_alpha), device=args.device)
+    obs_scale = ENVS["zones"].observation_scale(obs_dim)  # the accelerometer times 0.1, inside the networks
+    agent = make_sac(obs_dim, layout.dim, 2, obs_scale=obs_scale, config=SACConfig(gamma=args.gamma, init_alpha=args.alpha, autotune_alpha=args.autotune_alpha, backup_entropy=args.backup_entropy, hidden=tuple(args.hidden)), device=args.device)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(2,), action_dtype=np.float32, layout=layout,
         reward_fn=functools.partial(goal_reward, layout=layout),
-        config=ReplayConfig(capacity=args.steps, hindsight_violations=not args.window_maintain),
+        config=ReplayConfig(capacity=args.steps, hindsight_violations=not args.window_maintain, n_step=args.n_step),
+        gamma=args.gamma,
     )
     start = time.time()
     printed = [0]  # the last 10k-step mark reported

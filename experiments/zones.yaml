@@ -15,8 +15,11 @@ experiments:
     eval_every: 50000
     checkpoint_every: 50000
     agent:
-      sac: {gamma: 0.99}
-      replay: {capacity: 1000000}
+      # The ZoneEnv low-level recipe (README "Low-level learner"; benchmarks/lowlevel_zones.py):
+      # pink exploration noise, 10-step returns, no entropy term in the critic's target.
+      sac: {gamma: 0.99, init_alpha: 0.01, autotune_alpha: false, backup_entropy: false}
+      replay: {capacity: 1000000, n_step: 10}
+      action_noise_beta: 1.0
       batch_size: 256
       learning_starts: 5000
       updates_per_step: 0.25

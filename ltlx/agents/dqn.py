@@ -63,10 +63,10 @@ def double_q_target(
     terminal: torch.Tensor,
     next_q_online: torch.Tensor,
     next_q_target: torch.Tensor,
-    gamma: float,
+    gamma: float | torch.Tensor,
     bounds: tuple[float, float],
 ) -> torch.Tensor:
-    """r + γ (1 − terminal) Q_target(s', argmax_a Q_online(s', a)), clipped to `bounds`."""
+    """r + γ (1 − terminal) Q_target(s', argmax_a Q_online(s', a)), clipped to `bounds` (γ may be per-row γ^steps)."""
     best = next_q_online.argmax(dim=-1, keepdim=True)
     next_value = next_q_target.gather(-1, best).squeeze(-1)
     return (reward + gamma * (~terminal).float() * next_value).clamp(*bounds)
@@ -115,7 +115,7 @@ class DQNAgent:
                 batch.terminal,
                 self.q_net(batch.next_obs, batch.goal),
                 self.q_target(batch.next_obs, batch.goal),
-                cfg.gamma,
+                cfg.gamma ** batch.steps.float(),
                 cfg.value_bounds,
             )
         q_taken = self.q_net(batch.obs, batch.goal).gather(-1, batch.action.long().view(-1, 1)).squeeze(-1)

@@ -25,14 +25,23 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
 
 
 class FlatEncoder(nn.Module):
-    """Symbolic observations: flattened as they are (the MLP head does the work)."""
+    """Symbolic observations: flattened, times a fixed per-feature scale (the MLP head does the work).
 
-    def __init__(self, obs_shape: Sequence[int]) -> None:
+    The scale (ones by default) brings inputs of very different ranges to a common one, e.g.
+    ZoneEnv's accelerometer, which reads gravity (9.81) where the lidar reads at most 1
+    (`EnvInfo.input_scale`). It is a buffer, so it travels with the weights in every checkpoint.
+    """
+
+    def __init__(self, obs_shape: Sequence[int], scale: Sequence[float] | None = None) -> None:
         super().__init__()
         self.out_dim = int(math.prod(obs_shape))
+        values = torch.ones(self.out_dim) if scale is None else torch.as_tensor(scale, dtype=torch.float32)
+        if values.shape != (self.out_dim,):
+            raise ValueError(f"scale must have {self.out_dim} entries, got {tuple(values.shape)}")
+        self.register_buffer("scale", values)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return obs.float().flatten(1)
+        return obs.float().flatten(1) * self.scale
 
 
 class CNNEncoder(nn.Module):
@@ -75,20 +84,31 @@ class SquashedGaussianActor(nn.Module):
 
     log_std_bounds = (-5.0, 2.0)
 
-    def __init__(self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+    def __init__(
+        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None
+    ) -> None:
         super().__init__()
+        self.encoder = FlatEncoder((obs_dim,), obs_scale)
         self.body = mlp(obs_dim + goal_dim, hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
 
-    def forward(self, obs: torch.Tensor, goal: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
-        """Returns (action, log π(action | s, g)); deterministic gives tanh(mean) (log-prob still of it)."""
-        h = torch.relu(self.body(torch.cat([obs, goal], dim=-1)))
+    def forward(
+        self, obs: torch.Tensor, goal: torch.Tensor, deterministic: bool = False, eps: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Returns (action, log π(action | s, g)); deterministic gives tanh(mean) (log-prob still of it).
+
+        `eps` replaces the standard normal draw (colored exploration noise); None draws it here.
+        """
+        h = torch.relu(self.body(torch.cat([self.encoder(obs), goal], dim=-1)))
         mean = self.mean(h)
         lo, hi = self.log_std_bounds
         log_std = lo + 0.5 * (hi - lo) * (torch.tanh(self.log_std(h)) + 1.0)  # smooth clamp
         std = log_std.exp()
-        pre_tanh = mean if deterministic else mean + std * torch.randn_like(mean)
+        if deterministic:
+            pre_tanh = mean
+        else:
+            pre_tanh = mean + std * (torch.randn_like(mean) if eps is None else eps)
         action = torch.tanh(pre_tanh)
         normal_logp = (-0.5 * ((pre_tanh - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         # Change of variables for tanh, in the numerically stable form log(1 - tanh(x)^2) = 2(log 2 - x - softplus(-2x)).
@@ -99,11 +119,14 @@ class SquashedGaussianActor(nn.Module):
 class TwinQCritic(nn.Module):
     """Two independent Q(s, g, a) estimates (clipped double-Q for SAC)."""
 
-    def __init__(self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+    def __init__(
+        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None
+    ) -> None:
         super().__init__()
+        self.encoder = FlatEncoder((obs_dim,), obs_scale)
         self.q1 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
         self.q2 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        x = torch.cat([obs, goal, action], dim=-1)
+        x = torch.cat([self.encoder(obs), goal, action], dim=-1)
         return self.q1(x).squeeze(-1), self.q2(x).squeeze(-1)

@@ -7,6 +7,7 @@ Rewards are R of §3.1 ∈ {-1, 0, 1}, paired with termination, so targets boots
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -32,6 +33,11 @@ class SACConfig:
     autotune_alpha: bool = True
     """Learn α so that the policy entropy tracks `target_entropy_per_dim` × action dimension."""
     target_entropy_per_dim: float = -1.0
+    backup_entropy: bool = True
+    """Include −α log π in the critic's target (standard SAC). False keeps the entropy bonus in the
+    actor's loss only, so Q is the plain expected R. With goals that end on R ≠ 0 the soft backup
+    pays α·H per step for *not* ending: at α = 0.01 and H ≈ 0.7 nats that is ≈ 0.7 over γ = 0.99's
+    horizon, as much as a success 150 steps away (0.99^150 ≈ 0.22) is worth."""
     hidden: tuple[int, ...] = (256, 256)
     """Hidden layer widths of the actor and of each critic."""
 
@@ -52,11 +58,16 @@ def soft_td_target(
     next_q2: torch.Tensor,
     next_log_prob: torch.Tensor,
     alpha: torch.Tensor,
-    gamma: float,
+    gamma: float | torch.Tensor,
+    backup_entropy: bool = True,
 ) -> torch.Tensor:
-    """r + γ (1 − terminal) (min(Q1', Q2') − α log π(a' | s', g))."""
-    soft_value = torch.minimum(next_q1, next_q2) - alpha * next_log_prob
-    return reward + gamma * (~terminal).float() * soft_value
+    """r + γ (1 − terminal) (min(Q1', Q2') − α log π(a' | s', g)); without the α term if not `backup_entropy`.
+
+    `gamma` may be a per-row tensor γ^steps (n-step returns)."""
+    next_value = torch.minimum(next_q1, next_q2)
+    if backup_entropy:
+        next_value = next_value - alpha * next_log_prob
+    return reward + gamma * (~terminal).float() * next_value
 
 
 def critic_loss(q1: torch.Tensor, q2: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -73,8 +84,7 @@ def alpha_loss(log_alpha: torch.Tensor, log_prob: torch.Tensor, target_entropy: 
 
 def polyak_update(target: nn.Module, source: nn.Module, tau: float) -> None:
     with torch.no_grad():
-        for t, s in zip(target.parameters(), source.parameters(), strict=True):
-            t.lerp_(s, tau)
+        torch._foreach_lerp_(list(target.parameters()), list(source.parameters()), tau)
 
 
 # ---- plumbing: the agent's components and its update step -----------------------------------------
@@ -100,11 +110,17 @@ class SACAgent:
     )
 
     @torch.no_grad()
-    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
-        """Actions for a batch of (obs, goal); `explore` samples, otherwise the mean action."""
+    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, noise: np.ndarray | None = None) -> np.ndarray:
+        """Actions for a batch of (obs, goal); `explore` samples, otherwise the mean action.
+
+        `noise` (B, action_dim), when exploring, is the standard normal ε of the sample
+        (a = tanh(μ + σ ε)); pass colored noise (`exploration_noise.ColoredNoise`) to correlate
+        it in time. None draws white noise.
+        """
         o = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
-        action, _ = self.actor(o, g, deterministic=not explore)
+        eps = None if noise is None else torch.as_tensor(noise, dtype=torch.float32, device=self.device)
+        action, _ = self.actor(o, g, deterministic=not explore, eps=eps)
         return action.cpu().numpy()
 
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
@@ -116,7 +132,10 @@ class SACAgent:
         with torch.no_grad():
             next_action, next_logp = self.actor(next_obs, goal)
             nq1, nq2 = self.critic_target(next_obs, goal, next_action)
-            target = soft_td_target(batch.reward, batch.terminal, nq1, nq2, next_logp, alpha, cfg.gamma)
+            target = soft_td_target(
+                batch.reward, batch.terminal, nq1, nq2, next_logp, alpha, cfg.gamma ** batch.steps.float(),
+                backup_entropy=cfg.backup_entropy,
+            )
         q1, q2 = self.critic(obs, goal, batch.action.float())
         loss_q = critic_loss(q1, q2, target)
         self.critic_opt.zero_grad()
@@ -124,7 +143,11 @@ class SACAgent:
         self.critic_opt.step()
 
         action, logp = self.actor(obs, goal)
+        # The actor's loss differentiates through the critic, but the critic's weights need no
+        # gradients here (a third of the backward pass saved on CPU).
+        self.critic.requires_grad_(False)
         q1_pi, q2_pi = self.critic(obs, goal, action)
+        self.critic.requires_grad_(True)
         loss_pi = actor_loss(q1_pi, q2_pi, logp, alpha)
         self.actor_opt.zero_grad()
         loss_pi.backward()
@@ -172,11 +195,22 @@ class SACAgent:
         self.num_updates = int(state["num_updates"])
 
 
-def make_sac(obs_dim: int, goal_dim: int, action_dim: int, config: SACConfig, device: torch.device | str = "cpu") -> SACAgent:
-    """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim)."""
+def make_sac(
+    obs_dim: int,
+    goal_dim: int,
+    action_dim: int,
+    config: SACConfig,
+    device: torch.device | str = "cpu",
+    obs_scale: Sequence[float] | None = None,
+) -> SACAgent:
+    """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim).
+
+    `obs_scale` (obs_dim,) multiplies observations inside the networks (`EnvInfo.input_scale`); it
+    is saved with the weights, so a rebuilt agent gets it back from `load_state_dict`.
+    """
     dev = torch.device(device)
-    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden).to(dev)
-    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden).to(dev)
+    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale).to(dev)
+    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

@@ -58,6 +58,9 @@ class Batch(NamedTuple, Generic[ArrayT]):
     relabelled: ArrayT
     index: ArrayT
     """Absolute indices of the sampled transitions."""
+    steps: ArrayT
+    """Env steps from `obs` to `next_obs` (int64): 1, or up to `n_step` for n-step returns, so the
+    learner bootstraps with γ^steps; `reward` is then the discounted sum over those steps."""
 
     def to_torch(self, device: torch.device | str) -> Batch[torch.Tensor]:
         return Batch(*(torch.as_tensor(x, device=device) for x in self))
@@ -73,6 +76,12 @@ class ReplayConfig:
     """Fraction of each minibatch offered a hindsight goal (0.8 is HER's k = 4)."""
     maintain_prob: float = 0.5
     """Probability of keeping each eligible maintain literal in a hindsight goal."""
+    n_step: int = 1
+    """Transitions summed into each sampled return: reward = Σ_k γ^k R_k over k < m ≤ n steps of the
+    same segment (stopping at the first R ≠ 0, an env termination or the segment's end) and the
+    learner bootstraps from s_{i+m} with γ^m. Uncorrected for the behaviour policy, as in Rainbow
+    or D4PG: it trades a little bias for value that travels n steps per update, which long sparse
+    goals (ZoneEnv: ~100 steps to a zone) need."""
     hindsight_violations: bool = True
     """Eligible maintain literals are those that held at the transition's start state s_i (as a
     goal set there would have them), so a hindsight goal may be violated later in its window
@@ -87,6 +96,8 @@ class ReplayConfig:
             raise ValueError(f"relabel_ratio must be in [0, 1], got {self.relabel_ratio}")
         if not 0.0 <= self.maintain_prob <= 1.0:
             raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
+        if self.n_step < 1:
+            raise ValueError(f"n_step must be >= 1, got {self.n_step}")
 
 
 class SegmentReplayBuffer:
@@ -102,10 +113,15 @@ class SegmentReplayBuffer:
         layout: GoalLayout,
         reward_fn: RewardFn,
         config: ReplayConfig,
+        gamma: float | None = None,
     ) -> None:
+        """`gamma`: the learner's discount, which n-step returns (config.n_step > 1) are summed with."""
+        if config.n_step > 1 and (gamma is None or not 0.0 < gamma <= 1.0):
+            raise ValueError(f"n-step returns need the learner's discount 0 < gamma <= 1, got {gamma}")
         self.layout = layout
         self.reward_fn = reward_fn
         self.config = config
+        self.gamma = 1.0 if gamma is None else gamma
         cap, props = config.capacity, len(layout.propositions)
         self._data: dict[str, np.ndarray] = {
             "obs": np.zeros((cap, *obs_shape), dtype=obs_dtype),
@@ -210,18 +226,39 @@ class SegmentReplayBuffer:
                 goal[rows] = new_goal[ok]
                 relabelled[rows] = True
 
-        label = d["label"][slot]
-        reward, goal_terminal = self.reward_fn(label, goal)
+        reward, terminal, last = self._returns(idx, goal)
         return Batch(
             obs=d["obs"][slot],
             action=d["action"][slot],
-            next_obs=d["next_obs"][slot],
+            next_obs=d["next_obs"][last % cap],
             goal=goal,
-            reward=np.asarray(reward, dtype=np.float32),
-            terminal=np.asarray(goal_terminal, dtype=bool) | d["env_terminal"][slot],
+            reward=reward,
+            terminal=terminal,
             relabelled=relabelled,
             index=idx,
+            steps=last - idx + 1,
         )
+
+    def _returns(self, idx: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(reward, terminal, last): the n-step return of `goal` from transition idx, whether it
+        ended the goal or the env, and the absolute index of the last transition it spans."""
+        d, cap, n = self._data, self.config.capacity, self.config.n_step
+        batch = len(idx)
+        span = idx[:, None] + np.arange(n)[None, :]  # (B, n): transitions i .. i+n-1
+        in_segment = span < d["seg_end"][idx % cap][:, None]  # always true for k = 0
+        span = np.where(in_segment, span, idx[:, None])
+        span_slot = span % cap
+        labels = d["label"][span_slot]  # (B, n, P)
+        reward, goal_terminal = self.reward_fn(labels.reshape(batch * n, -1), np.repeat(goal, n, axis=0))
+        reward = np.asarray(reward, dtype=np.float32).reshape(batch, n)
+        stops = (np.asarray(goal_terminal, dtype=bool).reshape(batch, n) | d["env_terminal"][span_slot]) & in_segment
+        terminal = stops.any(axis=1)
+        # The last step taken: the first stop, or else the last step still in the segment.
+        last_k = np.where(terminal, stops.argmax(axis=1), in_segment.sum(axis=1) - 1)
+        taken = np.arange(n)[None, :] <= last_k[:, None]
+        discounts = (self.gamma ** np.arange(n, dtype=np.float64)).astype(np.float32)
+        total = (reward * discounts[None, :] * taken).sum(axis=1).astype(np.float32)
+        return total, terminal, idx + last_k
 
     def _hindsight(self, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Hindsight goals for absolute indices `idx`; ok[b] is False where none exists."""

@@ -149,7 +149,7 @@ def _train_baseline(config: ExperimentConfig, run_dir: Path, resume: bool, progr
 
         # GCRL-LTL trains reach(p) primitives without LTL; its metrics log their reach success. Its
         # LTL suite results come from `ltlx eval --run RUN` (plan + avoid with the trained critic).
-        train_gcrl(vec(), config.gcrl or GCRLConfig(), eval_env=vec(), **common)
+        train_gcrl(vec(), config.gcrl or GCRLConfig(), eval_env=vec(), input_scale=info.observation_scale, **common)
 
 
 class _StepDisplay:

@@ -78,6 +78,11 @@ class AgentConfig:
     """Env steps collected before the first gradient update."""
     updates_per_step: float = 0.25
     """Gradient updates per collected env transition (fractions accumulate: 0.25 = one per 4)."""
+    action_noise_beta: float | None = None
+    """SAC only: explore with colored noise of spectrum 1 / f^β (1 pink, 2 red; `ltlx.agents.exploration_noise`)
+    instead of SAC's white noise. ZoneEnv needs it: white noise averages the saturated thrust to zero."""
+    action_noise_length: int = 1_000
+    """Steps per colored-noise sequence (its lowest frequency)."""
     num_threads: int = 1
     """torch.set_num_threads. 1 by default: on the shared 2-core dev machines a second thread made
     small-batch updates ~10x slower (contention), and LSPI's algebra runs in torch too."""
@@ -89,6 +94,12 @@ class AgentConfig:
             raise ConfigError("batch_size and num_threads must be >= 1")
         if self.learning_starts < 0 or self.updates_per_step < 0:
             raise ConfigError("learning_starts and updates_per_step must be >= 0")
+        if self.action_noise_beta is not None and self.action_noise_beta < 0:
+            raise ConfigError(f"action_noise_beta: must be >= 0 or null, got {self.action_noise_beta}")
+        if self.action_noise_length < 2:
+            raise ConfigError(f"action_noise_length: must be >= 2, got {self.action_noise_length}")
+        if self.algo == "dqn" and self.action_noise_beta is not None:
+            raise ConfigError("action_noise_beta: colored noise is for SAC's continuous actions, not dqn")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

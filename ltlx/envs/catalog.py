@@ -23,6 +23,18 @@ class EnvInfo:
     description: str
     aliases: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     """Other spellings accepted in formulas, mapped to the canonical proposition name."""
+    input_scale: tuple[tuple[int, int, float], ...] = ()
+    """(start, stop, factor): flat observation features [start, stop) that learners multiply by
+    factor, to bring them to the range of the others (the env's observations stay as specified)."""
+
+    def observation_scale(self, obs_dim: int) -> tuple[float, ...] | None:
+        """The per-feature input scale for a flat observation of `obs_dim` values; None if all ones."""
+        if not self.input_scale:
+            return None
+        scale = [1.0] * obs_dim
+        for start, stop, factor in self.input_scale:
+            scale[start:stop] = [factor] * (stop - start)
+        return tuple(scale)
 
     def canonical(self, name: str) -> str | None:
         """The canonical proposition for `name`, or None if this env has no such proposition."""
@@ -36,6 +48,9 @@ def _lower_case_aliases(props: tuple[str, ...]) -> Mapping[str, str]:
 
 
 _ZONE_COLOURS = ("J", "R", "W", "Y")
+_ZONE_INPUT_SCALE = ((0, 3, 0.1),)
+"""The accelerometer (features 0–2) reads up to ~15, its z being gravity (9.81); the other sensors
+and the lidar read about ±3 at most, so learners see it times 0.1."""
 _DEEPLTL_COLOURS = ("blue", "green", "magenta", "yellow")
 _MINIGRID_PROPS = tuple(
     sorted(
@@ -64,12 +79,14 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 propositions=_ZONE_COLOURS,
                 aliases=_lower_case_aliases(_ZONE_COLOURS),
                 description="ZoneEnv (LTL2Action / GCRL-LTL): point robot, 8 zones, two each of J, W, R, Y.",
+                input_scale=_ZONE_INPUT_SCALE,
             ),
             EnvInfo(
                 name="zones-deepltl",
                 gym_id="ltlx/ZonesDeepLTL-v0",
                 propositions=_DEEPLTL_COLOURS,
                 description="DeepLTL's ZoneEnv variant: green/yellow/blue/magenta zones, radius 0.4.",
+                input_scale=_ZONE_INPUT_SCALE,
             ),
             EnvInfo(
                 name="minigrid",

@@ -53,7 +53,7 @@ class _CriticBody(nn.Module):
     def __init__(self, agent: Any) -> None:
         super().__init__()
         if isinstance(agent, SACAgent):
-            self.encoder: nn.Module = nn.Flatten(1)
+            self.encoder: nn.Module = copy.deepcopy(agent.critic.encoder)
             self.body = copy.deepcopy(agent.critic.q1[:-1])
         elif isinstance(agent, DQNAgent):
             self.encoder = copy.deepcopy(agent.q_net.encoder)

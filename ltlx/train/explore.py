@@ -52,7 +52,16 @@ from ltlx.explorer.pursuit import Event
 from ltlx.explorer.recombination import mastered
 from ltlx.taskgraph.goals import GoalLayout, goal_reward
 from ltlx.train.checkpoint import load_checkpoint, save_checkpoint
-from ltlx.train.lowlevel import CsvLog, Segment, autoreset_mode, chunk_seeds, final_transition, read_labels
+from ltlx.train.lowlevel import (
+    CsvLog,
+    Segment,
+    autoreset_mode,
+    chunk_seeds,
+    exploration_noise,
+    explore_kwargs,
+    final_transition,
+    read_labels,
+)
 from ltlx.train.seeding import configure_torch, restore_rng_state, rng_state, seed_everything
 
 CHECKPOINT_NAME = "checkpoint.pt"
@@ -110,7 +119,9 @@ def build_components(config: ExperimentConfig) -> Components:
         if not isinstance(act_space, gym.spaces.Box):
             raise ConfigMismatch(f"agent.algo sac needs a Box action space; {config.env.name} has {act_space}")
         action_dim = int(np.prod(act_space.shape))
-        agent = make_sac(int(np.prod(obs_shape)), layout.dim, action_dim, config.agent.sac, device=config.device)
+        obs_dim = int(np.prod(obs_shape))
+        obs_scale = ENVS[config.env.name].observation_scale(obs_dim)
+        agent = make_sac(obs_dim, layout.dim, action_dim, config.agent.sac, device=config.device, obs_scale=obs_scale)
         actions, action_shape, action_dtype = ActionSpec(box_dim=action_dim), (action_dim,), np.float32
     else:
         if not isinstance(act_space, gym.spaces.Discrete):
@@ -120,9 +131,12 @@ def build_components(config: ExperimentConfig) -> Components:
             raise ConfigMismatch(f"agent.dqn.encoder 'cnn' needs H × W × C observations, got shape {obs_shape}; use flat")
         agent = make_dqn(obs_shape, layout.dim, int(act_space.n), dqn_cfg, device=config.device)
         actions, action_shape, action_dtype = ActionSpec(num_actions=int(act_space.n)), (), np.int64
+        if config.agent.action_noise_beta is not None:
+            raise ConfigMismatch(f"agent.action_noise_beta is for continuous actions; {config.env.name} has {act_space}")
     buffer = SegmentReplayBuffer(
         obs_shape=obs_shape, obs_dtype=obs_space.dtype, action_shape=action_shape, action_dtype=action_dtype,
         layout=layout, reward_fn=functools.partial(goal_reward, layout=layout), config=config.agent.replay,
+        gamma=agent.config.gamma,
     )  # fmt: skip
     return Components(env, agent, buffer, layout, actions, obs_shape)
 
@@ -301,12 +315,13 @@ def train_explorer(
         tasks: list[Task] = [explorer.start_task(i, obs[i], labels[i], rng, state.step) for i in range(num_envs)]
         goals = layout.encode_many(t.goal for t in tasks)  # type: ignore[misc]
         segments = [Segment() for _ in range(num_envs)]
+        noise = exploration_noise(cfg.agent.action_noise_beta, cfg.agent.action_noise_length, venv, rng)
         seg_return = np.zeros(num_envs)
         resetting = np.zeros(num_envs, dtype=bool)
 
         while state.step < chunk_end:
             tick = time.perf_counter()
-            actions = agent.act(obs, goals, explore=True, step=state.step)
+            actions = agent.act(obs, goals, explore=True, step=state.step, **explore_kwargs(noise))
             tock = time.perf_counter()
             next_obs, reward, terminated, truncated, info = venv.step(actions)
             tenv = time.perf_counter()

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -44,8 +44,11 @@ def train_gcrl(
     resume: bool = False,
     progress_fn: ProgressFn | None = None,
     device: str = "cpu",
+    input_scale: Callable[[int], Sequence[float] | None] | None = None,
 ) -> RunResult:
-    """Train GCRL-LTL's reach(p) policy on a continuous-action env (next-step or same-step autoreset)."""
+    """Train GCRL-LTL's reach(p) policy on a continuous-action env (next-step or same-step autoreset).
+
+    `input_scale(obs_dim)` gives the networks' observation scale (`EnvInfo.observation_scale`)."""
     venv = as_vector_env(env)
     space = venv.single_action_space
     if not isinstance(space, gym.spaces.Box):
@@ -60,19 +63,23 @@ def train_gcrl(
     write_text_atomic(run_dir / META_NAME, json.dumps(meta, indent=2) + "\n")
 
     seed_everything(seed)
-    agent = make_sac(obs_dim, layout.dim, action_dim, config.sac, device=device)
+    obs_scale = None if input_scale is None else input_scale(obs_dim)
+    agent = make_sac(obs_dim, layout.dim, action_dim, config.sac, device=device, obs_scale=obs_scale)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
         layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
         config=ReplayConfig(
             capacity=config.replay_capacity, relabel_ratio=config.relabel_ratio,
             strategy=RelabelStrategy.NONE if config.relabel_ratio == 0 else RelabelStrategy.FUTURE,
+            n_step=config.n_step,
         ),
+        gamma=config.sac.gamma,
     )  # fmt: skip
     low = LowLevelConfig(
         total_steps=total_steps, seed=seed, batch_size=config.batch_size, learning_starts=config.learning_starts,
         updates_per_step=config.updates_per_step, goal_timeout=config.goal_timeout, eval_every=eval_every,
         eval_episodes=config.eval_episodes, checkpoint_every=config.checkpoint_every, num_threads=config.num_threads,
+        action_noise_beta=config.action_noise_beta,
     )  # fmt: skip
     sampler = SingleEdgeGoalSampler(layout)
     return train_lowlevel(venv, agent, buffer, sampler, low, run_dir=run_dir, eval_env=eval_env, resume=resume, progress=progress_fn)

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from ltlx.agents.exploration_noise import ColoredNoise
 from ltlx.agents.goal_samplers import GoalSampler
 from ltlx.buffers.replay import Batch, RewardFn, SegmentReplayBuffer
 from ltlx.taskgraph.goals import GoalLayout
@@ -50,7 +51,9 @@ class GoalConditionedLearner(Protocol):
     loss_names: tuple[str, ...]
     """The keys of `update`'s result, so metrics.csv has fixed columns from the first row."""
 
-    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray: ...
+    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, **noise: np.ndarray) -> np.ndarray:
+        """`noise`: `noise=ε` from the loop's colored-noise stream, passed only when one is configured."""
+        ...
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]: ...
     def state_dict(self) -> dict[str, Any]: ...
     def load_state_dict(self, state: dict[str, Any]) -> None: ...
@@ -82,6 +85,11 @@ class LowLevelConfig:
     """Include the replay buffer in checkpoints (needed for an exact resume)."""
     num_threads: int = 2
     """torch.set_num_threads; the dev machines have 2 shared cores."""
+    action_noise_beta: float | None = None
+    """Continuous actions only: explore with colored noise of spectrum 1 / f^β (0 white, 1 pink,
+    2 red; see agents/exploration_noise.py) drawn by the loop; None lets the learner draw its own."""
+    action_noise_length: int = 1_000
+    """Steps per colored-noise sequence (its lowest frequency); a ZoneEnv episode is 1000 steps."""
 
     def __post_init__(self) -> None:
         for name in ("total_steps", "batch_size", "eval_every", "eval_episodes", "checkpoint_every", "num_threads"):
@@ -91,6 +99,10 @@ class LowLevelConfig:
             raise ValueError("updates_per_step and learning_starts must be non-negative")
         if self.goal_timeout is not None and self.goal_timeout <= 0:
             raise ValueError(f"goal_timeout must be positive or None, got {self.goal_timeout}")
+        if self.action_noise_beta is not None and self.action_noise_beta < 0:
+            raise ValueError(f"action_noise_beta must be >= 0 or None, got {self.action_noise_beta}")
+        if self.action_noise_length < 2:
+            raise ValueError(f"action_noise_length must be at least 2, got {self.action_noise_length}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -299,6 +311,23 @@ def chunk_seeds(seed: int, chunk: int, num_envs: int) -> list[int]:
     return [int(s) for s in np.random.SeedSequence([seed, chunk]).generate_state(num_envs)]
 
 
+def exploration_noise(
+    beta: float | None, length: int, env: VectorEnv[Any, Any, Any], rng: np.random.Generator
+) -> ColoredNoise | None:
+    """The colored-noise stream for one chunk (seeded from the loop's RNG), or None for the learner's own noise."""
+    if beta is None:
+        return None
+    space = env.single_action_space
+    if not isinstance(space, gym.spaces.Box):
+        raise ValueError(f"action_noise_beta needs continuous (Box) actions, got {space}")
+    return ColoredNoise(beta, env.num_envs, int(np.prod(space.shape)), length, np.random.default_rng(rng.integers(2**63)))
+
+
+def explore_kwargs(noise: ColoredNoise | None) -> dict[str, np.ndarray]:
+    """Keyword arguments of `act(..., explore=True)`: the next ε when the loop draws the noise."""
+    return {} if noise is None else {"noise": noise.sample()}
+
+
 # ---- the loop ------------------------------------------------------------------------------------
 
 
@@ -385,11 +414,12 @@ def train_lowlevel(
         goals = layout.encode_many(sampler.sample(np.arange(num_envs), obs, labels, rng))
         segments = [Segment() for _ in range(num_envs)]
         resetting = np.zeros(num_envs, dtype=bool)  # next-step autoreset: this step only resets the sub-env
+        noise = exploration_noise(cfg.action_noise_beta, cfg.action_noise_length, venv, rng)
 
         while state.step < chunk_end:
             tick = time.perf_counter()
             # --- collect one vector step ---
-            actions = agent.act(obs, goals, explore=True, step=state.step)
+            actions = agent.act(obs, goals, explore=True, step=state.step, **explore_kwargs(noise))
             next_obs, _, terminated, truncated, info = venv.step(actions)
             done = terminated | truncated
             next_labels = read_labels(info["label"], props, num_envs)

@@ -41,6 +41,17 @@ def test_soft_td_target_uses_min_q_and_entropy_only_when_not_terminal() -> None:
     torch.testing.assert_close(out, torch.tensor([0.9 * (0.4 + 0.1), 1.0]))
 
 
+def test_soft_td_target_without_entropy_backup_and_with_per_row_discounts() -> None:
+    out = soft_td_target(
+        reward=torch.tensor([0.0, 0.5, 1.0]), terminal=torch.tensor([False, False, True]),
+        next_q1=torch.tensor([0.5, 0.2, 3.0]), next_q2=torch.tensor([0.4, 0.3, 3.0]),
+        next_log_prob=torch.tensor([-1.0, -1.0, -1.0]), alpha=torch.tensor(0.1),
+        gamma=torch.tensor([0.9, 0.81, 0.9]), backup_entropy=False,
+    )
+    # no α log π term; each row bootstraps with its own γ^steps (n-step returns)
+    torch.testing.assert_close(out, torch.tensor([0.9 * 0.4, 0.5 + 0.81 * 0.2, 1.0]))
+
+
 def test_alpha_loss_raises_alpha_when_entropy_is_below_target() -> None:
     log_alpha = torch.zeros((), requires_grad=True)
     # log π = 3 means entropy ≈ -3, below a target of -1: the gradient step must increase α.

@@ -230,3 +230,54 @@ def test_state_dict_round_trip_samples_identically() -> None:
     a, b = buffer.sample(100, np.random.default_rng(9)), copy.sample(100, np.random.default_rng(9))
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("capacity", [10_000, 150])
+def test_n_step_returns_match_a_hand_computed_sum(capacity: int) -> None:
+    """reward = Σ_{k<m} γ^k R(g, l[i+k]) with m the first stop (R ≠ 0 or env end) or the segment end;
+    next_obs is that of transition i+m-1 and steps = m; terminal iff the sum stopped on a stop."""
+    gamma, n = 0.9, 4
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(capacity=capacity, strategy=RelabelStrategy.FUTURE, relabel_ratio=0.5, n_step=n),
+        gamma=gamma,
+    )  # fmt: skip
+    truth = _fill(buffer, np.random.default_rng(7), segments=60)
+    batch = buffer.sample(3000, np.random.default_rng(8))
+    seen_multi, seen_cut = False, False
+    for b in range(len(batch.index)):
+        i = int(batch.index[b])
+        goal = layout.decode(batch.goal[b])
+        _, end = truth.seg_of[i]
+        expected, discount, stopped, m = 0.0, 1.0, False, 0
+        for k in range(n):
+            t = i + k
+            if t >= end:
+                break
+            r, done = goal_reward(np.array([[p in truth.labels[t] for p in PROPS]]), layout.encode_many([goal]), layout)
+            expected += discount * float(r[0])
+            discount *= gamma
+            m = k + 1
+            if bool(done[0]) or truth.terminated[t]:
+                stopped = True
+                break
+        assert batch.steps[b] == m
+        assert batch.reward[b] == pytest.approx(expected, abs=1e-6)
+        assert bool(batch.terminal[b]) == stopped
+        assert batch.next_obs[b, 0] == i + m - 1 + 0.5  # the obs column carries the absolute index
+        seen_multi |= m > 1
+        seen_cut |= m < n and not stopped
+    assert seen_multi and seen_cut  # both long sums and sums cut by a segment end were exercised
+
+
+def test_n_step_needs_the_learners_discount() -> None:
+    layout = GoalLayout(PROPS, GoalSpace.REACH)
+    with pytest.raises(ValueError, match="discount"):
+        SegmentReplayBuffer(
+            obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+            reward_fn=functools.partial(goal_reward, layout=layout), config=ReplayConfig(n_step=3),
+        )  # fmt: skip
+    with pytest.raises(ValueError):
+        ReplayConfig(n_step=0)

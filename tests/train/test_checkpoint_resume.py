@@ -31,7 +31,7 @@ def _deterministic_columns(path: Path) -> pd.DataFrame:
     return df[[c for c in df.columns if not c.startswith("time/")]]
 
 
-@pytest.mark.parametrize("algo", ["dqn", "sac"])
+@pytest.mark.parametrize("algo", ["dqn", "sac", "sac-zones-recipe"])
 def test_kill_and_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path: Path, algo: str) -> None:
     total = "1400"
     straight = _script(tmp_path / "straight", algo, total)

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import os
 import signal
@@ -27,10 +28,12 @@ LAYOUT = GoalLayout(("a", "b", "c"), GoalSpace.REACH_MAINTAIN_NEG)
 
 DQN_TOY = DQNConfig(gamma=0.8, lr=1e-3, hidden=(128, 128), eps_decay_steps=4_000, target_update_interval=100)
 SAC_TOY = SACConfig(gamma=0.9, actor_lr=1e-3, critic_lr=1e-3, hidden=(64, 64))
+ZONES_RECIPE = "sac-zones-recipe"
+"""SAC as ZoneEnv trains it: colored exploration noise, n-step returns, no entropy backup."""
 
 
 def toy_vec(algo: str, num_envs: int, mode: AutoresetMode = AutoresetMode.NEXT_STEP, **kwargs: object) -> gym.vector.VectorEnv:
-    gym_id = "ltlx/Toy-v0" if algo == "dqn" else "ltlx/ToyContinuous-v0"
+    gym_id = "ltlx/Toy-v0" if algo == "dqn" else "ltlx/ToyContinuous-v0"  # sac and the ZoneEnv recipe
     return gym.vector.SyncVectorEnv([lambda: gym.make(gym_id, **kwargs) for _ in range(num_envs)], autoreset_mode=mode)
 
 
@@ -48,7 +51,11 @@ def run_toy(
     env, eval_env = toy_vec(algo, num_envs, mode), toy_vec(algo, num_envs)
     obs_shape = env.single_observation_space.shape
     assert obs_shape is not None
-    agent = make_dqn(obs_shape, LAYOUT.dim, 4, DQN_TOY) if algo == "dqn" else make_sac(obs_shape[0], LAYOUT.dim, 2, SAC_TOY)
+    recipe = algo == ZONES_RECIPE
+    if algo == "dqn":
+        agent = make_dqn(obs_shape, LAYOUT.dim, 4, DQN_TOY)
+    else:
+        agent = make_sac(obs_shape[0], LAYOUT.dim, 2, dataclasses.replace(SAC_TOY, backup_entropy=not recipe))
     buffer = SegmentReplayBuffer(
         obs_shape=obs_shape,
         obs_dtype=np.float32,
@@ -56,7 +63,8 @@ def run_toy(
         action_dtype=np.int64 if algo == "dqn" else np.float32,
         layout=LAYOUT,
         reward_fn=functools.partial(goal_reward, layout=LAYOUT),
-        config=ReplayConfig(capacity=100_000),
+        config=ReplayConfig(capacity=100_000, n_step=5 if recipe else 1),
+        gamma=SAC_TOY.gamma,
     )
     result = train_lowlevel(
         env, agent, buffer, SingleEdgeGoalSampler(LAYOUT), config,
@@ -76,6 +84,7 @@ def _main(argv: list[str]) -> None:
     cfg = LowLevelConfig(
         total_steps=total, seed=3, batch_size=32, learning_starts=100, updates_per_step=0.25,
         eval_every=300, eval_episodes=8, checkpoint_every=400, num_threads=1,
+        action_noise_beta=1.0 if algo == ZONES_RECIPE else None, action_noise_length=64,
     )
     run_toy(run_dir, algo, cfg, resume="--resume" in argv, progress=progress)
 

@@ -63,6 +63,10 @@ class GCRLConfig:
     """Training goals end after this many steps (None: only on success or the env's end)."""
     relabel_ratio: float = 0.0
     """Hindsight relabelling fraction; 0 = none, as in GCRL-LTL's ZoneEnv training."""
+    action_noise_beta: float | None = None
+    """Colored exploration noise for the shared SAC (see `ltlx.agents.exploration_noise`); None: white."""
+    n_step: int = 1
+    """n-step returns of the shared SAC (`ReplayConfig.n_step`)."""
     replay_capacity: int = 1_000_000
     checkpoint_every: int = 50_000
     """Env steps per chunk (seeded reset at the start, checkpoint at the end)."""
