@@ -66,6 +66,9 @@ def test_minimal_entry_and_defaults(tmp_path: Path) -> None:
         ("experiments:\n  e1: {description: d\n", "invalid YAML"),
         (GOOD.replace("    total_steps: 100", "    total_steps: 100\n    name: e2"), "the name is the mapping key"),
         ("suites:\n  s: {description: d, env: toy, gamma: 0.99, tasks: []}\n", "a suite needs at least one task"),
+        (GOOD + "    agent: {algo: dqn, action_noise_beta: 1.0}\n", "colored noise is for SAC's continuous actions"),
+        (GOOD + "    agent: {action_noise_beta: -1.0}\n", "action_noise_beta: must be >= 0 or null"),
+        (GOOD + "    agent: {replay: {n_step: 0}}\n", "n_step must be >= 1"),
         ("suites:\n  s: {description: d, env: toy, gamma: 1.5, tasks: [{name: a, formula: F a, layout_seed: 1}]}\n", "gamma: must be in (0, 1]"),
     ],
 )

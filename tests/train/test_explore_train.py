@@ -98,3 +98,22 @@ def test_trained_agent_satisfies_held_out_avoidance_formulas(tmp_path: Path) -> 
     tasks = [compile_formula(f, propositions=PROPS) for f in HELD_OUT] * 5
     outcomes = run_policy_episodes(env, policy, tasks, propositions=PROPS, seeds=list(range(1000, 1040)), max_steps=50)
     assert np.mean([o == "accepted" for o in outcomes]) >= 0.9
+
+
+def test_continuous_explorer_with_the_zoneenv_recipe_resumes_exactly(tmp_path: Path) -> None:
+    """Colored noise and n-step returns in the explorer's own loop (SAC on the continuous toy grid)."""
+    cfg = toy(*SHORT, "env.name=toy-continuous", "agent.action_noise_beta=1.0", "agent.action_noise_length=64",
+              "agent.replay.n_step=5", "agent.sac.backup_entropy=false", "agent.sac.hidden=[64, 64]", "agent.batch_size=64")  # fmt: skip
+    train_explorer(cfg, run_dir=tmp_path / "straight")
+    first = train_explorer(cfg, run_dir=tmp_path / "resumed", stop_after_chunks=1)
+    assert not first.finished
+    train_explorer(cfg, run_dir=tmp_path / "resumed", resume=True)
+    for name in (METRICS_NAME, HYPOTHESES_NAME, GOALS_NAME):
+        pd.testing.assert_frame_equal(_steady(tmp_path / "straight" / name), _steady(tmp_path / "resumed" / name))
+
+
+def test_colored_noise_is_refused_for_discrete_actions() -> None:
+    from ltlx.train.explore import ConfigMismatch, build_components
+
+    with pytest.raises(ConfigMismatch, match="continuous actions"):
+        build_components(toy("agent.action_noise_beta=1.0"))
