@@ -100,6 +100,7 @@ def test_trained_agent_satisfies_held_out_avoidance_formulas(tmp_path: Path) -> 
     assert np.mean([o == "accepted" for o in outcomes]) >= 0.9
 
 
+@pytest.mark.slow
 def test_continuous_explorer_with_the_zoneenv_recipe_resumes_exactly(tmp_path: Path) -> None:
     """Colored noise and n-step returns in the explorer's own loop (SAC on the continuous toy grid)."""
     cfg = toy(*SHORT, "env.name=toy-continuous", "agent.action_noise_beta=1.0", "agent.action_noise_length=64",
