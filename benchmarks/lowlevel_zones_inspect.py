@@ -27,7 +27,7 @@ from ltlx.agents import SACConfig, SingleEdgeGoalSampler, make_sac
 from ltlx.envs.catalog import ENVS
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.checkpoint import load_checkpoint
-from ltlx.train.lowlevel import final_transition, read_labels
+from ltlx.train.lowlevel import evaluation_pairs, final_transition, read_labels
 
 VELOCIMETER = slice(9, 11)  # body-frame x, y velocity (envs/zones/sensors.py observation layout)
 PARKED_SPEED = 0.2
@@ -51,9 +51,7 @@ def failures(agent, episodes: int, max_steps: int, eval_seed: int = 1_000_000) -
     counts = {"success": 0, "violation": 0, "parked": 0, "moving": 0}
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
-        obs, info = env.reset(seed=[eval_seed + start + k for k in range(num_envs)])
-        labels = read_labels(info["label"], layout.propositions, num_envs)
-        goals = layout.encode_many(sampler.sample(np.arange(num_envs), obs, labels, np.random.default_rng([eval_seed, start])))
+        obs, goals = evaluation_pairs(env, sampler, layout, eval_seed, start)
         active = np.arange(num_envs) < n
         outcome = np.zeros(num_envs)
         speed_sum, steps = np.zeros(num_envs), np.zeros(num_envs)

@@ -164,6 +164,17 @@ def final_transition(
 # ---- evaluation on fixed (layout, goal) pairs ------------------------------------------------------
 
 
+def evaluation_pairs(
+    env: VectorEnv[Any, Any, Any], sampler: GoalSampler, layout: GoalLayout, seed: int, start: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Reset `env` to pairs start .. start + num_envs - 1: (observations, encoded goals), as `evaluate` sees them."""
+    num_envs = env.num_envs
+    obs, info = env.reset(seed=[seed + start + k for k in range(num_envs)])
+    labels = read_labels(info["label"], layout.propositions, num_envs)
+    goals = layout.encode_many(sampler.sample(np.arange(num_envs), obs, labels, np.random.default_rng([seed, start])))
+    return obs, goals
+
+
 def evaluate(
     env: VectorEnv[Any, Any, Any],
     agent: GoalConditionedLearner,
@@ -185,9 +196,7 @@ def evaluate(
     outcomes, lengths = [], []
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
-        obs, info = env.reset(seed=[seed + start + k for k in range(num_envs)])
-        labels = read_labels(info["label"], layout.propositions, num_envs)
-        goals = layout.encode_many(sampler.sample(np.arange(num_envs), obs, labels, np.random.default_rng([seed, start])))
+        obs, goals = evaluation_pairs(env, sampler, layout, seed, start)
         active = np.arange(num_envs) < n
         outcome = np.zeros(num_envs, dtype=np.float32)
         steps = np.zeros(num_envs, dtype=np.int64)
