@@ -1,7 +1,7 @@
 """Benchmark: goal-conditioned SAC + HER on ltlx/Zones-v0 with single-edge goals (issue 5).
 
 The defaults are ltlx's ZoneEnv recipe (README "Low-level learner"): pink exploration noise
-(β = 1), 10-step returns, no entropy term in the critic's target, a fixed α of 0.001, 0.25
+(β = 1), 10-step returns, no entropy term in the critic's target, a fixed α of 0.0003, 0.25
 updates per env step;
 `--noise-beta -1 --n-step 1 --backup-entropy --alpha 0.01 --updates-per-step 0.125` is the plain SAC + HER
 that did not learn (results/lowlevel_zones/white_noise_1step/).
@@ -72,7 +72,7 @@ def main() -> None:
     p.add_argument("--goal-timeout", type=int, default=500)
     p.add_argument("--updates-per-step", type=float, default=0.25)
     p.add_argument("--batch-size", type=int, default=256)
-    p.add_argument("--alpha", type=float, default=0.001, help="fixed SAC entropy temperature")
+    p.add_argument("--alpha", type=float, default=0.0003, help="fixed SAC entropy temperature")
     p.add_argument("--autotune-alpha", action="store_true", help="learn alpha instead (collapsed exploration in our runs)")
     p.add_argument(
         "--window-maintain", action="store_true",

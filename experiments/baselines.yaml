@@ -20,7 +20,7 @@ experiments:
     eval_every: 50000
     gcrl:
       # ltlx's ZoneEnv SAC recipe (as `zones`), so both methods get the same low-level learner.
-      sac: {gamma: 0.998, init_alpha: 0.001, autotune_alpha: false, backup_entropy: false}
+      sac: {gamma: 0.998, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
       action_noise_beta: 1.0
       n_step: 10
   # Small versions on the toy grids, for tests and quick looks (`ltlx train toy-ltl2action`).

@@ -20,7 +20,7 @@ experiments:
     checkpoint_every: 50000
     agent:
       # the ZoneEnv low-level recipe, as in `zones`
-      sac: {gamma: 0.99, init_alpha: 0.001, autotune_alpha: false, backup_entropy: false}
+      sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
       replay: {capacity: 1000000, n_step: 10}
       action_noise_beta: 1.0
       batch_size: 256

@@ -17,7 +17,7 @@ experiments:
     agent:
       # The ZoneEnv low-level recipe (README "Low-level learner"; benchmarks/lowlevel_zones.py):
       # pink exploration noise, 10-step returns, no entropy term in the critic's target.
-      sac: {gamma: 0.99, init_alpha: 0.001, autotune_alpha: false, backup_entropy: false}
+      sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
       replay: {capacity: 1000000, n_step: 10}
       action_noise_beta: 1.0
       batch_size: 256

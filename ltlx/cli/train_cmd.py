@@ -147,9 +147,12 @@ def _train_baseline(config: ExperimentConfig, run_dir: Path, resume: bool, progr
             kind = "vector_entry_point" if gym.spec(info.gym_id).vector_entry_point else "sync"
             return gym.make_vec(info.gym_id, num_envs=config.env.num_envs, vectorization_mode=kind, **config.env.kwargs)
 
-        # GCRL-LTL trains reach(p) primitives without LTL; its metrics log their reach success. Its
-        # LTL suite results come from `ltlx eval --run RUN` (plan + avoid with the trained critic).
-        train_gcrl(vec(), config.gcrl or GCRLConfig(), eval_env=vec(), input_scale=info.observation_scale, **common)
+        # GCRL-LTL trains reach(p) primitives without LTL; its metrics log their reach success, and
+        # its learning curve on the LTL suite (plan + avoid with the live critic) goes to RUN/eval/.
+        train_gcrl(
+            vec(), config.gcrl or GCRLConfig(), eval_env=vec(), input_scale=info.observation_scale,
+            task_hook=suite_evaluator(config, run_dir), **common,
+        )  # fmt: skip
 
 
 class _StepDisplay:

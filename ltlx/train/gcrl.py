@@ -22,7 +22,7 @@ from gymnasium.vector import VectorEnv
 
 from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
-from ltlx.baselines.gcrl.policy import META_NAME, GCRLConfig, reach_layout, write_metadata
+from ltlx.baselines.gcrl.policy import META_NAME, GCRLConfig, GCRLTaskPolicy, ValueCritic, reach_layout, write_metadata
 from ltlx.buffers.relabel import RelabelStrategy
 from ltlx.buffers.replay import ReplayConfig, SegmentReplayBuffer
 from ltlx.files import write_text_atomic
@@ -45,10 +45,13 @@ def train_gcrl(
     progress_fn: ProgressFn | None = None,
     device: str = "cpu",
     input_scale: Callable[[int], Sequence[float] | None] | None = None,
+    task_hook: Callable[[int, GCRLTaskPolicy], None] | None = None,
 ) -> RunResult:
     """Train GCRL-LTL's reach(p) policy on a continuous-action env (next-step or same-step autoreset).
 
-    `input_scale(obs_dim)` gives the networks' observation scale (`EnvInfo.observation_scale`)."""
+    `input_scale(obs_dim)` gives the networks' observation scale (`EnvInfo.observation_scale`).
+    `task_hook(env_step, policy)` gets the test-time LTL policy over the live networks at every
+    evaluation point (the learning curve on an LTL suite, as the explorer's)."""
     venv = as_vector_env(env)
     space = venv.single_action_space
     if not isinstance(space, gym.spaces.Box):
@@ -82,4 +85,14 @@ def train_gcrl(
         action_noise_beta=config.action_noise_beta,
     )  # fmt: skip
     sampler = SingleEdgeGoalSampler(layout)
-    return train_lowlevel(venv, agent, buffer, sampler, low, run_dir=run_dir, eval_env=eval_env, resume=resume, progress=progress_fn)
+
+    def on_evaluate(env_step: int, _agent: object) -> None:
+        assert task_hook is not None
+        critic = ValueCritic(agent, layout, action_dim)
+        policy = GCRLTaskPolicy(critic, config, action_low=space.low, action_high=space.high, env_step=env_step, seed=seed, run=run_dir.name)
+        task_hook(env_step, policy)
+
+    return train_lowlevel(
+        venv, agent, buffer, sampler, low, run_dir=run_dir, eval_env=eval_env, resume=resume, progress=progress_fn,
+        on_evaluate=None if task_hook is None else on_evaluate,
+    )  # fmt: skip

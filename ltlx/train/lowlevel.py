@@ -352,8 +352,13 @@ def train_lowlevel(
     eval_sampler: GoalSampler | None = None,
     resume: bool = False,
     progress: ProgressFn | None = None,
+    on_evaluate: Callable[[int, GoalConditionedLearner], None] | None = None,
 ) -> RunResult:
-    """Train `agent` on goals from `sampler`; see the module docstring. Returns the last evaluation."""
+    """Train `agent` on goals from `sampler`; see the module docstring. Returns the last evaluation.
+
+    `on_evaluate(env_step, agent)` runs at every evaluation point after the goal evaluation (GCRL-LTL
+    evaluates its LTL suite there); it must leave the training RNGs alone, so that a resumed run,
+    whose hook may skip evaluations already on disk, continues as if never stopped."""
     cfg = config
     configure_torch(cfg.num_threads)
     run_dir = Path(run_dir)
@@ -400,6 +405,8 @@ def train_lowlevel(
             row.update(
                 evaluate(eval_venv, agent, eval_sampler, layout, buffer.reward_fn, episodes=cfg.eval_episodes, seed=cfg.eval_seed, max_steps=cfg.eval_max_steps)
             )
+        if on_evaluate is not None:
+            on_evaluate(state.step, agent)
         for k in agent.loss_names:
             row[k] = state.loss_sums[k] / state.loss_counts if state.loss_counts else float("nan")
         steps_done = state.step - state.steps_at_last_row

@@ -39,9 +39,16 @@ def test_gcrl_trains_and_is_evaluated_on_ltl_tasks(tmp_path: Path, capsys: pytes
     assert main(["train", "toy-gcrl", "--steps", "600", "--set", "gcrl.learning_starts=200", "--results", str(tmp_path), "-q"]) == 0
     run = _last_line(capsys)
     assert run.name.startswith("toy-continuous__gcrl-ltl__seed0__") and (run / "gcrl.json").is_file()
+    # the learning curve on the LTL suite, written during training from the live networks
+    curve = pd.read_csv(run / "eval" / "toy-continuous.csv")
+    assert curve.groupby("env_step").size().to_dict() == {0: 20, 600: 20} and set(curve["method"]) == {"gcrl-ltl"}
     assert main(["eval", "--tasks", "toy-continuous", "--run", str(run), "--episodes", "1"]) == 0
     rows = pd.read_csv(next((run / "eval").glob("toy-continuous.step*.csv")))
     assert len(rows) == 8 and set(rows["method"]) == {"gcrl-ltl"}
+    # the reloaded checkpoint plays the curve's last evaluation episode for episode
+    last = curve[curve["env_step"] == 600].set_index("episode").loc[rows["episode"]]
+    cols = ["task", "success", "violation", "steps"]
+    assert (last[cols].to_numpy() == rows[cols].to_numpy()).all()
 
 
 def test_untrainable_method_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:

@@ -1,0 +1,190 @@
+"""Benchmark: ltlx against the paper's baselines, in one engine, at one shared budget (issue 8).
+
+    python3 benchmarks/baselines.py zones    --steps 300000 --seeds 0 --jobs 2
+    python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 --jobs 2
+
+* **zones**: `zones` (ltlx), `zones-protogoal`, `zones-gcrl`, `zones-ltl2action`, on the avoidance suite.
+* **minigrid**: `minigrid` (ltlx) and `minigrid-protogoal`, on the minigrid-unlock suite.
+
+Every (experiment, seed) is one `ltlx train EXPERIMENT --seed K --steps N` process (torch with one
+thread), `--jobs` at a time. Its learning curve is the run's own RUN/eval/SUITE.csv: `eval_episodes`
+(20) episodes at every `eval_every` env steps, the first 20 tasks of the suite, as in the paper's
+Figure 3 (20 episodes per point). A run folder of the same experiment and seed that already exists
+under RESULTS/runs/ is resumed instead of restarted, so a killed benchmark loses at most one
+checkpoint chunk per run. Then, from those curves:
+
+* OUT/curves/EXPERIMENT_seedK.csv: a copy of each run's curve (small; committed);
+* OUT/compare.csv: `ltlx eval --compare` at the largest budget every method reached: success,
+  violations, discounted return (intervals over episodes, or over seeds with several) and the env
+  steps at which the mean success rate first reaches 0.8;
+* OUT/SUITE.png: `ltlx plot` of the curves;
+* OUT/timing.csv: wall-clock seconds and env steps/s of each training process.
+
+`--final-episodes K` adds a larger final evaluation of each trained run with `ltlx eval --episodes K`
+(K episodes per task, all tasks), compared in OUT/compare_final.csv.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from ltlx.config.registry import load_registry
+from ltlx.config.run_dir import load_run_config, runs_root
+
+SUITES: dict[str, tuple[str, ...]] = {
+    "zones": ("zones", "zones-protogoal", "zones-gcrl", "zones-ltl2action"),
+    "minigrid": ("minigrid", "minigrid-protogoal"),
+}
+
+THREAD_KEYS: dict[str, tuple[str, ...]] = {
+    # One torch thread per process: `--jobs` processes share the cores.
+    "ltlx": ("agent.num_threads=1",),
+    "protogoal": ("agent.num_threads=1",),
+    "gcrl-ltl": ("gcrl.num_threads=1",),
+    "ltl2action": ("ltl2action.num_threads=1",),
+}
+
+
+@dataclass
+class Job:
+    experiment: str
+    seed: int
+    method: str
+    suite: str
+    run: Path | None = None
+    process: subprocess.Popen[bytes] | None = None
+    started: float = 0.0
+    wall_s: float = 0.0
+
+
+def existing_run(results: Path, experiment: str, seed: int) -> Path | None:
+    """The newest run folder of `experiment` with this seed (the one to resume), if any."""
+    base = runs_root(results) / experiment
+    if not base.is_dir():
+        return None
+    runs = sorted(p for p in base.iterdir() if p.is_dir() and f"__seed{seed}__" in p.name and (p / "checkpoint.pt").exists())
+    return runs[-1] if runs else None
+
+
+def command(job: Job, steps: int, results: Path, extra: list[str]) -> list[str]:
+    sets = [arg for key in THREAD_KEYS[job.method] for arg in ("--set", key)]
+    if job.run is not None:
+        return ["ltlx", "train", "--resume", str(job.run), "--steps", str(steps), "-q"]
+    return ["ltlx", "train", job.experiment, "--seed", str(job.seed), "--steps", str(steps), "--results", str(results), "-q", *sets, *extra]
+
+
+def run_jobs(jobs: list[Job], steps: int, results: Path, logs: Path, parallel: int, extra: list[str]) -> None:
+    pending, active = list(jobs), []
+    logs.mkdir(parents=True, exist_ok=True)
+    while pending or active:
+        while pending and len(active) < parallel:
+            job = pending.pop(0)
+            job.run = existing_run(results, job.experiment, job.seed)
+            cmd = command(job, steps, results, extra)
+            log = open(logs / f"{job.experiment}_seed{job.seed}.log", "ab")  # noqa: SIM115 - closed with the process
+            log.write(("$ " + " ".join(cmd) + "\n").encode())
+            log.flush()
+            env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+            job.process = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
+            job.started = time.monotonic()
+            active.append(job)
+            print(f"started {job.experiment} seed {job.seed}" + (f" (resuming {job.run.name})" if job.run else ""), flush=True)
+        time.sleep(5)
+        for job in list(active):
+            assert job.process is not None
+            code = job.process.poll()
+            if code is None:
+                continue
+            active.remove(job)
+            job.wall_s = time.monotonic() - job.started
+            if code != 0:
+                sys.exit(f"{job.experiment} seed {job.seed} failed with exit code {code}; see {logs}")
+            job.run = existing_run(results, job.experiment, job.seed)
+            print(f"finished {job.experiment} seed {job.seed} in {job.wall_s / 60:.1f} min", flush=True)
+
+
+def train_seconds(run: Path) -> tuple[int, float]:
+    """(env steps, seconds of training) from a run's metrics.csv: the loops log elapsed training time."""
+    metrics = pd.read_csv(run / "metrics.csv")
+    last = metrics.iloc[-1]
+    for column in ("time/elapsed_s", "time/train_s"):
+        if column in metrics.columns:
+            return int(last["step"]), float(last[column])
+    return int(last["step"]), float("nan")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    parser.add_argument("benchmark", choices=sorted(SUITES))
+    parser.add_argument("--steps", type=int, default=300_000, help="env steps of training per run (the shared budget)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--jobs", type=int, default=2, help="training processes at a time (one torch thread each)")
+    parser.add_argument("--eval-every", type=int, default=None, help="override every experiment's eval_every")
+    parser.add_argument("--final-episodes", type=int, default=0, help="episodes per task of a final `ltlx eval` (0: none)")
+    parser.add_argument("--results", type=Path, default=Path("results"), help="holds runs/ (run folders are not committed)")
+    parser.add_argument("--out", type=Path, default=None, help="default: results/baselines/BENCHMARK")
+    parser.add_argument("--only", nargs="+", default=None, help="a subset of the benchmark's experiments")
+    args = parser.parse_args()
+
+    registry = load_registry()
+    experiments = args.only or list(SUITES[args.benchmark])
+    unknown = [e for e in experiments if e not in SUITES[args.benchmark]]
+    if unknown:
+        parser.error(f"--only: {', '.join(unknown)} not in the {args.benchmark} benchmark ({', '.join(SUITES[args.benchmark])})")
+    out = args.out or Path("results/baselines") / args.benchmark
+    out.mkdir(parents=True, exist_ok=True)
+    extra = [] if args.eval_every is None else ["--set", f"eval_every={args.eval_every}"]
+
+    jobs = []
+    for seed in args.seeds:
+        for name in experiments:
+            config = registry.experiment(name)
+            jobs.append(Job(name, seed, config.method, str(config.eval_suite)))
+    suite = jobs[0].suite
+    tick = time.monotonic()
+    run_jobs(jobs, args.steps, args.results, out / "logs", args.jobs, extra)
+    print(f"all training done in {(time.monotonic() - tick) / 60:.1f} min", flush=True)
+
+    curves = out / "curves"
+    curves.mkdir(exist_ok=True)
+    timing = []
+    for job in jobs:
+        assert job.run is not None
+        shutil.copyfile(job.run / "eval" / f"{suite}.csv", curves / f"{job.experiment}_seed{job.seed}.csv")
+        steps, seconds = train_seconds(job.run)
+        config = load_run_config(job.run)
+        timing.append({
+            "experiment": job.experiment, "method": config.method, "seed": job.seed, "run": job.run.name, "env_steps": steps,
+            "process_wall_s": round(job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
+        })  # fmt: skip
+    pd.DataFrame(timing).to_csv(out / "timing.csv", index=False)
+    curve_files = sorted(str(p) for p in curves.glob("*.csv"))
+    subprocess.run(["ltlx", "eval", "--compare", *curve_files, "--out", str(out / "compare.csv")], check=True)
+    subprocess.run(["ltlx", "plot", *curve_files, "--out", str(out / f"{suite}.png")], check=True)
+
+    if args.final_episodes > 0:
+        finals = out / "final"
+        finals.mkdir(exist_ok=True)
+        for job in jobs:
+            assert job.run is not None
+            target = finals / f"{job.experiment}_seed{job.seed}.csv"
+            target.unlink(missing_ok=True)
+            subprocess.run(
+                ["ltlx", "eval", "--tasks", suite, "--run", str(job.run), "--episodes", str(args.final_episodes), "--out", str(target)],
+                check=True,
+            )  # fmt: skip
+        final_files = sorted(str(p) for p in finals.glob("*.csv"))
+        subprocess.run(["ltlx", "eval", "--compare", *final_files, "--out", str(out / "compare_final.csv")], check=True)
+
+
+if __name__ == "__main__":
+    main()
