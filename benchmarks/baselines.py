@@ -1,7 +1,7 @@
 """Benchmark: ltlx against the paper's baselines, in one engine, at one shared budget (issue 8).
 
     python3 benchmarks/baselines.py zones    --steps 300000 --seeds 0 --jobs 2
-    python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 --jobs 2
+    python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 1 --jobs 2 --preset symbolic
 
 * **zones**: `zones` (ltlx), `zones-protogoal`, `zones-gcrl`, `zones-ltl2action`, on the avoidance suite.
 * **minigrid**: `minigrid` (ltlx) and `minigrid-protogoal`, on the minigrid-unlock suite.
@@ -129,6 +129,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--jobs", type=int, default=2, help="training processes at a time (one torch thread each)")
     parser.add_argument("--eval-every", type=int, default=None, help="override every experiment's eval_every")
+    parser.add_argument("--preset", default=None, help="a preset every experiment of the benchmark has (minigrid: symbolic)")
     parser.add_argument("--final-episodes", type=int, default=0, help="episodes per task of a final `ltlx eval` (0: none)")
     parser.add_argument("--results", type=Path, default=Path("results"), help="holds runs/ (run folders are not committed)")
     parser.add_argument("--out", type=Path, default=None, help="default: results/baselines/BENCHMARK")
@@ -143,6 +144,8 @@ def main() -> None:
     out = args.out or Path("results/baselines") / args.benchmark
     out.mkdir(parents=True, exist_ok=True)
     extra = [] if args.eval_every is None else ["--set", f"eval_every={args.eval_every}"]
+    if args.preset is not None:
+        extra += ["--preset", args.preset]
 
     jobs = []
     for seed in args.seeds:

@@ -24,6 +24,11 @@ experiments:
       log_every: 10000
       lspi: {every: 20000, warmup: 10000, samples: 5000}
     presets:
+      # MiniGrid's symbolic 7x7x3 view and an MLP instead of RGB and the CNN: on a 2-core CPU a CNN
+      # update (batch 128, 56x56) takes ~0.2 s, so 300k steps would need ~4 h of updates.
+      symbolic:
+        env.kwargs: {observation: symbolic}
+        agent.dqn.encoder: flat
       # Symbolic observations and a short budget: a few minutes on a 2-core CPU.
       quick:
         total_steps: 20000

@@ -66,6 +66,10 @@ experiments:
       log_every: 10000
       lspi: {every: 20000, warmup: 10000, samples: 5000}
     presets:
+      # as `minigrid`'s: the symbolic view and an MLP (the 2-core CPU benchmark)
+      symbolic:
+        env.kwargs: {observation: symbolic}
+        agent.dqn.encoder: flat
       quick:
         total_steps: 20000
         checkpoint_every: 10000

@@ -62,8 +62,14 @@ class _CriticBody(nn.Module):
             raise TypeError(f"no critic features for {type(agent).__name__}")
         self.requires_grad_(False)
 
+    def embed(self, obs: torch.Tensor) -> torch.Tensor:
+        """The encoder's output: it does not depend on the goal, so a fit over many goals embeds once."""
+        return self.encoder(obs if obs.dtype == torch.uint8 else obs.float()).float()
+
     def forward(self, obs: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
-        z = self.encoder(obs if obs.dtype == torch.uint8 else obs.float()).float()
+        return self.head(self.embed(obs), goal)
+
+    def head(self, z: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
         parts = [z] if goal is None else [z, goal.float().expand(len(z), -1)]
         filled = sum(p.shape[1] for p in parts)
         zeros = self.body[0].in_features - filled  # the remaining goal (and action) slots of the input
@@ -82,15 +88,29 @@ class FrozenFeatures:
         self.device = agent.device
         self.module = _CriticBody(agent).to(agent.device) if kind != "observation" else None
 
-    @torch.no_grad()
     def __call__(self, obs: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
         """(n, h) features; `goal` (dim,) is the GVF's goal vector (used by critic-goal only)."""
+        return self.from_embedding(self.embed(obs), goal)
+
+    @torch.no_grad()
+    def embed(self, obs: np.ndarray) -> np.ndarray:
+        """The goal-independent part of ψ: the critic's encoder output (the flattened observation
+        for kind "observation"). A CNN encoder is most of ψ's cost, so LSPI embeds each state once
+        and then takes `from_embedding` for every goal."""
         if self.module is None:
             return np.asarray(obs, dtype=np.float64).reshape(len(obs), -1)
+        rows = [self.module.embed(torch.as_tensor(obs[part], device=self.device)).cpu().numpy() for part in _chunks(len(obs))]
+        return np.concatenate(rows)
+
+    @torch.no_grad()
+    def from_embedding(self, z: np.ndarray, goal: np.ndarray | None = None) -> np.ndarray:
+        """ψ from `embed(obs)`: the same numbers as `self(obs, goal)`."""
+        if self.module is None:
+            return z
         g = None
         if self.kind == "critic-goal" and goal is not None:
             g = torch.as_tensor(np.asarray(goal, dtype=np.float32)[None], device=self.device)
-        rows = [self.module(torch.as_tensor(obs[part], device=self.device), g).cpu().numpy() for part in _chunks(len(obs))]
+        rows = [self.module.head(torch.as_tensor(z[part], device=self.device), g).cpu().numpy() for part in _chunks(len(z))]
         return np.concatenate(rows).astype(np.float64)
 
     def state_dict(self) -> dict[str, Any]:

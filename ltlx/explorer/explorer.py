@@ -176,12 +176,13 @@ class Explorer:
         goals = tuple(self.tracker.goals)
         shared = lspi.features != "critic-goal"
         fmaps, w_seek, w_avoid, v_seek, v_avoid = [], [], [], [], []
+        embedded, embedded_next = features.embed(obs), features.embed(next_obs)
         for k, g in enumerate(goals):
             if shared and fmaps:
                 fmap = fmaps[0]  # goal-independent features: ψ, ψ' of the first goal serve every goal
             else:
                 vec = self.layout.encode(g)
-                raw, raw_next = features(obs, vec), features(next_obs, vec)
+                raw, raw_next = features.from_embedding(embedded, vec), features.from_embedding(embedded_next, vec)
                 fmap = FeatureMap.fit(raw, lspi.feature_dim)
                 psi, psi_next = fmap(raw), fmap(raw_next)
             ws, wa = lspi_seek_avoid(
