@@ -18,7 +18,8 @@ checkpoint chunk per run. Then, from those curves:
   violations, discounted return (intervals over episodes, or over seeds with several) and the env
   steps at which the mean success rate first reaches 0.8;
 * OUT/SUITE.png: `ltlx plot` of the curves;
-* OUT/timing.csv: wall-clock seconds and env steps/s of each training process.
+* OUT/timing.csv: per run, the wall-clock seconds of its training processes (they share the cores
+  `--jobs` at a time) and the training loop's own seconds and env steps/s from metrics.csv.
 
 `--final-episodes K` adds a larger final evaluation of each trained run with `ltlx eval --episodes K`
 (K episodes per task, all tasks), compared in OUT/compare_final.csv.
@@ -32,6 +33,7 @@ import shutil
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -75,21 +77,21 @@ def existing_run(results: Path, experiment: str, seed: int) -> Path | None:
     return runs[-1] if runs else None
 
 
-def command(job: Job, steps: int, results: Path, extra: list[str]) -> list[str]:
+def train_command(job: Job, steps: int, results: Path, extra: list[str]) -> list[str]:
     sets = [arg for key in THREAD_KEYS[job.method] for arg in ("--set", key)]
     if job.run is not None:
         return ["ltlx", "train", "--resume", str(job.run), "--steps", str(steps), "-q"]
     return ["ltlx", "train", job.experiment, "--seed", str(job.seed), "--steps", str(steps), "--results", str(results), "-q", *sets, *extra]
 
 
-def run_jobs(jobs: list[Job], steps: int, results: Path, logs: Path, parallel: int, extra: list[str]) -> None:
+def run_parallel(jobs: list[Job], build: Callable[[Job], list[str]], logs: Path, parallel: int, what: str) -> None:
+    """Run `build(job)` for every job, `parallel` processes at a time; stop at the first failure."""
     pending, active = list(jobs), []
     logs.mkdir(parents=True, exist_ok=True)
     while pending or active:
         while pending and len(active) < parallel:
             job = pending.pop(0)
-            job.run = existing_run(results, job.experiment, job.seed)
-            cmd = command(job, steps, results, extra)
+            cmd = build(job)
             log = open(logs / f"{job.experiment}_seed{job.seed}.log", "ab")  # noqa: SIM115 - closed with the process
             log.write(("$ " + " ".join(cmd) + "\n").encode())
             log.flush()
@@ -97,7 +99,7 @@ def run_jobs(jobs: list[Job], steps: int, results: Path, logs: Path, parallel: i
             job.process = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env)
             job.started = time.monotonic()
             active.append(job)
-            print(f"started {job.experiment} seed {job.seed}" + (f" (resuming {job.run.name})" if job.run else ""), flush=True)
+            print(f"{what}: started {job.experiment} seed {job.seed}", flush=True)
         time.sleep(5)
         for job in list(active):
             assert job.process is not None
@@ -107,9 +109,8 @@ def run_jobs(jobs: list[Job], steps: int, results: Path, logs: Path, parallel: i
             active.remove(job)
             job.wall_s = time.monotonic() - job.started
             if code != 0:
-                sys.exit(f"{job.experiment} seed {job.seed} failed with exit code {code}; see {logs}")
-            job.run = existing_run(results, job.experiment, job.seed)
-            print(f"finished {job.experiment} seed {job.seed} in {job.wall_s / 60:.1f} min", flush=True)
+                sys.exit(f"{what}: {job.experiment} seed {job.seed} failed with exit code {code}; see {logs}")
+            print(f"{what}: finished {job.experiment} seed {job.seed} in {job.wall_s / 60:.1f} min", flush=True)
 
 
 def train_seconds(run: Path) -> tuple[int, float]:
@@ -154,11 +155,18 @@ def main() -> None:
             jobs.append(Job(name, seed, config.method, str(config.eval_suite)))
     suite = jobs[0].suite
     tick = time.monotonic()
-    run_jobs(jobs, args.steps, args.results, out / "logs", args.jobs, extra)
+    for job in jobs:
+        job.run = existing_run(args.results, job.experiment, job.seed)
+    run_parallel(jobs, lambda job: train_command(job, args.steps, args.results, extra), out / "logs", args.jobs, "train")
     print(f"all training done in {(time.monotonic() - tick) / 60:.1f} min", flush=True)
+    for job in jobs:
+        job.run = existing_run(args.results, job.experiment, job.seed)
 
     curves = out / "curves"
     curves.mkdir(exist_ok=True)
+    timing_path = out / "timing.csv"
+    # process_wall_s sums this benchmark's invocations (a rerun that only resumes finished runs adds seconds)
+    earlier = pd.read_csv(timing_path).set_index("run")["process_wall_s"].to_dict() if timing_path.exists() else {}
     timing = []
     for job in jobs:
         assert job.run is not None
@@ -167,9 +175,9 @@ def main() -> None:
         config = load_run_config(job.run)
         timing.append({
             "experiment": job.experiment, "method": config.method, "seed": job.seed, "run": job.run.name, "env_steps": steps,
-            "process_wall_s": round(job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
+            "process_wall_s": round(earlier.get(job.run.name, 0.0) + job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
         })  # fmt: skip
-    pd.DataFrame(timing).to_csv(out / "timing.csv", index=False)
+    pd.DataFrame(timing).to_csv(timing_path, index=False)
     curve_files = sorted(str(p) for p in curves.glob("*.csv"))
     subprocess.run(["ltlx", "eval", "--compare", *curve_files, "--out", str(out / "compare.csv")], check=True)
     subprocess.run(["ltlx", "plot", *curve_files, "--out", str(out / f"{suite}.png")], check=True)
@@ -177,14 +185,14 @@ def main() -> None:
     if args.final_episodes > 0:
         finals = out / "final"
         finals.mkdir(exist_ok=True)
-        for job in jobs:
+
+        def final_eval(job: Job) -> list[str]:
             assert job.run is not None
             target = finals / f"{job.experiment}_seed{job.seed}.csv"
-            target.unlink(missing_ok=True)
-            subprocess.run(
-                ["ltlx", "eval", "--tasks", suite, "--run", str(job.run), "--episodes", str(args.final_episodes), "--out", str(target)],
-                check=True,
-            )  # fmt: skip
+            target.unlink(missing_ok=True)  # a fresh file: `ltlx eval` appends
+            return ["ltlx", "eval", "--tasks", suite, "--run", str(job.run), "--episodes", str(args.final_episodes), "--out", str(target)]
+
+        run_parallel(jobs, final_eval, out / "logs", args.jobs, "final evaluation")
         final_files = sorted(str(p) for p in finals.glob("*.csv"))
         subprocess.run(["ltlx", "eval", "--compare", *final_files, "--out", str(out / "compare_final.csv")], check=True)
 

@@ -19,10 +19,17 @@ experiments:
     eval_suite: avoidance
     eval_every: 50000
     gcrl:
-      # ltlx's ZoneEnv SAC recipe (as `zones`), so both methods get the same low-level learner.
+      # ltlx's ZoneEnv SAC recipe (as `zones`: noise, n-step, alpha, batch, updates per step), so both
+      # methods get the same low-level learner and update budget; no HER (GCRL-LTL's training has none).
       sac: {gamma: 0.998, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
       action_noise_beta: 1.0
       n_step: 10
+      batch_size: 256
+      learning_starts: 5000
+      updates_per_step: 0.25
+      # the reach-primitive check in metrics.csv (up to 1000 steps an episode); the LTL-suite curve
+      # in RUN/eval/ is the comparison
+      eval_episodes: 20
   # Small versions on the toy grids, for tests and quick looks (`ltlx train toy-ltl2action`).
   toy-ltl2action:
     description: "LTL2Action on the toy grid (PPO + R-GCN), trained on Until_1_1_1_1 tasks; evaluated on the toy suite."
