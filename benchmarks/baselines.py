@@ -18,6 +18,8 @@ checkpoint chunk per run. Then, from those curves:
   violations, discounted return (intervals over episodes, or over seeds with several) and the env
   steps at which the mean success rate first reaches 0.8;
 * OUT/SUITE.png: `ltlx plot` of the curves;
+* OUT/random.csv: the uniform-random policy on the same suite (5 episodes per task), a reference
+  level in the table and the figure;
 * OUT/timing.csv: per run, the wall-clock seconds of its training processes (they share the cores
   `--jobs` at a time) and the training loop's own seconds and env steps/s from metrics.csv.
 
@@ -178,7 +180,11 @@ def main() -> None:
             "process_wall_s": round(earlier.get(job.run.name, 0.0) + job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
         })  # fmt: skip
     pd.DataFrame(timing).to_csv(timing_path, index=False)
-    curve_files = sorted(str(p) for p in curves.glob("*.csv"))
+    # The uniform-random policy as a reference level (no training; 5 episodes per task).
+    reference = out / "random.csv"
+    if not reference.exists():
+        subprocess.run(["ltlx", "eval", "--tasks", suite, "--method", "random", "--episodes", "5", "--out", str(reference)], check=True)
+    curve_files = [*sorted(str(p) for p in curves.glob("*.csv")), str(reference)]
     subprocess.run(["ltlx", "eval", "--compare", *curve_files, "--out", str(out / "compare.csv")], check=True)
     subprocess.run(["ltlx", "plot", *curve_files, "--out", str(out / f"{suite}.png")], check=True)
 
@@ -186,14 +192,27 @@ def main() -> None:
         finals = out / "final"
         finals.mkdir(exist_ok=True)
 
+        expected = args.final_episodes * len(registry.suite(suite).tasks)
+
+        def target(job: Job) -> Path:
+            return finals / f"{job.experiment}_seed{job.seed}.csv"
+
+        def complete(job: Job) -> bool:
+            """Already evaluated: the file holds this run's `expected` episodes at its final step."""
+            if not target(job).exists():
+                return False
+            rows = pd.read_csv(target(job))
+            assert job.run is not None
+            return len(rows[(rows["run"] == job.run.name) & (rows["env_step"] == train_seconds(job.run)[0])]) >= expected
+
         def final_eval(job: Job) -> list[str]:
             assert job.run is not None
-            target = finals / f"{job.experiment}_seed{job.seed}.csv"
-            target.unlink(missing_ok=True)  # a fresh file: `ltlx eval` appends
-            return ["ltlx", "eval", "--tasks", suite, "--run", str(job.run), "--episodes", str(args.final_episodes), "--out", str(target)]
+            target(job).unlink(missing_ok=True)  # a fresh file: `ltlx eval` appends
+            return ["ltlx", "eval", "--tasks", suite, "--run", str(job.run), "--episodes", str(args.final_episodes), "--out", str(target(job))]
 
-        run_parallel(jobs, final_eval, out / "logs", args.jobs, "final evaluation")
-        final_files = sorted(str(p) for p in finals.glob("*.csv"))
+        todo = [job for job in jobs if not complete(job)]
+        run_parallel(todo, final_eval, out / "logs", args.jobs, "final evaluation")
+        final_files = [*sorted(str(p) for p in finals.glob("*.csv")), str(reference)]
         subprocess.run(["ltlx", "eval", "--compare", *final_files, "--out", str(out / "compare_final.csv")], check=True)
 
 
