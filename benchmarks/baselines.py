@@ -18,6 +18,8 @@ checkpoint chunk per run. Then, from those curves:
   violations, discounted return (intervals over episodes, or over seeds with several) and the env
   steps at which the mean success rate first reaches 0.8;
 * OUT/SUITE.png: `ltlx plot` of the curves;
+* OUT/goals/EXPERIMENT_seedK.csv: for ltlx and protogoal, the last snapshot of the run's goal
+  statistics (goals.csv: counts, pursuits, recent success, plausibility per tracked goal);
 * OUT/random.csv: the uniform-random policy on the same suite (5 episodes per task), a reference
   level in the table and the figure;
 * OUT/timing.csv: per run, the wall-clock seconds of its training processes (they share the cores
@@ -168,18 +170,27 @@ def main() -> None:
     curves.mkdir(exist_ok=True)
     timing_path = out / "timing.csv"
     # process_wall_s sums this benchmark's invocations (a rerun that only resumes finished runs adds seconds)
-    earlier = pd.read_csv(timing_path).set_index("run")["process_wall_s"].to_dict() if timing_path.exists() else {}
+    previous = pd.read_csv(timing_path) if timing_path.exists() else pd.DataFrame(columns=["run", "process_wall_s"])
+    earlier = previous.set_index("run")["process_wall_s"].to_dict()
     timing = []
     for job in jobs:
         assert job.run is not None
         shutil.copyfile(job.run / "eval" / f"{suite}.csv", curves / f"{job.experiment}_seed{job.seed}.csv")
+        if (job.run / "goals.csv").exists():  # the explorer's goal statistics (ltlx, protogoal): the last snapshot
+            goals = pd.read_csv(job.run / "goals.csv")
+            (out / "goals").mkdir(exist_ok=True)
+            goals[goals["step"] == goals["step"].max()].to_csv(out / "goals" / f"{job.experiment}_seed{job.seed}.csv", index=False)
         steps, seconds = train_seconds(job.run)
         config = load_run_config(job.run)
         timing.append({
             "experiment": job.experiment, "method": config.method, "seed": job.seed, "run": job.run.name, "env_steps": steps,
             "process_wall_s": round(earlier.get(job.run.name, 0.0) + job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
         })  # fmt: skip
-    pd.DataFrame(timing).to_csv(timing_path, index=False)
+    # rows of runs this invocation did not touch (other seeds run separately) are kept
+    names = {row["run"] for row in timing}
+    kept = previous[~previous["run"].isin(names)]
+    merged = pd.concat([kept, pd.DataFrame(timing)], ignore_index=True) if len(kept) else pd.DataFrame(timing)
+    merged.sort_values(["seed", "experiment"]).to_csv(timing_path, index=False)
     # The uniform-random policy as a reference level (no training; 5 episodes per task).
     reference = out / "random.csv"
     if not reference.exists():
