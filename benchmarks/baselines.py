@@ -22,16 +22,20 @@ checkpoint chunk per run. Then, from those curves:
   statistics (goals.csv: counts, pursuits, recent success, plausibility per tracked goal);
 * OUT/random.csv: the uniform-random policy on the same suite (5 episodes per task), a reference
   level in the table and the figure;
-* OUT/timing.csv: per run, the wall-clock seconds of its training processes (they share the cores
-  `--jobs` at a time) and the training loop's own seconds and env steps/s from metrics.csv.
+* OUT/timing.csv: per run, wall_s from its start to its last learning-curve write (runs share the
+  cores `--jobs` at a time) and the loop's own clock from metrics.csv (train_s; the explorer's
+  includes its evaluations, GCRL-LTL's and LTL2Action's do not) with the env steps/s it gives.
 
 `--final-episodes K` adds a larger final evaluation of each trained run with `ltlx eval --episodes K`
-(K episodes per task, all tasks), compared in OUT/compare_final.csv.
+(K episodes per task, all tasks), compared in OUT/compare_final.csv, and OUT/table.md: the final
+rates and return beside the curves' env steps to a success rate of 0.8.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime as dt
+import json
 import os
 import shutil
 import subprocess
@@ -44,7 +48,7 @@ from pathlib import Path
 import pandas as pd
 
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import load_run_config, runs_root
+from ltlx.config.run_dir import RUN_INFO_NAME, load_run_config, runs_root
 
 SUITES: dict[str, tuple[str, ...]] = {
     "zones": ("zones", "zones-protogoal", "zones-gcrl", "zones-ltl2action"),
@@ -127,6 +131,36 @@ def train_seconds(run: Path) -> tuple[int, float]:
     return int(last["step"]), float("nan")
 
 
+def wall_seconds(run: Path, curve: Path) -> float:
+    """Wall clock from the run's start (run.json) to the last write of its learning curve, which
+    training makes last (a no-op resume writes nothing; a run killed and resumed counts the gap)."""
+    started = dt.datetime.strptime(json.loads((run / RUN_INFO_NAME).read_text())["started"], "%Y%m%dT%H%M%SZ").replace(tzinfo=dt.UTC)
+    return curve.stat().st_mtime - started.timestamp()
+
+
+def write_table(final_csv: Path, curves_csv: Path, out: Path) -> None:
+    """The side-by-side Markdown table: the final evaluation's rates and return (95 % intervals) and
+    the learning curves' env steps to a mean success rate of 0.8."""
+    final, curves = pd.read_csv(final_csv), pd.read_csv(curves_csv).set_index("method")
+
+    def cell(row: pd.Series, metric: str) -> str:
+        return f"{row[metric]:.2f} [{row[metric + '_low']:.2f}, {row[metric + '_high']:.2f}]"
+
+    lines = [
+        "| method | runs | env steps | episodes | success rate | violation rate | discounted return | steps to success ≥ 0.8 |",
+        "|---|---:|---:|---:|---|---|---|---:|",
+    ]
+    for _, row in final.iterrows():
+        reached = curves["steps_to_threshold"].get(row["method"], float("nan"))
+        steps = "—" if row["method"] == "random" else ("not reached" if pd.isna(reached) else f"{int(reached):,}")
+        lines.append(
+            f"| {row['method']} | {row['runs']} | {row['evaluated_at']} | {row['episodes']} | {cell(row, 'success_rate')} | "
+            f"{cell(row, 'violation_rate')} | {cell(row, 'discounted_return')} | {steps} |"
+        )
+    out.write_text("\n".join(lines) + "\n")
+    print(out.read_text(), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     parser.add_argument("benchmark", choices=sorted(SUITES))
@@ -169,13 +203,11 @@ def main() -> None:
     curves = out / "curves"
     curves.mkdir(exist_ok=True)
     timing_path = out / "timing.csv"
-    # process_wall_s sums this benchmark's invocations (a rerun that only resumes finished runs adds seconds)
-    previous = pd.read_csv(timing_path) if timing_path.exists() else pd.DataFrame(columns=["run", "process_wall_s"])
-    earlier = previous.set_index("run")["process_wall_s"].to_dict()
     timing = []
     for job in jobs:
         assert job.run is not None
-        shutil.copyfile(job.run / "eval" / f"{suite}.csv", curves / f"{job.experiment}_seed{job.seed}.csv")
+        curve = job.run / "eval" / f"{suite}.csv"
+        shutil.copyfile(curve, curves / f"{job.experiment}_seed{job.seed}.csv")
         if (job.run / "goals.csv").exists():  # the explorer's goal statistics (ltlx, protogoal): the last snapshot
             goals = pd.read_csv(job.run / "goals.csv")
             (out / "goals").mkdir(exist_ok=True)
@@ -184,12 +216,13 @@ def main() -> None:
         config = load_run_config(job.run)
         timing.append({
             "experiment": job.experiment, "method": config.method, "seed": job.seed, "run": job.run.name, "env_steps": steps,
-            "process_wall_s": round(earlier.get(job.run.name, 0.0) + job.wall_s, 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
+            "wall_s": round(wall_seconds(job.run, curve), 1), "train_s": round(seconds, 1), "train_steps_per_s": round(steps / seconds, 1),
         })  # fmt: skip
     # rows of runs this invocation did not touch (other seeds run separately) are kept
-    names = {row["run"] for row in timing}
-    kept = previous[~previous["run"].isin(names)]
-    merged = pd.concat([kept, pd.DataFrame(timing)], ignore_index=True) if len(kept) else pd.DataFrame(timing)
+    previous = pd.read_csv(timing_path) if timing_path.exists() else None
+    merged = pd.DataFrame(timing)
+    if previous is not None and "wall_s" in previous.columns:
+        merged = pd.concat([previous[~previous["run"].isin(merged["run"])], merged], ignore_index=True)
     merged.sort_values(["seed", "experiment"]).to_csv(timing_path, index=False)
     # The uniform-random policy as a reference level (no training; 5 episodes per task).
     reference = out / "random.csv"
@@ -224,7 +257,11 @@ def main() -> None:
         todo = [job for job in jobs if not complete(job)]
         run_parallel(todo, final_eval, out / "logs", args.jobs, "final evaluation")
         final_files = [*sorted(str(p) for p in finals.glob("*.csv")), str(reference)]
-        subprocess.run(["ltlx", "eval", "--compare", *final_files, "--out", str(out / "compare_final.csv")], check=True)
+        # Each run's final policy, whatever its last step: LTL2Action's PPO ends on an update boundary
+        # past the budget (16 × 4096 frames per update), the others on it.
+        last = max(int(pd.read_csv(f)["env_step"].max()) for f in final_files)
+        subprocess.run(["ltlx", "eval", "--compare", *final_files, "--at", str(last), "--out", str(out / "compare_final.csv")], check=True)
+        write_table(out / "compare_final.csv", out / "compare.csv", out / "table.md")
 
 
 if __name__ == "__main__":
