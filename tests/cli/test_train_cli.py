@@ -73,4 +73,12 @@ def test_every_preset_resolves_to_a_valid_config(experiment: str, preset: str) -
     from ltlx.cli.train_cmd import resolve_config
 
     cfg = resolve_config(experiment, preset=preset, overrides=[], seed=None, steps=None, device=None)
-    assert cfg.name == experiment and cfg.total_steps <= 100_000
+    assert cfg.name == experiment
+    if preset == "quick":  # the smoke-sized runs
+        assert cfg.total_steps <= 100_000
+    elif preset == "symbolic":  # MiniGrid's CPU-sized observation: the symbolic view and an MLP, budget unchanged
+        full = resolve_config(experiment, preset=None, overrides=[], seed=None, steps=None, device=None)
+        assert cfg.env.kwargs["observation"] == "symbolic" and cfg.agent.dqn.encoder == "flat"
+        assert full.env.kwargs["observation"] == "rgb" and cfg.total_steps == full.total_steps
+    else:
+        pytest.fail(f"preset {preset!r} has no check here")
