@@ -38,6 +38,18 @@ METRIC_LABELS: dict[str, str] = {
 }
 
 
+METRIC_RANGES: dict[str, tuple[float, float]] = {
+    "success_rate": (0.0, 1.0),
+    "violation_rate": (0.0, 1.0),
+    "discounted_return": (-1.0, 1.0),
+}
+"""Where each metric can lie: a Student-t interval over a few runs is cut to it (R is +1/−1/0)."""
+
+
+def _clipped(ci: Interval, low: float, high: float) -> Interval:
+    return Interval(ci.estimate, max(ci.low, low), min(ci.high, high), ci.n)
+
+
 def _metric_column(metric: str) -> str:
     if metric not in METRICS:
         raise ValueError(f"unknown metric {metric!r} (known: {', '.join(METRICS)})")
@@ -154,8 +166,8 @@ def compare_table(
     Columns: method, budget, evaluated_at (env steps actually evaluated, "min–max" over runs),
     runs, episodes, success_rate/low/high, violation_rate/low/high, discounted_return/low/high,
     steps_to_threshold (first evaluated env step, up to the budget, at which the mean success rate
-    over runs reaches `threshold`; NaN if never). Intervals are Student-t over runs with >= 2 runs,
-    else over that run's episodes (Wilson for rates).
+    over runs reaches `threshold`; NaN if never). Intervals are Student-t over runs with >= 2 runs
+    (cut to the metric's range, `METRIC_RANGES`), else over that run's episodes (Wilson for rates).
     """
     budgets = list(budgets) if budgets is not None else default_budgets(df)
     records = []
@@ -172,7 +184,7 @@ def compare_table(
             rec["episodes"] = int(len(matched))
             for metric, column in METRICS.items():
                 if len(runs) >= 2:
-                    ci = mean_ci(runs[metric].to_numpy(dtype=float), confidence)
+                    ci = _clipped(mean_ci(runs[metric].to_numpy(dtype=float), confidence), *METRIC_RANGES[metric])
                 elif metric == "discounted_return":
                     ci = mean_ci(matched[column].to_numpy(dtype=float), confidence)
                 else:

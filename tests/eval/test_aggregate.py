@@ -76,3 +76,12 @@ def test_compare_at_matched_budgets_and_steps_to_threshold() -> None:
     early = compare_table(df, [120]).set_index("method")
     assert early.loc["ltlx", "success_rate"] == pytest.approx(0.125) and "base" not in early.index
     assert per_run(df).groupby("method")["run"].nunique().to_dict() == {"base": 1, "ltlx": 2, "oracle": 1}
+
+
+def test_compare_intervals_over_runs_stay_inside_the_metric_range() -> None:
+    # two runs far apart: the Student-t interval of their mean would reach below 0 and above 1
+    df = _frame(_episodes("ltlx", "a0", 0, 100, "ssss"), _episodes("ltlx", "a1", 1, 100, "vvvf"))
+    row = compare_table(df).set_index("method").loc["ltlx"]
+    assert row["success_rate"] == 0.5 and row["success_rate_low"] == 0.0 and row["success_rate_high"] == 1.0
+    assert row["violation_rate"] == 0.375 and row["violation_rate_low"] == 0.0 and row["violation_rate_high"] == 1.0
+    assert -1.0 <= row["discounted_return_low"] < row["discounted_return"] < row["discounted_return_high"] <= 1.0
