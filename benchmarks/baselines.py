@@ -1,7 +1,7 @@
 """Benchmark: ltlx against the paper's baselines, in one engine, at one shared budget (issue 8).
 
-    python3 benchmarks/baselines.py zones    --steps 300000 --seeds 0 --jobs 2
-    python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 1 --jobs 2 --preset symbolic
+    python3 benchmarks/baselines.py zones    --steps 300000 --seeds 0 1 --jobs 2 --final-episodes 2
+    python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 1 --jobs 2 --preset symbolic --final-episodes 5
 
 * **zones**: `zones` (ltlx), `zones-protogoal`, `zones-gcrl`, `zones-ltl2action`, on the avoidance suite.
 * **minigrid**: `minigrid` (ltlx) and `minigrid-protogoal`, on the minigrid-unlock suite.
