@@ -44,6 +44,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import pandas as pd
 
@@ -72,6 +73,7 @@ class Job:
     suite: str
     run: Path | None = None
     process: subprocess.Popen[bytes] | None = None
+    log: BinaryIO | None = None
     started: float = 0.0
     wall_s: float = 0.0
 
@@ -100,7 +102,7 @@ def run_parallel(jobs: list[Job], build: Callable[[Job], list[str]], logs: Path,
         while pending and len(active) < parallel:
             job = pending.pop(0)
             cmd = build(job)
-            log = open(logs / f"{job.experiment}_seed{job.seed}.log", "ab")  # noqa: SIM115 - closed with the process
+            job.log = log = open(logs / f"{job.experiment}_seed{job.seed}.log", "ab")  # noqa: SIM115 - closed when the process ends
             log.write(("$ " + " ".join(cmd) + "\n").encode())
             log.flush()
             env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
@@ -115,6 +117,8 @@ def run_parallel(jobs: list[Job], build: Callable[[Job], list[str]], logs: Path,
             if code is None:
                 continue
             active.remove(job)
+            assert job.log is not None
+            job.log.close()
             job.wall_s = time.monotonic() - job.started
             if code != 0:
                 sys.exit(f"{what}: {job.experiment} seed {job.seed} failed with exit code {code}; see {logs}")
