@@ -20,8 +20,9 @@ checkpoint chunk per run. Then, from those curves:
 * OUT/SUITE.png: `ltlx plot` of the curves;
 * OUT/goals/EXPERIMENT_seedK.csv: for ltlx and protogoal, the last snapshot of the run's goal
   statistics (goals.csv: counts, pursuits, recent success, plausibility per tracked goal);
-* OUT/random.csv: the uniform-random policy on the same suite (5 episodes per task), a reference
-  level in the table and the figure;
+* OUT/random.csv, OUT/oracle.csv: the uniform-random policy and, where the env has one (toy,
+  ZoneEnv: `ltlx.eval.zones_oracle`), the scripted oracle on the same suite (5 episodes per task),
+  reference levels in the table and the figure;
 * OUT/timing.csv: per run, wall_s from its start to its last learning-curve write (runs share the
   cores `--jobs` at a time) and the loop's own clock from metrics.csv (train_s; the explorer's
   includes its evaluations, GCRL-LTL's and LTL2Action's do not) with the env steps/s it gives.
@@ -50,6 +51,7 @@ import pandas as pd
 
 from ltlx.config.registry import load_registry
 from ltlx.config.run_dir import RUN_INFO_NAME, load_run_config, runs_root
+from ltlx.eval.loaders import PolicyLoadError, scripted_policy
 
 SUITES: dict[str, tuple[str, ...]] = {
     "zones": ("zones", "zones-protogoal", "zones-gcrl", "zones-ltl2action"),
@@ -142,6 +144,15 @@ def wall_seconds(run: Path, curve: Path) -> float:
     return curve.stat().st_mtime - started.timestamp()
 
 
+def reference_methods(env: str) -> list[str]:
+    """The untrained reference rows for a suite's env: random always, oracle where one is registered."""
+    try:
+        scripted_policy("oracle", env)
+    except PolicyLoadError:
+        return ["random"]
+    return ["random", "oracle"]
+
+
 def write_table(final_csv: Path, curves_csv: Path, out: Path) -> None:
     """The side-by-side Markdown table: the final evaluation's rates and return (95 % intervals) and
     the learning curves' env steps to a mean success rate of 0.8."""
@@ -156,7 +167,7 @@ def write_table(final_csv: Path, curves_csv: Path, out: Path) -> None:
     ]
     for _, row in final.iterrows():
         reached = curves["steps_to_threshold"].get(row["method"], float("nan"))
-        steps = "—" if row["method"] == "random" else ("not reached" if pd.isna(reached) else f"{int(reached):,}")
+        steps = "—" if row["method"] in ("random", "oracle") else ("not reached" if pd.isna(reached) else f"{int(reached):,}")
         lines.append(
             f"| {row['method']} | {row['runs']} | {row['evaluated_at']} | {row['episodes']} | {cell(row, 'success_rate')} | "
             f"{cell(row, 'violation_rate')} | {cell(row, 'discounted_return')} | {steps} |"
@@ -228,11 +239,15 @@ def main() -> None:
     if previous is not None and "wall_s" in previous.columns:
         merged = pd.concat([previous[~previous["run"].isin(merged["run"])], merged], ignore_index=True)
     merged.sort_values(["seed", "experiment"]).to_csv(timing_path, index=False)
-    # The uniform-random policy as a reference level (no training; 5 episodes per task).
-    reference = out / "random.csv"
-    if not reference.exists():
-        subprocess.run(["ltlx", "eval", "--tasks", suite, "--method", "random", "--episodes", "5", "--out", str(reference)], check=True)
-    curve_files = [*sorted(str(p) for p in curves.glob("*.csv")), str(reference)]
+    # Reference levels without training (5 episodes per task): uniform random, and the scripted
+    # oracle where the suite's env has one (toy, ZoneEnv), the floor and the ceiling of the table.
+    references = []
+    for method in reference_methods(registry.suite(suite).env):
+        reference = out / f"{method}.csv"
+        if not reference.exists():
+            subprocess.run(["ltlx", "eval", "--tasks", suite, "--method", method, "--episodes", "5", "--out", str(reference)], check=True)
+        references.append(str(reference))
+    curve_files = [*sorted(str(p) for p in curves.glob("*.csv")), *references]
     subprocess.run(["ltlx", "eval", "--compare", *curve_files, "--out", str(out / "compare.csv")], check=True)
     subprocess.run(["ltlx", "plot", *curve_files, "--out", str(out / f"{suite}.png")], check=True)
 
@@ -260,7 +275,7 @@ def main() -> None:
 
         todo = [job for job in jobs if not complete(job)]
         run_parallel(todo, final_eval, out / "logs", args.jobs, "final evaluation")
-        final_files = [*sorted(str(p) for p in finals.glob("*.csv")), str(reference)]
+        final_files = [*sorted(str(p) for p in finals.glob("*.csv")), *references]
         # Each run's final policy, whatever its last step: LTL2Action's PPO ends on an update boundary
         # past the budget (16 × 4096 frames per update), the others on it.
         last = max(int(pd.read_csv(f)["env_step"].max()) for f in final_files)

@@ -6,7 +6,13 @@ co-safe formulas (seeded). For each formula: the median of --repeats timings of 
 report gives the median over formulas and the ratio full / translate (target <= 2.0), plus the
 time of a cached compile (the explorer's repeated hypotheses).
 
+--process times whole processes instead (median of --repeats): `ltlx compile -f FILE --format
+jsonl` on --batch formulas (the sets above, random ones topped up to the count) against a bare
+Python script that imports Spot and translates the same lines with spot_backend's translator
+options, printing one line per formula; target ratio <= 2.5.
+
     python benchmarks/compile.py [--repeats 5] [--random 200] [--seed 0] [--json out.json]
+    python benchmarks/compile.py --process [--batch 300] [--repeats 7]
 """
 
 from __future__ import annotations
@@ -16,15 +22,35 @@ import json
 import platform
 import random
 import statistics
+import sys
+import tempfile
 import time
 from itertools import permutations
+from pathlib import Path
 
 from ltlx.ltl.formula import TRUE, Formula, ap, op, to_spot
 from ltlx.ltl.spot_backend import translate_only
 from ltlx.ltl.templates import TEMPLATES
 from ltlx.taskgraph.compile import clear_cache, compile_formula
+from startup import ltlx_argv, process_median  # benchmarks/ is sys.path[0] when run as a script
 
 ZONES = ("J", "R", "W", "Y")
+
+BARE_SPOT = """\
+import sys
+
+import spot
+
+translator = spot.translator(spot.make_bdd_dict())
+translator.set_type(spot.postprocessor.Buchi)
+translator.set_pref(spot.postprocessor.Deterministic | spot.postprocessor.Complete)
+translator.set_level(spot.postprocessor.High)
+with open(sys.argv[1]) as fh:
+    for line in fh:
+        if line.strip() and not line.lstrip().startswith("#"):
+            print(translator.run(spot.formula(line.strip())).num_states())
+"""
+"""Spot alone, configured as `ltlx.ltl.spot_backend._translator`: the floor for a batch compile."""
 
 
 def random_co_safe(rng: random.Random, props: tuple[str, ...], size: int) -> Formula:
@@ -79,13 +105,38 @@ def measure(texts: list[str], repeats: int) -> dict[str, float]:
     }
 
 
+def measure_processes(batch: int, seed: int, repeats: int) -> dict[str, float]:
+    """Whole-process seconds of `ltlx compile -f` and of the bare Spot script on the same `batch` formulas."""
+    fixed = formula_sets(0, seed)
+    n_fixed = sum(len(group) for group in fixed.values())
+    texts = [t for group in formula_sets(max(batch - n_fixed, 0), seed).values() for t in group][:batch]
+    with tempfile.TemporaryDirectory() as tmp:
+        formulas, bare = Path(tmp) / "formulas.txt", Path(tmp) / "bare_spot.py"
+        formulas.write_text("\n".join(texts) + "\n")
+        bare.write_text(BARE_SPOT)
+        ltlx_s = process_median([*ltlx_argv(), "compile", "-f", str(formulas), "--format", "jsonl"], repeats)
+        spot_s = process_median([sys.executable, str(bare), str(formulas)], repeats)
+    return {"formulas": len(texts), "ltlx_compile_s": ltlx_s, "bare_spot_s": spot_s, "ratio": ltlx_s / spot_s}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--random", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    parser.add_argument("--process", action="store_true", help="time whole processes on --batch formulas instead")
+    parser.add_argument("--batch", type=int, default=300, help="with --process: formulas in the file")
     args = parser.parse_args()
+    if args.process:
+        r = measure_processes(args.batch, args.seed, args.repeats)
+        print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, median of {args.repeats}")
+        print(f"ltlx compile -f FILE --format jsonl ({r['formulas']} formulas): {r['ltlx_compile_s']:.3f} s")
+        print(f"bare Spot script, same formulas:                  {r['bare_spot_s']:.3f} s")
+        print(f"ratio: {r['ratio']:.2f}")
+        if args.json:
+            Path(args.json).write_text(json.dumps(r, indent=2) + "\n")
+        return
     sets = formula_sets(args.random, args.seed)
     sets["all"] = [t for group in sets.values() for t in group]
     results = {name: measure(texts, args.repeats) for name, texts in sets.items()}

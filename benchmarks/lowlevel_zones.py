@@ -27,9 +27,12 @@ import gymnasium as gym
 import numpy as np
 import pandas as pd
 
-import ltlx.envs  # noqa: F401  (registers the env ids)
-from ltlx.agents import SACConfig, SingleEdgeGoalSampler, make_sac
-from ltlx.buffers import ReplayConfig, SegmentReplayBuffer
+import ltlx.envs.registry  # noqa: F401  (registers the env ids)
+from ltlx.agents.config import SACConfig
+from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
+from ltlx.agents.sac import make_sac
+from ltlx.buffers.config import ReplayConfig
+from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.envs.catalog import ENVS
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.lowlevel import METRICS_NAME, LowLevelConfig, train_lowlevel

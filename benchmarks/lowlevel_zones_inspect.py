@@ -22,8 +22,10 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-import ltlx.envs  # noqa: F401  (registers the env ids)
-from ltlx.agents import SACConfig, SingleEdgeGoalSampler, make_sac
+import ltlx.envs.registry  # noqa: F401  (registers the env ids)
+from ltlx.agents.config import SACConfig
+from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
+from ltlx.agents.sac import make_sac
 from ltlx.envs.catalog import ENVS
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.checkpoint import load_checkpoint

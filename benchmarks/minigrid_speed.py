@@ -23,7 +23,7 @@ import minigrid  # noqa: F401  (registers MiniGrid-*)
 import numpy as np
 from minigrid.wrappers import ImgObsWrapper, RGBImgPartialObsWrapper
 
-import ltlx.envs  # noqa: F401  (registers ltlx/*)
+import ltlx.envs.registry  # noqa: F401  (registers ltlx/*)
 from ltlx.envs.minigrid.labels import label
 from ltlx.envs.minigrid.solver import solve
 from ltlx.envs.minigrid.two_keys import DEFAULT_MAX_STEPS

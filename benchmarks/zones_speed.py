@@ -34,7 +34,7 @@ import gymnasium as gym  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-import ltlx.envs  # noqa: E402, F401  (registers the ids)
+import ltlx.envs.registry  # noqa: E402, F401  (registers the ids)
 from ltlx.envs.zones.layout import sample_layout  # noqa: E402
 from ltlx.envs.zones.model import build_model  # noqa: E402
 from ltlx.envs.zones.params import variant_params  # noqa: E402

@@ -13,12 +13,26 @@ from collections.abc import Iterator
 from pathlib import Path
 
 
+class OutputPathError(ValueError):
+    """The target cannot be written (a folder, under a regular file, read-only, /proc, ...); the
+    message is one line naming the path and why."""
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path in the target's folder; on success it replaces `path` atomically."""
+    """Yield a temporary path in the target's folder; on success it replaces `path` atomically.
+
+    The temporary file is removed whatever happens in the body; failures to create the folder,
+    the temporary file or the final rename are OutputPathErrors naming `path`.
+    """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + target.suffix, dir=target.parent)
+    if target.is_dir():
+        raise OutputPathError(f"cannot write {target}: it is a directory")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp" + target.suffix, dir=target.parent)
+    except OSError as err:
+        raise OutputPathError(f"cannot write {target}: {_reason(err, target)}") from None
     os.close(fd)
     try:
         yield Path(tmp)
@@ -26,9 +40,19 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file the usual permissions
         os.replace(tmp, target)
+    except OSError as err:
+        raise OutputPathError(f"cannot write {target}: {_reason(err, target)}") from None
     finally:
-        if os.path.exists(tmp):
+        if os.path.lexists(tmp):
             os.unlink(tmp)
+
+
+def _reason(err: OSError, target: Path) -> str:
+    if isinstance(err, FileExistsError | NotADirectoryError):
+        blocking = next((p for p in target.parents if p.exists() and not p.is_dir()), None)
+        if blocking is not None:
+            return f"{blocking} is a file, not a folder"
+    return err.strerror or str(err)
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:

@@ -1,4 +1,4 @@
-"""Generate the ZoneEnv evaluation suites into experiments/suites/zones.yaml.
+"""Generate the ZoneEnv evaluation suites into ltlx/registry/suites/zones.yaml.
 
     python3 scripts/make_zone_suites.py --seed 20261213
 
@@ -11,6 +11,14 @@ sees half a file. Suites (spec §6):
   from {J, R, W, Y}.
 - chain: GCRL-LTL's `F(a & F(b & F(c & F d)))`, one task per permutation of the four colours (24).
 - deepltl-finite: DeepLTL's six finite-horizon test formulas, on the DeepLTL variant env.
+- generalization: 50 co-safe tasks whose shapes are none of the explorer's training templates
+  (`ltlx.ltl.templates`: sequence-1..3, chained-until-2..3 in ltlx/registry/zones.yaml), the eight
+  `GENERALIZATION_SHAPES` taken in turn with distinct propositions drawn from {J, R, W, Y}:
+  a 3-goal sequence under one avoid set, 4-goal sequences, 3- and 4-goal conjunctions in any
+  order, disjunctive reaches and untils, and two avoid sets at once.
+
+The suites draw from one generator in the order listed, so adding a suite at the end leaves the
+earlier suites' draws (and their fixed pairs) unchanged.
 
 Formulas are in Spot syntax. Spot reads the capitals F, G, X, U, R, W, M as operators, so the
 ZoneEnv propositions R and W are written double-quoted ("R", "W"): `!J U "W"` parses as J, W;
@@ -38,7 +46,7 @@ from ltlx.ltl.samplers import UntilSampler  # noqa: E402
 # keep this script's imports minimal); tests/envs/test_zones_suites.py checks they agree.
 ZONE_PROPS = ("J", "R", "W", "Y")
 SPOT_OPERATOR_LETTERS = frozenset("FGXURWM")
-DEFAULT_OUT = Path(__file__).resolve().parent.parent / "experiments" / "suites" / "zones.yaml"
+DEFAULT_OUT = Path(__file__).resolve().parent.parent / "ltlx" / "registry" / "suites" / "zones.yaml"
 AVOIDANCE_SIZE = 50
 GAMMA = 0.998  # ZoneEnv discount of L2A, GCRL and DeepLTL (spec §5.2)
 SEED_RANGE = 2**31  # layout seeds are drawn in [0, 2^31)
@@ -51,6 +59,22 @@ DEEPLTL_FINITE = (
     "!green U ((blue | magenta) & (!green U yellow))",
     "((green | blue) -> (!yellow U magenta)) U yellow",
 )
+
+
+# (shape, pattern over distinct propositions {a}..{d}); none is a training template: sequence-3 is
+# F(a & F(b & F c)) with nothing to avoid, chained-until forbids each later goal only until the
+# one before it.
+GENERALIZATION_SHAPES = (
+    ("seq3-avoid", "!{d} U ({a} & (!{d} U ({b} & (!{d} U {c}))))"),
+    ("seq4", "F({a} & F({b} & F({c} & F {d})))"),
+    ("conj3", "F {a} & F {b} & F {c}"),
+    ("conj4", "F {a} & F {b} & F {c} & F {d}"),
+    ("disj-reach", "F({a} | {b}) & F {c}"),
+    ("disj-until", "(!{a} U {b}) | (!{c} U {d})"),
+    ("avoid2", "(!{a} & !{b}) U {c}"),
+    ("avoid2-then", "(!{a} & !{b}) U ({c} & F {d})"),
+)
+GENERALIZATION_SIZE = 50
 
 
 def ap(prop: str) -> str:
@@ -88,8 +112,14 @@ def chain_formula(order: tuple[str, ...]) -> str:
     return f"F({a} & F({b} & F({c} & F {d})))"
 
 
+def generalization_formula(pattern: str, rng: random.Random) -> str:
+    """`pattern` filled with the four propositions in a random order (each used at most once)."""
+    a, b, c, d = (ap(p) for p in rng.sample(ZONE_PROPS, len(ZONE_PROPS)))
+    return pattern.format(a=a, b=b, c=c, d=d)
+
+
 def build_suites(seed: int) -> dict:
-    """All three suites as the registry's plain data (`suites:` mapping)."""
+    """All four suites as the registry's plain data (`suites:` mapping)."""
     rng = random.Random(seed)
     command = f"python3 scripts/make_zone_suites.py --seed {seed}"
     avoidance = [
@@ -104,6 +134,11 @@ def build_suites(seed: int) -> dict:
         {"name": f"deepltl-finite-{i + 1}", "formula": f, "layout_seed": rng.randrange(SEED_RANGE)}
         for i, f in enumerate(DEEPLTL_FINITE)
     ]
+    generalization = []
+    for i in range(GENERALIZATION_SIZE):
+        shape, pattern = GENERALIZATION_SHAPES[i % len(GENERALIZATION_SHAPES)]
+        formula = generalization_formula(pattern, rng)
+        generalization.append({"name": f"gen-{i:03d}-{shape}", "formula": formula, "layout_seed": rng.randrange(SEED_RANGE)})
     return {
         "avoidance": {
             "description": "LTL2Action Until_1_2_1_1 avoidance tasks (!a U b, !a U (b & (!c U d))), 50 fixed pairs.",
@@ -125,6 +160,14 @@ def build_suites(seed: int) -> dict:
             "gamma": GAMMA,
             "generator": command,
             "tasks": deepltl,
+        },
+        "generalization": {
+            "description": "Co-safe shapes outside the training templates: 3/4-goal sequences, conjunctions in any order, "
+            "disjunctions, two avoid sets at once; 50 fixed pairs.",
+            "env": "zones",
+            "gamma": GAMMA,
+            "generator": command,
+            "tasks": generalization,
         },
     }
 

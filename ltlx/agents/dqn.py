@@ -14,39 +14,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from ltlx.agents.networks import CNNEncoder, FlatEncoder, GoalQNetwork
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork
+from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class DQNConfig:
-    gamma: float = 0.98
-    """Discount per env step."""
-    lr: float = 5e-4
-    """Adam learning rate."""
-    tau: float = 1.0
-    """Target update factor: 1.0 copies the online net every `target_update_interval` updates."""
-    target_update_interval: int = 250
-    """Gradient updates between target-network updates."""
-    eps_start: float = 1.0
-    eps_end: float = 0.05
-    eps_decay_steps: int = 10_000
-    """Env steps over which ε decays linearly from eps_start to eps_end."""
-    max_grad_norm: float = 10.0
-    value_bounds: tuple[float, float] = (-1.0, 1.0)
-    """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
-    hidden: tuple[int, ...] = (256, 256)
-    """Hidden widths of the Q head (after the observation encoder)."""
-    encoder: str = "flat"
-    """Observation encoder: "flat" (symbolic vectors) or "cnn" (uint8 RGB images, H × W × 3)."""
-
-    def __post_init__(self) -> None:
-        if self.encoder not in ("flat", "cnn"):
-            raise ValueError(f"encoder must be 'flat' or 'cnn', got {self.encoder!r}")
-        if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
-            raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
-        if self.eps_decay_steps <= 0 or self.target_update_interval <= 0:
-            raise ValueError("eps_decay_steps and target_update_interval must be positive")
 
 
 # ---- algorithm: pure functions ---------------------------------------------------------------------
@@ -88,6 +59,8 @@ class DQNAgent:
     optimizer: torch.optim.Optimizer
     config: DQNConfig
     num_actions: int
+    obs_shape: tuple[int, ...]
+    """The observation shape the encoder was built for (kept for `spec`)."""
     device: torch.device
     num_updates: int = 0
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
@@ -132,6 +105,31 @@ class DQNAgent:
                     t.lerp_(s, cfg.tau)
         return {"losses/td": loss.item(), "losses/q_mean": q_taken.mean().item()}
 
+    @torch.no_grad()
+    def value(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """V(s, g) = max_a Q(s, g, a) per row (float32 (n,))."""
+        o = torch.as_tensor(obs, device=self.device)
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        return self.q_net(o, g).max(dim=-1).values.cpu().numpy()
+
+    @torch.no_grad()
+    def action_value(self, obs: np.ndarray, goal: np.ndarray, action: np.ndarray) -> np.ndarray:
+        """Q(s, g, a) per row for discrete actions a (float32 (n,))."""
+        o = torch.as_tensor(obs, device=self.device)
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        a = torch.as_tensor(action, device=self.device).long().view(-1, 1)
+        return self.q_net(o, g).gather(-1, a).squeeze(-1).cpu().numpy()
+
+    def frozen_features(self) -> FrozenCriticBody:
+        """The Q-network without its output layer; its input's goal slots are the ones
+        `FrozenCriticBody` fills with zeros."""
+        return FrozenCriticBody(self.q_net.encoder, self.q_net.head[:-1])
+
+    def spec(self) -> dict[str, Any]:
+        goal_dim = int(self.q_net.head[0].in_features) - int(self.q_net.encoder.out_dim)
+        return {"algo": "dqn", "obs_shape": list(self.obs_shape), "goal_dim": goal_dim,
+                "num_actions": int(self.num_actions), "config": plain_fields(self.config)}  # fmt: skip
+
     def state_dict(self) -> dict[str, Any]:
         return {
             "q_net": self.q_net.state_dict(),
@@ -161,5 +159,6 @@ def make_dqn(
         optimizer=torch.optim.Adam(q_net.parameters(), lr=config.lr),
         config=config,
         num_actions=num_actions,
+        obs_shape=tuple(obs_shape),
         device=dev,
     )

@@ -7,6 +7,7 @@ observations.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -130,3 +131,31 @@ class TwinQCritic(nn.Module):
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         x = torch.cat([self.encoder(obs), goal, action], dim=-1)
         return self.q1(x).squeeze(-1), self.q2(x).squeeze(-1)
+
+
+class FrozenCriticBody(nn.Module):
+    """A copy of a critic up to its penultimate layer, with the goal (and action) inputs that are
+    not given fixed at zero: the frozen state features ψ(s) the explorer fits LSPI on.
+
+    `encoder` is the critic's observation encoder and `body` its MLP without the output layer; both
+    are deep copies with gradients off, so later training of the learner leaves ψ unchanged.
+    """
+
+    def __init__(self, encoder: nn.Module, body: nn.Sequential) -> None:
+        super().__init__()
+        self.encoder = copy.deepcopy(encoder)
+        self.body = copy.deepcopy(body)
+        self.requires_grad_(False)
+
+    def embed(self, obs: torch.Tensor) -> torch.Tensor:
+        """The encoder's output: it does not depend on the goal, so a fit over many goals embeds once."""
+        return self.encoder(obs if obs.dtype == torch.uint8 else obs.float()).float()
+
+    def forward(self, obs: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
+        return self.head(self.embed(obs), goal)
+
+    def head(self, z: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
+        parts = [z] if goal is None else [z, goal.float().expand(len(z), -1)]
+        filled = sum(p.shape[1] for p in parts)
+        zeros = self.body[0].in_features - filled  # the remaining goal (and action) slots of the input
+        return self.body(torch.cat([*parts, z.new_zeros(len(z), zeros)], dim=-1))

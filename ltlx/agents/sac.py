@@ -15,37 +15,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from ltlx.agents.networks import SquashedGaussianActor, TwinQCritic
+from ltlx.agents.config import SACConfig
+from ltlx.agents.networks import FrozenCriticBody, SquashedGaussianActor, TwinQCritic
+from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class SACConfig:
-    gamma: float = 0.98
-    """Discount per env step."""
-    tau: float = 0.005
-    """Polyak factor of the target critic update (1.0 copies the critic)."""
-    actor_lr: float = 3e-4
-    critic_lr: float = 3e-4
-    alpha_lr: float = 3e-4
-    init_alpha: float = 0.1
-    """Initial entropy temperature α."""
-    autotune_alpha: bool = True
-    """Learn α so that the policy entropy tracks `target_entropy_per_dim` × action dimension."""
-    target_entropy_per_dim: float = -1.0
-    backup_entropy: bool = True
-    """Include −α log π in the critic's target (standard SAC). False keeps the entropy bonus in the
-    actor's loss only, so Q is the plain expected R. With goals that end on R ≠ 0 the soft backup
-    pays α·H per step for *not* ending: at α = 0.01 and H ≈ 0.7 nats that is ≈ 0.7 over γ = 0.99's
-    horizon, as much as a success 150 steps away (0.99^150 ≈ 0.22) is worth."""
-    hidden: tuple[int, ...] = (256, 256)
-    """Hidden layer widths of the actor and of each critic."""
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
-            raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
-        if self.init_alpha <= 0.0 or not self.hidden:
-            raise ValueError("init_alpha must be positive and hidden non-empty")
 
 
 # ---- algorithm: pure loss functions ----------------------------------------------------------------
@@ -169,6 +142,33 @@ class SACAgent:
             "losses/q_mean": q1.mean().item(),
             "losses/alpha_value": alpha.item(),
         }
+
+    @torch.no_grad()
+    def value(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """V(s, g) = min(Q1, Q2)(s, g, π's mean action) per row (float32 (n,))."""
+        o = torch.as_tensor(obs, device=self.device).float()
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        action, _ = self.actor(o, g, deterministic=True)
+        return torch.minimum(*self.critic(o, g, action)).cpu().numpy()
+
+    @torch.no_grad()
+    def action_value(self, obs: np.ndarray, goal: np.ndarray, action: np.ndarray) -> np.ndarray:
+        """min(Q1, Q2)(s, g, a) per row (float32 (n,))."""
+        o = torch.as_tensor(obs, device=self.device).float()
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        a = torch.as_tensor(action, dtype=torch.float32, device=self.device)
+        return torch.minimum(*self.critic(o, g, a)).cpu().numpy()
+
+    def frozen_features(self) -> FrozenCriticBody:
+        """The first critic (Q1) without its output layer; its input's goal and action slots are
+        the ones `FrozenCriticBody` fills with zeros."""
+        return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1])
+
+    def spec(self) -> dict[str, Any]:
+        obs_dim = int(self.critic.encoder.out_dim)
+        goal_dim = int(self.actor.body[0].in_features) - obs_dim
+        return {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
+                "action_dim": int(self.actor.mean.out_features), "config": plain_fields(self.config)}  # fmt: skip
 
     def state_dict(self) -> dict[str, Any]:
         return {

@@ -1,14 +1,5 @@
-"""Replay storage for the goal-conditioned learner: goal segments with labels, hindsight relabelling."""
+"""Replay storage for the goal-conditioned learner: goal segments with labels, hindsight relabelling.
 
-from ltlx.buffers.relabel import RelabelStrategy, achieved_mask, hindsight_goals
-from ltlx.buffers.replay import Batch, ReplayConfig, RewardFn, SegmentReplayBuffer
-
-__all__ = [
-    "Batch",
-    "RelabelStrategy",
-    "ReplayConfig",
-    "RewardFn",
-    "SegmentReplayBuffer",
-    "achieved_mask",
-    "hindsight_goals",
-]
+Import the modules themselves (`ltlx.buffers.replay`, ...): this package stays empty so that its
+torch-free settings (`ltlx.buffers.config`) load without torch.
+"""

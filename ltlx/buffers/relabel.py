@@ -27,24 +27,9 @@ injected R on the sampled goal, so hindsight rewards and real rewards come from 
 
 from __future__ import annotations
 
-import enum
-
 import numpy as np
 
 from ltlx.taskgraph.goals import GoalLayout, GoalType
-
-
-class RelabelStrategy(str, enum.Enum):
-    """Which achieved step of the segment supplies the hindsight goal (names usable in YAML)."""
-
-    FUTURE = "future"
-    """An achieved step drawn uniformly from this transition onwards (HER's `future`)."""
-    FINAL = "final"
-    """The last achieved step of the segment, if it is at or after this transition."""
-    EPISODE = "episode"
-    """An achieved step drawn uniformly from the whole stored segment (no maintain literals if earlier)."""
-    NONE = "none"
-    """No relabelling: every sampled transition keeps the goal it was collected with."""
 
 
 def achieved_mask(labels: np.ndarray, layout: GoalLayout) -> np.ndarray:

@@ -28,13 +28,13 @@ not; bootstrapping stops where R ≠ 0 or the env itself terminated, never at a 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, Generic, NamedTuple, TypeVar
 
 import numpy as np
 import torch
 
-from ltlx.buffers.relabel import RelabelStrategy, achieved_mask, hindsight_goals
+from ltlx.buffers.config import RelabelStrategy, ReplayConfig
+from ltlx.buffers.relabel import achieved_mask, hindsight_goals
 from ltlx.taskgraph.goals import GoalLayout
 
 RewardFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -64,40 +64,6 @@ class Batch(NamedTuple, Generic[ArrayT]):
 
     def to_torch(self, device: torch.device | str) -> Batch[torch.Tensor]:
         return Batch(*(torch.as_tensor(x, device=device) for x in self))
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class ReplayConfig:
-    capacity: int = 1_000_000
-    """Number of transitions kept; the oldest are overwritten first."""
-    strategy: RelabelStrategy = RelabelStrategy.FUTURE
-    """Which achieved step supplies hindsight goals."""
-    relabel_ratio: float = 0.8
-    """Fraction of each minibatch offered a hindsight goal (0.8 is HER's k = 4)."""
-    maintain_prob: float = 0.5
-    """Probability of keeping each eligible maintain literal in a hindsight goal."""
-    n_step: int = 1
-    """Transitions summed into each sampled return: reward = Σ_k γ^k R_k over k < m ≤ n steps of the
-    same segment (stopping at the first R ≠ 0, an env termination or the segment's end) and the
-    learner bootstraps from s_{i+m} with γ^m. Uncorrected for the behaviour policy, as in Rainbow
-    or D4PG: it trades a little bias for value that travels n steps per update, which long sparse
-    goals (ZoneEnv: ~100 steps to a zone) need."""
-    hindsight_violations: bool = True
-    """Eligible maintain literals are those that held at the transition's start state s_i (as a
-    goal set there would have them), so a hindsight goal may be violated later in its window
-    and R = -1 teaches avoidance. False: only literals that held over the whole window i..j,
-    so hindsight goals are always successes (the agent then learns maintain only from the
-    collected goals' own violations)."""
-
-    def __post_init__(self) -> None:
-        if self.capacity <= 0:
-            raise ValueError(f"capacity must be positive, got {self.capacity}")
-        if not 0.0 <= self.relabel_ratio <= 1.0:
-            raise ValueError(f"relabel_ratio must be in [0, 1], got {self.relabel_ratio}")
-        if not 0.0 <= self.maintain_prob <= 1.0:
-            raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
-        if self.n_step < 1:
-            raise ValueError(f"n_step must be >= 1, got {self.n_step}")
 
 
 class SegmentReplayBuffer:
@@ -218,7 +184,8 @@ class SegmentReplayBuffer:
 
         goal = d["goal"][slot]  # fancy indexing copies: the stored goals stay untouched
         relabelled = np.zeros(batch_size, dtype=bool)
-        if self.config.strategy is not RelabelStrategy.NONE:
+        # A ratio of 0 is no relabelling at all, drawing nothing: the same stream as strategy none.
+        if self.config.strategy is not RelabelStrategy.NONE and self.config.relabel_ratio > 0:
             offer = rng.random(batch_size) < self.config.relabel_ratio
             if offer.any():  # a small ratio (or 0) may offer no row at all
                 new_goal, ok = self._hindsight(idx[offer], rng)

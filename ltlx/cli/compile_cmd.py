@@ -5,19 +5,22 @@ from __future__ import annotations
 import enum
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from ltlx.cli.compiling import compile_or_explain, resolve_env, resolve_goal_space
 from ltlx.cli.errors import CliError, report
 from ltlx.files import atomic_path, write_text_atomic
 from ltlx.ltl.templates import TEMPLATES, template
-from ltlx.taskgraph.compile import CompiledFormula
-from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
 from ltlx.taskgraph.goals import GoalSpace
-from ltlx.taskgraph.plan import shortest_path
+
+# Spot and networkx load inside the functions that compile, export or plan, so `--help` stays fast.
+if TYPE_CHECKING:
+    from ltlx.taskgraph.compile import CompiledFormula
 
 
 class OutputFormat(str, enum.Enum):
@@ -34,9 +37,12 @@ def _formulas(formulas: list[str], from_file: Path | None, template_name: str | 
     texts = list(formulas)
     if from_file is not None:
         try:
-            lines = from_file.read_text().splitlines()
+            lines = from_file.read_bytes().decode("utf-8").splitlines()
         except OSError as err:
             raise CliError(f"cannot read {from_file}: {err.strerror}") from None
+        except UnicodeDecodeError as err:
+            line = err.object[: err.start].count(b"\n") + 1
+            raise CliError(f"{from_file}:{line}: not UTF-8 text (byte {err.object[err.start]:#04x})") from None
         texts += [line.strip() for line in lines if line.strip() and not line.lstrip().startswith("#")]
     if (template_name is None) != (fill is None):
         raise CliError("--template and --fill go together, e.g. --template sequence-2 --fill J,W")
@@ -55,8 +61,12 @@ def _formulas(formulas: list[str], from_file: Path | None, template_name: str | 
 
 
 def _render_table(console: Console, c: CompiledFormula) -> None:
+    from ltlx.taskgraph.plan import shortest_path
+
     a, g = c.automaton, c.task_graph
-    console.print(f"[bold]{c.formula}[/bold]   normalized: {c.normalized}   propositions: {', '.join(c.propositions) or '-'}")
+    # Everything below that derives from the formula is user text: rich would read a proposition
+    # named "[red]" as a style tag, so it is escaped.
+    console.print(f"[bold]{escape(c.formula)}[/bold]   normalized: {escape(c.normalized)}   propositions: {escape(', '.join(c.propositions)) or '-'}")
     states = Table(title=f"automaton: {a.num_states} states, initial {a.initial}", title_justify="left")
     for col in ("state", "role", "edge → dst", "guard"):
         states.add_column(col)
@@ -65,7 +75,7 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
             r for r, on in (("initial", q == a.initial), ("accepting", q in a.accepting), ("rejecting", q in a.rejecting)) if on
         )
         for i, e in enumerate(a.out_edges(q)):
-            states.add_row(str(q) if i == 0 else "", role if i == 0 else "", f"→ {e.dst}", e.guard)
+            states.add_row(str(q) if i == 0 else "", role if i == 0 else "", f"→ {e.dst}", escape(e.guard))
         states.add_section()
     console.print(states)
     tg = Table(title=f"task graph (goal space {g.goal_space.value}): l_e(e) goals per edge", title_justify="left")
@@ -73,21 +83,21 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
         tg.add_column(col)
     for e in g.edges:
         kind = "[red]violation[/red]" if e.violation else "plannable"
-        tg.add_row(f"{e.src} → {e.dst}", kind, "\n".join(str(goal) for goal in e.goals))
+        tg.add_row(f"{e.src} → {e.dst}", kind, escape("\n".join(str(goal) for goal in e.goals)))
     console.print(tg)
     nodes = Table(title="nodes: l_n(n)", title_justify="left")
     nodes.add_column("node")
     nodes.add_column("l_n")
     for n in g.nodes:
         tag = " (goal)" if n.id in g.goal_nodes else (" (rejecting)" if n.id in g.rejecting else "")
-        nodes.add_row(f"{n.id}{tag}", n.label)
+        nodes.add_row(f"{n.id}{tag}", escape(n.label))
     console.print(nodes)
     if g.dropped:
         dropped = Table(title=f"dropped: {len(g.dropped)}", title_justify="left")
         for col in ("edge", "goal", "why"):
             dropped.add_column(col)
         for d in g.dropped:
-            dropped.add_row(f"{d.src} → {d.dst}", str(d.goal) if d.goal else "-", d.reason)
+            dropped.add_row(f"{d.src} → {d.dst}", escape(str(d.goal)) if d.goal else "-", escape(d.reason))
         console.print(dropped)
     plan = shortest_path(g)
     if plan is None:
@@ -96,11 +106,14 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
         route = " → ".join(map(str, plan.nodes))
         console.print(f"path to a goal node survives: [green]{route}[/green] ({len(plan.steps)} edges, unit weights)")
         for s in plan.steps:
-            console.print(f"  {s.src} → {s.dst}: {s.goal}")
+            console.print(f"  {s.src} → {s.dst}: {escape(str(s.goal))}")
     console.print()
 
 
 def _write_out(out: Path, c: CompiledFormula) -> None:
+    from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
+    from ltlx.taskgraph.plan import shortest_path
+
     suffix = out.suffix.lower()
     if suffix == ".dot":
         write_text_atomic(out, task_graph_to_dot(c))
@@ -128,12 +141,22 @@ def compile_command(
     props: str | None = typer.Option(None, "--props", help="Check propositions against this comma-separated list instead."),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table (rich), json (one object), jsonl (one per formula), dot (Graphviz)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Also write the task graph of the (single) formula to FILE: .png/.svg/.pdf drawing, .dot or .json."),
+    time_limit: float = typer.Option(10.0, "--time-limit", help="Seconds one formula's translation may take; beyond it the formula fails (Spot's translation is exponential in the worst case)."),
+    max_states: int = typer.Option(5000, "--max-states", help="Automaton states one formula may translate to; beyond it the formula fails."),
 ) -> None:
     """Compile co-safe LTL formulas into deterministic automata and task graphs (Algorithm 1).
 
     Shows every automaton edge, the reach/maintain goals of each task-graph edge (Table 1), what the
     goal space dropped, and whether a path to a goal node survives.
     """
+    from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
+
+    from ltlx.ltl.spot_backend import TranslationBudget
+
+    try:
+        budget = TranslationBudget(seconds=time_limit, max_states=max_states)
+    except ValueError as err:
+        raise CliError(f"--time-limit/--max-states: {err}") from None
     space = resolve_goal_space(goal_space)
     env_entry = resolve_env(env)
     prop_list = sorted({p.strip() for p in props.split(",") if p.strip()}) if props is not None else None
@@ -150,7 +173,7 @@ def compile_command(
     failures: list[CliError] = []
     for text in texts:
         try:
-            compiled = compile_or_explain(text, space, env_entry, prop_list)
+            compiled = compile_or_explain(text, space, env_entry, prop_list, budget)
         except CliError as err:
             if len(texts) == 1:
                 raise

@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from ltlx.cli.errors import CliError
 from ltlx.envs.catalog import EnvInfo, env_info
-from ltlx.taskgraph.compile import (
-    CompiledFormula,
-    FormulaSyntaxError,
-    NotCoSafeError,
-    UnknownPropositionError,
-    UnsupportedFormulaError,
-    compile_formula,
-)
 from ltlx.taskgraph.goals import GoalSpace
+
+if TYPE_CHECKING:
+    from ltlx.ltl.spot_backend import TranslationBudget
+    from ltlx.taskgraph.compile import CompiledFormula
 
 
 def resolve_env(name: str | None) -> EnvInfo | None:
@@ -34,12 +31,31 @@ def resolve_goal_space(value: str) -> GoalSpace:
 
 
 def compile_or_explain(
-    text: str, goal_space: GoalSpace, env: EnvInfo | None = None, props: Sequence[str] | None = None
+    text: str,
+    goal_space: GoalSpace,
+    env: EnvInfo | None = None,
+    props: Sequence[str] | None = None,
+    budget: TranslationBudget | None = None,
 ) -> CompiledFormula:
-    """compile_formula, with every failure turned into a CliError naming the formula."""
+    """compile_formula, with every failure turned into a CliError naming the formula.
+
+    User text is first translated once in a child process held to `budget` (default
+    `TranslationBudget()`), so no formula can hang or exhaust the caller.
+    """
+    # Spot loads here, on the first formula, not when a command module is imported (`--help`).
+    from ltlx.taskgraph.compile import (
+        FormulaSyntaxError,
+        NotCoSafeError,
+        UnknownPropositionError,
+        UnsupportedFormulaError,
+        compile_formula,
+    )
+    from ltlx.ltl.spot_backend import TranslationBudget, TranslationBudgetError, check_budget
+
     propositions = props if props is not None else (env.propositions if env else None)
     aliases = dict(env.aliases) if env else None
     try:
+        check_budget(text, budget or TranslationBudget())
         return compile_formula(text, goal_space, propositions=propositions, aliases=aliases)
     except FormulaSyntaxError as err:
         caret = " " * err.column + "^" * max(1, err.length)
@@ -50,5 +66,5 @@ def compile_or_explain(
             f"{text!r} uses unknown proposition{'s' if len(err.unknown) > 1 else ''} {', '.join(err.unknown)}; "
             f"valid propositions{where}: {', '.join(err.valid)}"
         ) from None
-    except (NotCoSafeError, UnsupportedFormulaError) as err:
+    except (NotCoSafeError, UnsupportedFormulaError, TranslationBudgetError) as err:
         raise CliError(str(err)) from None

@@ -6,27 +6,30 @@ import math
 import sys
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
 from ltlx.cli.errors import CliError
-from ltlx.cli.eval_files import load_suite_rows
+from ltlx.cli.output import OutputFormat, print_json, table
+from ltlx.cli.output import console as output_console
+from ltlx.cli.progress import progress_reporter
 from ltlx.config.registry import Registry, load_registry
 from ltlx.config.run_dir import newest_run
 from ltlx.config.schema import TaskSuite
 from ltlx.config.strict import ConfigError
-from ltlx.eval.aggregate import compare_table, summary_table
-from ltlx.eval.evaluate import SuiteCompileError, evaluate_suite
-from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_methods, scripted_policy
-from ltlx.eval.protocol import TaskPolicy
 from ltlx.eval.reference import load_published, published_for_suite
 from ltlx.eval.results_csv import COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
 from ltlx.files import write_text_atomic
 from ltlx.taskgraph.goals import GoalSpace
+
+# pandas, torch, gymnasium and Spot load inside the functions that evaluate or aggregate, so
+# `ltlx --help` and `ltlx eval --help` stay fast.
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ltlx.eval.protocol import TaskPolicy
 
 
 def _suite(registry: Registry, name: str | None) -> TaskSuite:
@@ -39,6 +42,8 @@ def _suite(registry: Registry, name: str | None) -> TaskSuite:
 
 
 def _newest_run_for(registry: Registry, suite: TaskSuite, results: Path) -> Path:
+    from ltlx.eval.loaders import scripted_methods
+
     experiments = sorted(e.name for e in registry.experiments.values() if e.eval_suite == suite.name)
     if not experiments:
         raise CliError(f"no experiment evaluates on suite {suite.name!r}; pass --run RUN_DIR or --method {'|'.join(scripted_methods())}")
@@ -57,42 +62,57 @@ def _ci(estimate: float, low: float, high: float) -> str:
     return f"{estimate:.3f} [{low:.3f}, {high:.3f}]"
 
 
-def _print_summary(console: Console, rows: pd.DataFrame, suite: TaskSuite, header: str, confidence: float) -> None:
-    table = Table(title=f"{header} — suite {suite.name} (γ = {suite.gamma:g}), {confidence:.0%} intervals", title_justify="left")
-    for col in ("task", "episodes", "success rate", "violation rate", "discounted return", "steps (successes)"):
-        table.add_column(col, justify="left" if col == "task" else "right")
-    summary = summary_table(rows, confidence=confidence)
-    for i, r in enumerate(summary.itertuples(index=False)):
-        if i == len(summary) - 1:
-            table.add_section()
-        table.add_row(
-            f"[bold]{r.task}[/bold]" if r.task == "overall" else r.task,
-            str(r.episodes),
-            _ci(r.success_rate, r.success_low, r.success_high),
-            _ci(r.violation_rate, r.violation_low, r.violation_high),
-            _ci(r.discounted_return, r.return_low, r.return_high),
-            "—" if math.isnan(r.mean_steps_success) else f"{r.mean_steps_success:.1f}",
+PER_TASK_MIN_EPISODES = 5
+"""Per-task rows are shown by default only when every task has this many episodes (fewer: the
+per-task intervals are too wide to say anything, and they would bury the overall row)."""
+
+
+def _summary_records(rows: pd.DataFrame, confidence: float) -> list[dict]:
+    """summary_table's rows (per task, then "overall") as plain dicts."""
+    from ltlx.eval.aggregate import summary_table
+
+    return summary_table(rows, confidence=confidence).to_dict(orient="records")
+
+
+def _print_summary(console: Console, records: list[dict], suite: TaskSuite, header: str, confidence: float, per_task: bool) -> None:
+    columns = ("task", "episodes", "success rate", "violation rate", "discounted return", "steps (successes)")
+    *tasks, overall = records
+    shown = [overall] + (tasks if per_task else [])
+    t = table(f"{header} — suite {suite.name} (γ = {suite.gamma:g}), {confidence:.0%} intervals", columns, right=columns[1:])
+    for i, r in enumerate(shown):
+        if i == 1:
+            t.add_section()
+        t.add_row(
+            f"[bold]{r['task']}[/bold]" if i == 0 else r["task"],
+            str(r["episodes"]),
+            _ci(r["success_rate"], r["success_low"], r["success_high"]),
+            _ci(r["violation_rate"], r["violation_low"], r["violation_high"]),
+            _ci(r["discounted_return"], r["return_low"], r["return_high"]),
+            "—" if math.isnan(r["mean_steps_success"]) else f"{r['mean_steps_success']:.1f}",
         )
-    console.print(table)
+    console.print(t)
     console.print("rates: Wilson score intervals over episodes; discounted return R·γ^(T−1) (R = +1/−1/0): Student-t interval")
+    if not per_task:
+        console.print(f"{len(tasks)} tasks; per-task rows with --per-task (shown by default from {PER_TASK_MIN_EPISODES} episodes per task)")
 
 
-def _print_published(console: Console, suite: TaskSuite) -> None:
+def _published_records(suite: TaskSuite) -> list[dict]:
     try:
         published = published_for_suite(load_published(), [t.name for t in suite.tasks])
     except (OSError, ValueError):
+        return []
+    return published.to_dict(orient="records")
+
+
+def _print_published(console: Console, suite: TaskSuite) -> None:
+    records = _published_records(suite)
+    if not records:
         return
-    if published.empty:
-        return
-    table = Table(
-        title=f"published (different code, env implementation and budget; not ltlx runs) — {suite.name}",
-        title_justify="left",
-    )
-    for col in ("method", "tasks", "success rate", "steps (successes)", "source"):
-        table.add_column(col)
-    for r in published.itertuples(index=False):
-        table.add_row(f"{r.method} (published)", str(r.tasks), f"{r.success_rate:.3f}", f"{r.mean_steps_success:.1f}", r.source)
-    console.print(table)
+    columns = ("method", "tasks", "success rate", "steps (successes)", "source")
+    t = table(f"published (different code, env implementation and budget; not ltlx runs) — {suite.name}", columns)
+    for r in records:
+        t.add_row(f"{r['method']} (published)", str(r["tasks"]), f"{r['success_rate']:.3f}", f"{r['mean_steps_success']:.1f}", r["source"])
+    console.print(t)
 
 
 def _evaluate_one(
@@ -108,26 +128,25 @@ def _evaluate_one(
     env_kwargs: dict,
     console: Console,
 ) -> pd.DataFrame:
+    import pandas as pd
+
+    from ltlx.eval.evaluate import SuiteCompileError, evaluate_suite
+
     total = episodes * len(suite.tasks)
     skipped = 0
     try:
         writer = EvalCsvWriter(out)
     except EvalCsvError as err:
         raise CliError(str(err)) from None
-    with writer, Progress(
-        TextColumn(f"{policy.method} {policy.run} @ {policy.env_step:,} steps"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    ) as progress:
-        bar = progress.add_task("episodes", total=total)
+    label = f"eval {policy.method} {policy.run} @ {policy.env_step:,} steps"
+    done = successes = 0
+    with writer, progress_reporter(total, label, console=output_console(stderr=True), fields=("success",), unit="episodes", transient=True) as report:
 
         def on_row(row: EpisodeRow) -> None:
-            nonlocal skipped
+            nonlocal skipped, done, successes
             skipped += not writer.append(row)
-            progress.advance(bar)
+            done, successes = done + 1, successes + bool(row.success)
+            report(done, {"success": successes / done})
 
         try:
             rows = evaluate_suite(
@@ -144,7 +163,7 @@ def _evaluate_one(
         except SuiteCompileError as err:
             raise CliError(str(err)) from None
     if skipped:
-        console.print(f"[yellow]{skipped} of {total} rows were already in {out} (same run, suite, env_step, episode) and were kept[/yellow]")
+        print(f"{skipped} of {total} rows were already in {out} (same run, suite, env_step, episode) and were kept", file=sys.stderr)
     parquet = write_parquet(read_eval_csv(out), out.with_suffix(".parquet"))
     if parquet is not None:
         print(f"wrote {parquet}", file=sys.stderr)
@@ -152,6 +171,9 @@ def _evaluate_one(
 
 
 def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None, threshold: float, published: bool, out: Path | None, confidence: float) -> None:
+    from ltlx.cli.eval_files import load_suite_rows
+    from ltlx.eval.aggregate import compare_table
+
     if not paths:
         raise CliError("--compare needs RUN_DIR or CSV arguments, e.g. ltlx eval --compare results/runs/zones/*")
     df, suite_name = load_suite_rows(paths, suite_name, "--tasks SUITE")
@@ -162,12 +184,11 @@ def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None
         except ValueError:
             raise CliError(f"--at {budgets_text!r}: expected comma-separated env-step budgets, e.g. 100000,500000") from None
     table_df = compare_table(df, budgets, threshold=threshold, confidence=confidence)
-    console = Console(highlight=False)
-    table = Table(title=f"suite {suite_name}: methods at matched env-step budgets ({confidence:.0%} intervals)", title_justify="left")
-    for col in ("method", "budget", "evaluated at", "runs", "episodes", "success rate", "violation rate", "discounted return", f"steps to SR ≥ {threshold:g}"):
-        table.add_column(col)
+    console = output_console()
+    columns = ("method", "budget", "evaluated at", "runs", "episodes", "success rate", "violation rate", "discounted return", f"steps to SR ≥ {threshold:g}")
+    t = table(f"suite {suite_name}: methods at matched env-step budgets ({confidence:.0%} intervals)", columns)
     for r in table_df.itertuples(index=False):
-        table.add_row(
+        t.add_row(
             r.method,
             f"{r.budget:,}",
             r.evaluated_at,
@@ -178,7 +199,7 @@ def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None
             _ci(r.discounted_return, r.discounted_return_low, r.discounted_return_high),
             "not reached" if math.isnan(r.steps_to_threshold) else f"{int(r.steps_to_threshold):,}",
         )
-    console.print(table)
+    console.print(t)
     console.print("intervals: Student-t over runs (seeds) with ≥ 2 runs, else over episodes (Wilson for rates)")
     if published:
         registry = load_registry()
@@ -193,7 +214,7 @@ def eval_command(
     paths: list[Path] = typer.Argument(None, help="With --compare: run folders or evaluation CSVs to compare.", show_default=False),
     tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, minigrid-unlock, toy."),
     runs: list[Path] = typer.Option([], "--run", "-r", help="Run folder to evaluate (repeatable). Default: the newest run of an experiment whose eval_suite is SUITE."),
-    method: str | None = typer.Option(None, "--method", help="Evaluate a reference method that needs no run instead: random, oracle (toy only)."),
+    method: str | None = typer.Option(None, "--method", help="Evaluate a reference method that needs no run instead: random, oracle (toy, zones, zones-deepltl)."),
     episodes: int = typer.Option(20, "--episodes", "-n", min=1, help="Episodes per task (episode k of a task uses layout seed layout_seed + k)."),
     seed: int = typer.Option(0, "--seed", help="Seed of the policy's own randomness; layouts come from the suite."),
     out: Path | None = typer.Option(None, "--out", "-o", help="CSV to append rows to (default RUN/eval/SUITE.stepN.csv, or results/eval/SUITE/METHOD-seedK.csv); with --compare, the table as CSV."),
@@ -204,18 +225,25 @@ def eval_command(
     compare: bool = typer.Option(False, "--compare", help="Compare the runs/CSVs given as arguments instead of evaluating."),
     at: str | None = typer.Option(None, "--at", help="With --compare: comma-separated env-step budgets (default: the largest budget all trained methods reached)."),
     threshold: float = typer.Option(0.8, "--threshold", help="With --compare: success rate for the 'steps to reach' column."),
-    published: bool = typer.Option(True, "--published/--no-published", help="Also show published peer numbers for the suite (experiments/published/)."),
+    published: bool = typer.Option(True, "--published/--no-published", help="Also show published peer numbers for the suite (the registry's published/ CSVs)."),
     confidence: float = typer.Option(0.95, "--confidence", min=0.5, max=0.999, help="Confidence level of the intervals."),
+    per_task: bool | None = typer.Option(None, "--per-task/--overall-only", help=f"Per-task summary rows (default: only when every task has ≥ {PER_TASK_MIN_EPISODES} episodes).", show_default=False),
+    fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 
     Every episode: compile the task formula for the env, let the policy plan and pursue it, and
     score it with eval's own automaton (success = accepting state, violation = rejecting state,
-    otherwise failure at the time limit). One CSV row per episode; a summary table per task.
+    otherwise failure at the time limit). One CSV row per episode; the summary shows the overall
+    rates first, per-task rows with --per-task. The last lines printed are the CSV paths.
     """
+    from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
+
     if compare:
         if runs or method:
             raise CliError("--compare takes run folders or CSVs as arguments, not --run/--method")
+        if fmt is OutputFormat.json:
+            raise CliError("--format json is for evaluations; --compare writes its table as CSV with --out")
         _compare(list(paths or []), tasks, at, threshold, published, out, confidence)
         return
     if paths:
@@ -227,7 +255,7 @@ def eval_command(
     suite = _suite(registry, tasks)
     if method is not None and runs:
         raise CliError("give either --run RUN_DIR or --method, not both")
-    console = Console(highlight=False)
+    console = output_console()
     targets: list[tuple[TaskPolicy, Path, GoalSpace, dict]] = []
     try:
         if method is not None:
@@ -242,14 +270,25 @@ def eval_command(
                 targets.append((policy, path, config.task_graph.goal_space, dict(config.env.kwargs)))
     except PolicyLoadError as err:
         raise CliError(str(err)) from None
+    evaluations = []
     for policy, path, goal_space, env_kwargs in targets:
         rows = _evaluate_one(
             policy, suite, path, episodes=episodes, seed=seed, num_envs=num_envs, max_steps=max_steps,
             goal_space=goal_space, env_kwargs=env_kwargs, console=console,
         )  # fmt: skip
-        header = f"{policy.method} · {policy.run} · seed {policy.seed} · {policy.env_step:,} env steps"
-        _print_summary(console, rows, suite, header, confidence)
-        print(f"wrote {path}", file=sys.stderr)
+        records = _summary_records(rows, confidence)
+        evaluations.append({
+            "method": policy.method, "run": policy.run, "seed": policy.seed, "env_step": policy.env_step, "csv": str(path),
+            "overall": records[-1], "tasks": records[:-1],
+        })  # fmt: skip
+        if fmt is OutputFormat.table:
+            header = f"{policy.method} · {policy.run} · seed {policy.seed} · {policy.env_step:,} env steps"
+            show_tasks = per_task if per_task is not None else episodes >= PER_TASK_MIN_EPISODES
+            _print_summary(console, records, suite, header, confidence, show_tasks)
+    if fmt is OutputFormat.json:
+        print_json({"suite": suite.name, "gamma": suite.gamma, "confidence": confidence, "evaluations": evaluations,
+                    "published": _published_records(suite) if published else []})  # fmt: skip
+        return
     if published:
         _print_published(console, suite)
     for _, path, _, _ in targets:

@@ -4,20 +4,20 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
 import typer
 
 from ltlx.cli.compile_cmd import OUT_SUFFIXES
 from ltlx.cli.compile_cmd import _write_out as write_compiled  # the compile command's drawing, reused
 from ltlx.cli.compiling import compile_or_explain, resolve_env, resolve_goal_space
 from ltlx.cli.errors import CliError
-from ltlx.cli.eval_files import load_suite_rows
 from ltlx.config.registry import load_registry
 from ltlx.config.strict import ConfigError
-from ltlx.eval.aggregate import METRICS
-
 from ltlx.files import atomic_path
+
+if TYPE_CHECKING:
+    import numpy as np
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -32,8 +32,9 @@ def _rendering(suite_name: str) -> np.ndarray | None:
     if suite is None:
         return None
     import gymnasium as gym
+    import numpy as np
 
-    import ltlx.envs  # noqa: F401  (registers the ids)
+    import ltlx.envs.registry  # noqa: F401  (registers the ids)
     from ltlx.envs.catalog import env_info
 
     env = gym.make(env_info(suite.env).gym_id, render_mode="rgb_array")
@@ -82,6 +83,10 @@ def plot_command(
         return
     if not paths:
         raise CliError("give RUN_DIR or CSV arguments (or --taskgraph FORMULA)")
+    # pandas and matplotlib load only for curves, so `--help` and `--taskgraph` stay fast.
+    from ltlx.cli.eval_files import load_suite_rows
+    from ltlx.eval.aggregate import METRICS
+
     unknown = [m for m in metrics if m not in METRICS]
     if unknown:
         raise CliError(f"unknown metric {unknown[0]!r} (known: {', '.join(METRICS)})")

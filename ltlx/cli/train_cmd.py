@@ -1,12 +1,14 @@
-"""`ltlx train EXPERIMENT`: run the LTL explorer into a fresh run folder (or resume one).
+"""`ltlx train EXPERIMENT`: train an experiment of the registry into a fresh run folder (or resume one).
 
-The last line printed on stdout is the run folder's path; the rich progress display goes to stderr.
+The last line printed on stdout is the run folder's path; progress goes to stderr (a live display
+on a terminal, a plain line every few seconds in a log).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 import sys
 import time
 from collections.abc import Callable, Mapping
@@ -16,7 +18,6 @@ from typing import Any
 import typer
 import yaml
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from ltlx.cli.errors import CliError
 from ltlx.config.registry import load_registry
@@ -56,18 +57,7 @@ def resolve_config(
         config = registry.experiment(experiment, preset_sets + extra)
     except ConfigError as err:
         raise CliError(str(err)) from None
-    if config.method not in TRAINABLE:
-        raise CliError(
-            f"experiment {experiment!r} runs method {config.method!r}, which `ltlx train` cannot train yet "
-            f"(trainable: {', '.join(TRAINABLE)})"
-        )
     return config
-
-
-TRAINABLE = ("ltlx", "protogoal", "ltl2action", "gcrl-ltl")
-"""Methods `ltlx train` runs; ltlx and protogoal (Proto-goal RL: the explorer with a bandit high
-level) go through `train_explorer`, the others through their own loops."""
-EXPLORER_METHODS = ("ltlx", "protogoal")
 
 
 def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
@@ -94,124 +84,20 @@ def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, A
     return evaluate
 
 
-def _suite_summary(config: ExperimentConfig, run_dir: Path) -> Callable[[Any], dict[str, float]] | None:
-    """For loops that log evaluations into their metrics rows (LTL2Action): run the suite hook, then
-    summarise that evaluation's rows from the CSV (so a resumed run logs the same numbers)."""
-    hook = suite_evaluator(config, run_dir)
-    if hook is None:
-        return None
-    import pandas as pd
+class _Progress:
+    """The engine's progress callback on the shared reporter (rich on a terminal, plain lines in a
+    log): the method's status fields are read at most every quarter second."""
 
-    from ltlx.eval.results_csv import curve_csv_path
+    def __init__(self, report: Any) -> None:
+        self.report, self.last = report, -1.0
 
-    path = curve_csv_path(run_dir, str(config.eval_suite))
-
-    def evaluate(policy: Any) -> dict[str, float]:
-        hook(policy.env_step, policy)
-        rows = pd.read_csv(path)
-        rows = rows[rows["env_step"] == policy.env_step]
-        return {
-            "eval/success_rate": float(rows["success"].mean()),
-            "eval/violation_rate": float(rows["violation"].mean()),
-            "eval/discounted_return": float(rows["discounted_return"].mean()),
-        }
-
-    return evaluate
-
-
-def _train_baseline(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Callable[[int, Mapping[str, float]], None] | None) -> None:
-    """LTL2Action and GCRL-LTL through the same run folders, CSVs and resume as the explorer."""
-    from ltlx.envs.catalog import ENVS
-
-    info = ENVS[config.env.name]
-    common = dict(
-        propositions=info.propositions, total_steps=config.total_steps, seed=config.seed, run_dir=run_dir,
-        eval_every=config.eval_every, resume=resume, progress_fn=progress, device=config.device,
-    )  # fmt: skip
-    if config.method == "ltl2action":
-        from ltlx.baselines.ltl2action.policy import LTL2ActionConfig
-        from ltlx.train.ltl2action import make_task_env, train_ltl2action
-
-        cfg = config.ltl2action or LTL2ActionConfig()
-        # PPO's parallel envs are the experiment's sub-envs.
-        cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, num_envs=config.env.num_envs))
-        env = make_task_env(info.gym_id, config.env.num_envs, **config.env.kwargs)
-        train_ltl2action(env, cfg, evaluate=_suite_summary(config, run_dir), **common)
-    else:
-        import gymnasium as gym
-
-        from ltlx.baselines.gcrl.policy import GCRLConfig
-        from ltlx.train.gcrl import train_gcrl
-
-        def vec() -> gym.vector.VectorEnv:
-            kind = "vector_entry_point" if gym.spec(info.gym_id).vector_entry_point else "sync"
-            return gym.make_vec(info.gym_id, num_envs=config.env.num_envs, vectorization_mode=kind, **config.env.kwargs)
-
-        # GCRL-LTL trains reach(p) primitives without LTL; its metrics log their reach success, and
-        # its learning curve on the LTL suite (plan + avoid with the live critic) goes to RUN/eval/.
-        train_gcrl(
-            vec(), config.gcrl or GCRLConfig(), eval_env=vec(), input_scale=info.observation_scale,
-            task_hook=suite_evaluator(config, run_dir), **common,
-        )  # fmt: skip
-
-
-class _StepDisplay:
-    """Progress for the baselines' loops: steps, SPS, ETA."""
-
-    def __init__(self, total: int, console: Console) -> None:
-        self.progress = Progress(
-            TextColumn("[bold]train"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[sps]:>6.0f} SPS"),
-            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), console=console, refresh_per_second=4,
-        )  # fmt: skip
-        self.task = self.progress.add_task("train", total=total, sps=0.0)
-        self.start, self.first = time.monotonic(), None
-
-    def __enter__(self) -> _StepDisplay:
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(*exc)  # type: ignore[arg-type]
-
-    def __call__(self, step: int, row: Mapping[str, float]) -> None:
-        if self.first is None:
-            self.first = step
-        elapsed = time.monotonic() - self.start
-        self.progress.update(self.task, completed=step, sps=(step - self.first) / elapsed if elapsed > 0 else 0.0)
-
-
-class _Display:
-    """The rich progress display: steps, SPS, ETA, the current hypothesis, recent success, plausible goals."""
-
-    def __init__(self, total: int, console: Console, start: int) -> None:
-        self.progress = Progress(
-            TextColumn("[bold]train"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[sps]:>6.0f} SPS"),
-            TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
-            TextColumn("\n  hypothesis [cyan]{task.fields[hyp]}[/cyan]   recent success {task.fields[succ]}   "
-                       "plausible goals {task.fields[plausible]}/{task.fields[tracked]}   hypotheses sampled {task.fields[sampled]}"),
-            console=console, refresh_per_second=4, transient=False,
-        )  # fmt: skip
-        self.task = self.progress.add_task("train", total=total, completed=start, sps=0.0, hyp="-", succ="-", plausible=0, tracked=0, sampled=0)
-        self.last = 0.0
-
-    def __enter__(self) -> _Display:
-        self.progress.__enter__()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.__exit__(*exc)  # type: ignore[arg-type]
-
-    def __call__(self, step: int, status: Mapping[str, Any]) -> None:
+    def __call__(self, step: int, status: Callable[[], Mapping[str, Any]]) -> None:
         now = time.monotonic()
-        if now - self.last < 0.25 and step < status["total"]:
-            return
-        self.last = now
-        succ = status["recent_success"]
-        self.progress.update(
-            self.task, completed=step, sps=float(status["sps"]), hyp=str(status["hypothesis"])[:60],
-            succ="-" if succ != succ else f"{succ:.2f}", plausible=status["plausible_goals"],
-            tracked=status["tracked_goals"], sampled=status["hypotheses_sampled"],
-        )  # fmt: skip
+        if now - self.last >= 0.25:
+            self.last = now
+            self.report(step, status())
+        else:
+            self.report(step)
 
 
 def train_command(
@@ -228,11 +114,14 @@ def train_command(
     """Train an experiment: the LTL explorer (§3.2) or a baseline (protogoal, ltl2action, gcrl-ltl).
 
     The explorer hypothesises formulas, plans on their task graphs and pursues their edge goals.
+    Every method runs on the same engine: seeded chunks, atomic checkpoints, CSV logs, resume.
 
-    Writes config.resolved.yaml, run.json (versions, git commit), metrics.csv, goals.csv,
-    hypotheses.csv, checkpoint.pt and policy.pt into the run folder; prints its path last.
+    Writes config.resolved.yaml, run.json (versions, git commit), metrics.csv (and, for the
+    explorer methods, goals.csv and hypotheses.csv), eval/SUITE.csv, checkpoint.pt and the
+    evaluation policy into the run folder; prints its path last.
     """
-    from ltlx.train.explore import ConfigMismatch, train_explorer  # torch and the envs load only when training
+    from ltlx.cli.progress import progress_reporter
+    from ltlx.train.checkpoint import CHECKPOINT_NAME  # torch and the envs load only when training
 
     if resume is not None:
         if experiment is not None or overrides or preset or seed is not None or device is not None:
@@ -252,25 +141,31 @@ def train_command(
             raise CliError("name an EXPERIMENT (see `ltlx experiments`) or pass --resume RUN_DIR")
         config = resolve_config(experiment, preset=preset, overrides=overrides, seed=seed, steps=steps, device=device)
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
-    console = Console(stderr=True)
-    start = 0
-    if config.method not in EXPLORER_METHODS:
-        if config.method not in TRAINABLE:
-            raise CliError(f"run {run_dir} has method {config.method!r}, which `ltlx train` cannot train yet")
-        if quiet:
-            _train_baseline(config, run_dir, resume is not None, None)
-        else:
-            with _StepDisplay(config.total_steps, console) as display:
-                _train_baseline(config, run_dir, resume is not None, display)
-        print(run_dir)
-        return
-    evaluator = suite_evaluator(config, run_dir)
+    fields = ("success", "hypothesis", "plausible goals", "hypotheses", "updates")
     try:
         if quiet:
-            train_explorer(config, run_dir=run_dir, resume=resume is not None, evaluator=evaluator)
+            _train(config, run_dir, resume is not None, None)
         else:
-            with _Display(config.total_steps, console, start) as display:
-                train_explorer(config, run_dir=run_dir, resume=resume is not None, progress=display, evaluator=evaluator)
-    except ConfigMismatch as err:
-        raise CliError(str(err)) from None
+            with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields) as report:
+                _train(config, run_dir, resume is not None, _Progress(report))
+    except BaseException:
+        if resume is None and not (run_dir / CHECKPOINT_NAME).exists():
+            # Nothing resumable was written: remove the half-made folder, so that it is never taken
+            # for the experiment's newest run.
+            shutil.rmtree(run_dir, ignore_errors=True)
+        raise
     print(run_dir)
+
+
+def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any) -> None:
+    """The engine behind `ltlx train`, with its user-facing failures as one-line errors."""
+    from ltlx.train.checkpoint import CheckpointError
+    from ltlx.train.csv_logs import ResumeError
+    from ltlx.train.explore import ConfigMismatch
+    from ltlx.train.run_lock import RunLocked
+    from ltlx.train.trainers import train
+
+    try:
+        train(config, run_dir, resume=resume, evaluator=suite_evaluator(config, run_dir), progress=progress)
+    except (ConfigMismatch, ResumeError, RunLocked, CheckpointError) as err:
+        raise CliError(str(err)) from None

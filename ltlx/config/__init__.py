@@ -1,1 +1,1 @@
-"""Experiment configuration: frozen dataclasses, loaded strictly from the YAML registry in `experiments/`."""
+"""Experiment configuration: frozen dataclasses, loaded strictly from the YAML registry (`ltlx/registry/`, plus the user's `experiments/`)."""

@@ -1,4 +1,6 @@
-"""The YAML experiment registry: every `*.yaml` under `experiments/`, loaded strictly.
+"""The YAML experiment registry: every `*.yaml` of the built-in registry (`ltlx/registry/`, shipped
+with the package) and of the user's registry (`$LTLX_EXPERIMENTS`, else `./experiments` when it
+exists), loaded strictly. A user entry adds to the built-in ones or replaces the one of the same name.
 
 A registry file is a mapping with the keys `experiments` and/or `suites`, each mapping a name to an
 entry (the name becomes the entry's `name`). YAML anchors and merge keys (`<<: *base`) may share
@@ -21,14 +23,22 @@ from ltlx.config.strict import ConfigError, from_mapping
 _SECTIONS = {"experiments": ExperimentConfig, "suites": TaskSuite}
 
 
-def registry_root() -> Path:
-    """$LTLX_EXPERIMENTS, else ./experiments, else the checkout's experiments/ beside the package."""
+BUILTIN_ROOT = Path(__file__).resolve().parents[1] / "registry"
+"""The registry that ships inside the package (package data), so every install has it."""
+
+
+def registry_roots() -> list[Path]:
+    """The registries to load, later ones overriding earlier ones: the built-in registry, then
+    $LTLX_EXPERIMENTS (which must exist) or else ./experiments when that folder exists."""
     if env := os.environ.get("LTLX_EXPERIMENTS"):
-        return Path(env)
+        return [BUILTIN_ROOT, Path(env)]
     cwd = Path.cwd() / "experiments"
-    if cwd.is_dir():
-        return cwd
-    return Path(__file__).resolve().parents[2] / "experiments"
+    return [BUILTIN_ROOT, cwd] if cwd.is_dir() and cwd.resolve() != BUILTIN_ROOT else [BUILTIN_ROOT]
+
+
+def source_label(path: Path) -> str:
+    """`built-in` for a file of the package's registry, else the file's path."""
+    return "built-in" if path.resolve().is_relative_to(BUILTIN_ROOT) else str(path)
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,15 +76,23 @@ def _load_yaml(path: Path) -> Any:
         raise ConfigError(f"{where}: invalid YAML: {problem}") from None
 
 
+def _registry_files(bases: list[Path]) -> list[tuple[Path, Path]]:
+    """(root, file) for every `*.yaml` under each root, roots in order, files sorted."""
+    for base in bases:
+        if not base.is_dir():
+            raise ConfigError(f"experiment registry {base} does not exist (check LTLX_EXPERIMENTS)")
+    return [(base, path) for base in bases for path in sorted(base.rglob("*.yaml"))]
+
+
 def load_registry(root: Path | None = None) -> Registry:
-    """Load and validate every entry of every `*.yaml` file under `root` (recursively, sorted)."""
-    base = registry_root() if root is None else root
-    if not base.is_dir():
-        raise ConfigError(f"experiment registry {base} does not exist (set LTLX_EXPERIMENTS)")
+    """Load and validate every entry of every `*.yaml` file (recursively, sorted) of `root` alone,
+    or by default of `registry_roots()`, where an entry of a later root replaces one of the same name."""
+    bases = registry_roots() if root is None else [root]
     loaded: dict[str, dict[str, Any]] = {section: {} for section in _SECTIONS}
     raw: dict[str, Mapping[str, Any]] = {}
     sources: dict[str, Path] = {}
-    for path in sorted(base.rglob("*.yaml")):
+    origin: dict[str, Path] = {}  # the root each entry came from: duplicates are errors within a root only
+    for base, path in _registry_files(bases):
         data = _load_yaml(path)
         if data is None:
             continue
@@ -89,7 +107,7 @@ def load_registry(root: Path | None = None) -> Registry:
                 raise ConfigError(f"{path}: {section}: expected a mapping of name -> entry")
             for name, entry in entries.items():
                 key = f"{section}/{name}"
-                if key in sources:
+                if origin.get(key) == base:
                     raise ConfigError(f"{path}: {section}.{name} is already defined in {sources[key]}")
                 if not isinstance(entry, Mapping):
                     raise ConfigError(f"{path}: {section}.{name}: expected a mapping, got {entry!r}")
@@ -98,6 +116,7 @@ def load_registry(root: Path | None = None) -> Registry:
                 loaded[section][name] = from_mapping(cls, {"name": str(name), **entry}, f"{path}: {section}.{name}")
                 raw[key] = entry
                 sources[key] = path
+                origin[key] = base
     for name, exp in loaded["experiments"].items():
         suite = loaded["suites"].get(exp.eval_suite) if exp.eval_suite else None
         where = f"{sources['experiments/' + name]}: experiments.{name}.eval_suite"

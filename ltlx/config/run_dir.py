@@ -1,9 +1,9 @@
 """Run folders: `<results>/runs/<experiment>/<env>__<method>__seed<k>__<UTC time>/`.
 
 Each run folder records what is needed to reproduce and audit it: the resolved configuration
-(`config.resolved.yaml`), and `run.json` with the command line, package versions, the git commit
-(and whether the tree was dirty) and the start time. Training writes its metrics CSVs and
-checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
+(`config.resolved.yaml`), and `run.json` with the command line, ltlx's version and the other package
+versions, the git commit (and whether the tree was dirty; null outside a git checkout) and the
+start time. Training writes its metrics CSVs and checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
 """
 
 from __future__ import annotations
@@ -38,14 +38,18 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def git_commit(cwd: Path | None = None) -> dict[str, Any]:
-    """The checkout's HEAD and whether tracked files differ from it (None outside a git checkout)."""
-    where = cwd or Path(__file__).resolve().parents[2]
+def git_commit(cwd: Path | None = None) -> dict[str, Any] | None:
+    """The checkout's HEAD and whether tracked files differ from it; None when ltlx does not run
+    from a git checkout (an installed wheel), where `version` in run.json identifies the code."""
+    where = (cwd or Path(__file__).resolve().parents[2]).resolve()
     try:
+        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=where, capture_output=True, text=True, check=True).stdout.strip()
+        if Path(top).resolve() != where:  # site-packages inside some unrelated repository
+            return None
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=where, capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
-        return {"commit": None, "dirty": None}
+        return None
     return {"commit": head, "dirty": bool(dirty)}
 
 
@@ -68,6 +72,7 @@ def create_run_dir(results: Path, config: ExperimentConfig, argv: list[str] | No
         "experiment": config.name,
         "argv": list(sys.argv if argv is None else argv),
         "started": stamp,
+        "version": package_versions()["ltlx"],
         "versions": package_versions(),
         "git": git_commit(),
         "host": platform.node(),

@@ -11,11 +11,10 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
-from ltlx.agents.dqn import DQNConfig
-from ltlx.agents.sac import SACConfig
-from ltlx.baselines.gcrl.policy import GCRLConfig
-from ltlx.baselines.ltl2action.policy import LTL2ActionConfig
-from ltlx.buffers.replay import ReplayConfig
+from ltlx.agents.config import DQNConfig, SACConfig
+from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.baselines.ltl2action.config import LTL2ActionConfig
+from ltlx.buffers.config import ReplayConfig
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import ENVS
 from ltlx.explorer.config import ExplorerConfig
@@ -68,11 +67,11 @@ class AgentConfig:
     algo: str = "auto"
     """sac, dqn, or auto: SAC for Box action spaces (ZoneEnv), Double DQN for Discrete ones (MiniGrid, toy)."""
     sac: SACConfig = field(default_factory=SACConfig)
-    """SAC hyperparameters (`ltlx.agents.sac.SACConfig`, field for field)."""
+    """SAC hyperparameters (`ltlx.agents.config.SACConfig`, field for field)."""
     dqn: DQNConfig = field(default_factory=DQNConfig)
-    """Double DQN hyperparameters (`ltlx.agents.dqn.DQNConfig`, field for field); encoder: cnn for RGB."""
+    """Double DQN hyperparameters (`ltlx.agents.config.DQNConfig`, field for field); encoder: cnn for RGB."""
     replay: ReplayConfig = field(default_factory=ReplayConfig)
-    """Replay buffer and hindsight relabelling (`ltlx.buffers.replay.ReplayConfig`)."""
+    """Replay buffer and hindsight relabelling (`ltlx.buffers.config.ReplayConfig`)."""
     batch_size: int = 256
     learning_starts: int = 1_000
     """Env steps collected before the first gradient update."""

@@ -1,5 +1,6 @@
-"""Registers ltlx's environments with gymnasium from one table.
+"""Registers ltlx's environments with gymnasium from one table, on import.
 
+Every module that builds an env by id imports this one (`import ltlx.envs.registry  # noqa: F401`).
 Entry points are strings, so registering imports neither MuJoCo nor minigrid; `gymnasium.make`
 imports the module only when the env is built.
 """
@@ -55,3 +56,6 @@ def register_envs() -> None:
             max_episode_steps=row.max_episode_steps,
             kwargs=dict(row.kwargs),
         )
+
+
+register_envs()

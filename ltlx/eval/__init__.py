@@ -6,5 +6,5 @@ per-episode CSVs, and aggregate them (curves, summaries, comparisons). See `ltlx
 - `results_csv`: the CSV schema and the crash-safe appender `EvalCsvWriter`.
 - `stats` / `aggregate`: discounted return, intervals, bootstrap; curves and tables.
 - `loaders` / `policies`: run folders → policies by method; the random and oracle references.
-- `reference`: published peer numbers from experiments/published/.
+- `reference`: published peer numbers from the registry's published/ CSVs.
 """

@@ -31,12 +31,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-import ltlx.envs  # noqa: F401  (registers the gymnasium ids)
+import ltlx.envs.registry  # noqa: F401  (registers the gymnasium ids)
 from ltlx.config.schema import SuiteTask, TaskSuite
 from ltlx.envs.catalog import env_info
 from ltlx.eval.protocol import SeedablePolicy, TaskPolicy
 from ltlx.eval.results_csv import EpisodeRow
 from ltlx.eval.stats import discounted_return
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula, compile_formula
 from ltlx.taskgraph.goals import GoalSpace
 
@@ -46,7 +47,6 @@ __all__ = [
     "compile_suite",
     "episode_specs",
     "evaluate_suite",
-    "label_matrix",
     "make_eval_env",
 ]
 
@@ -99,25 +99,6 @@ def make_eval_env(env_name: str, num_envs: int, env_kwargs: Mapping[str, Any] | 
     )
 
 
-def label_matrix(info: Mapping[str, Any], propositions: tuple[str, ...], num_envs: int) -> np.ndarray:
-    """`info["label"]` of a vector env as an (N, P) bool array in `propositions` order.
-
-    ZoneEnv's vector env already gives that array; a `SyncVectorEnv` gives an object array of
-    per-sub-env tuples of true propositions (None where `info["_label"]` is False: rows of
-    sub-envs that were not reset, which come back all False).
-    """
-    raw = info["label"]
-    if isinstance(raw, np.ndarray) and raw.dtype == np.bool_ and raw.shape == (num_envs, len(propositions)):
-        return raw.copy()
-    index = {p: j for j, p in enumerate(propositions)}
-    out = np.zeros((num_envs, len(propositions)), dtype=bool)
-    present = info.get("_label", np.ones(num_envs, dtype=bool))
-    for i in np.flatnonzero(present):
-        for p in raw[i]:
-            out[i, index[p]] = True
-    return out
-
-
 @dataclass(slots=True)
 class _Episode:
     spec: EpisodeSpec
@@ -162,6 +143,7 @@ def evaluate_suite(
     specs = episode_specs(suite, episodes)
     compiled = compile_suite(suite, goal_space, [s.task for s in specs])
     propositions = env_info(suite.env).propositions
+    codec = LabelCodec(propositions)
     if isinstance(policy, SeedablePolicy):
         policy.seed_eval(seed)
     vec = env if env is not None else make_eval_env(suite.env, min(num_envs, len(specs)), env_kwargs)
@@ -192,9 +174,6 @@ def evaluate_suite(
         if on_row is not None:
             on_row(row)
 
-    def names(row: np.ndarray) -> tuple[str, ...]:
-        return tuple(propositions[j] for j in np.flatnonzero(row))
-
     def start(mask: np.ndarray, obs: np.ndarray | None, labels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Reset the sub-envs in `mask` into their next episodes (or leave them idle)."""
         mask = mask.copy()
@@ -211,13 +190,13 @@ def evaluate_suite(
             seeds = [slots[i].spec.layout_seed if mask[i] else None for i in range(n)]  # type: ignore[union-attr]
             new_obs, info = vec.reset(seed=seeds, options={"reset_mask": mask})
             obs = np.asarray(new_obs)
-            fresh = label_matrix(info, propositions, n)
+            fresh = codec.matrix(info["label"], n, present=info.get("_label"))
             labels = np.where(mask[:, None], fresh, labels)
             again = np.zeros(n, dtype=bool)
             for i in np.flatnonzero(mask):
                 ep = slots[i]
                 assert ep is not None
-                ep.state = ep.compiled.automaton.step(ep.state, names(labels[i]))
+                ep.state = ep.compiled.automaton.step(ep.state, codec.names(labels[i]))
                 if ep.state in ep.compiled.automaton.accepting:
                     finish(i, True, False)  # decided by the first state: T = 0
                     again[i] = True
@@ -236,13 +215,13 @@ def evaluate_suite(
             actions = policy.act(obs, labels.copy())
             new_obs, _, terminated, truncated, info = vec.step(actions)
             obs = np.asarray(new_obs)
-            labels = label_matrix(info, propositions, n)
+            labels = codec.matrix(info["label"], n, present=info.get("_label"))
             ended = np.zeros(n, dtype=bool)
             for i, ep in enumerate(slots):
                 if ep is None:
                     continue
                 ep.steps += 1
-                ep.state = ep.compiled.automaton.step(ep.state, names(labels[i]))
+                ep.state = ep.compiled.automaton.step(ep.state, codec.names(labels[i]))
                 if ep.state in ep.compiled.automaton.accepting:
                     finish(i, True, False)
                 elif ep.state in ep.compiled.automaton.rejecting:

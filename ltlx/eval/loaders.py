@@ -16,13 +16,18 @@ from typing import Any
 
 import gymnasium as gym
 
-import ltlx.envs  # noqa: F401  (registers the gymnasium ids)
+import ltlx.envs.registry  # noqa: F401  (registers the gymnasium ids)
 from ltlx.config.run_dir import load_run_config
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import env_info
+from ltlx.envs.zones.params import VARIANTS, variant_params
 from ltlx.eval.policies import OraclePolicy, RandomPolicy
 from ltlx.eval.protocol import TaskPolicy
+from ltlx.eval.zones_oracle import ZoneOracle
+
+# Catalog env name -> ZoneEnv variant the oracle decodes (`ltlx.envs.zones.params.VARIANTS`).
+ZONE_VARIANTS = {params.env_name: name for name, params in VARIANTS.items()}
 
 __all__ = [
     "PolicyLoadError",
@@ -133,8 +138,12 @@ def _random(env_name: str, env_kwargs: Mapping[str, Any], seed: int) -> TaskPoli
 
 
 def _oracle(env_name: str, env_kwargs: Mapping[str, Any], seed: int) -> TaskPolicy:
+    if env_name in ZONE_VARIANTS:
+        if env_kwargs:
+            raise PolicyLoadError(f"the ZoneEnv oracle reads the default observation; env kwargs {sorted(env_kwargs)} are not supported")
+        return ZoneOracle(variant_params(ZONE_VARIANTS[env_name]), seed=seed)
     if env_name != "toy":
-        raise PolicyLoadError(f"the oracle policy solves the toy grid only (env 'toy'), not {env_name!r}")
+        raise PolicyLoadError(f"the oracle policy solves the toy grid and ZoneEnv ({', '.join(['toy', *ZONE_VARIANTS])}), not {env_name!r}")
     if env_kwargs.get("obs_mode", "symbolic") != "symbolic":
         raise PolicyLoadError("the oracle policy reads symbolic observations (obs_mode: symbolic)")
     return OraclePolicy(size=int(env_kwargs.get("size", 5)), seed=seed)

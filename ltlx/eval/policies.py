@@ -23,6 +23,7 @@ import numpy as np
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.toy import ToyGridEnv
 from ltlx.explorer.pursuit import Pursuit
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge
@@ -135,6 +136,7 @@ class OraclePolicy:
         self.run = "oracle"
         self.env_step = 0
         self.propositions = ENVS["toy"].propositions
+        self.labels = LabelCodec(self.propositions)
         self._moves = toy_transitions(size)
         self._pursuits: dict[int, Pursuit] = {}
         self._fresh: dict[int, bool] = {}
@@ -145,13 +147,10 @@ class OraclePolicy:
 
         return weigh
 
-    def _names(self, label_row: np.ndarray) -> tuple[str, ...]:
-        return tuple(p for p, on in zip(self.propositions, label_row, strict=True) if on)
-
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: np.ndarray) -> None:
         view = _GridView(np.asarray(obs_i), self.size, self.propositions, self._moves)
         pursuit = Pursuit(compiled, edge_step_budget=4 * self.size * self.size)
-        pursuit.reset(self._names(label_i), self._weigh(view))
+        pursuit.reset(self.labels.names(label_i), self._weigh(view))
         self._pursuits[i] = pursuit
         self._fresh[i] = True
 
@@ -162,7 +161,7 @@ class OraclePolicy:
             if self._fresh[i]:
                 self._fresh[i] = False  # reset() already read this state's label
             elif pursuit.plan is not None and pursuit.plan.steps:
-                pursuit.step(self._names(labels[i]), self._weigh(view))
+                pursuit.step(self.labels.names(labels[i]), self._weigh(view))
             _, goal = pursuit.current
             if goal is not None:
                 actions[i] = view.plan(goal)[1]

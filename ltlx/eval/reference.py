@@ -1,4 +1,5 @@
-"""Published peer results as data (`experiments/published/*.csv`), for tables beside ltlx's runs.
+"""Published peer results as data (`published/*.csv` of each registry root: the built-in
+`ltlx/registry/published/`, then the user's `experiments/published/`), for tables beside ltlx's runs.
 
 These numbers come from other code, other environment implementations and other training
 budgets (each file's header comment and `source` column say where from); tables mark them
@@ -14,9 +15,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ltlx.config.registry import registry_root
+from ltlx.config.registry import registry_roots
 
-__all__ = ["PUBLISHED_COLUMNS", "load_published", "published_dir", "published_for_suite"]
+__all__ = ["PUBLISHED_COLUMNS", "load_published", "published_files", "published_for_suite"]
 
 PUBLISHED_COLUMNS = (
     "source",
@@ -32,15 +33,17 @@ PUBLISHED_COLUMNS = (
 )
 
 
-def published_dir() -> Path:
-    return registry_root() / "published"
+def published_files() -> list[Path]:
+    """The `published/*.csv` files of every registry root; a user file replaces a built-in one of the same name."""
+    by_name = {p.name: p for root in registry_roots() for p in sorted((root / "published").glob("*.csv"))}
+    return [by_name[n] for n in sorted(by_name)]
 
 
 def load_published(paths: list[Path] | None = None) -> Any:
-    """Every published-results CSV (default: all of experiments/published/) as one DataFrame."""
+    """Every published-results CSV (default: `published_files()`) as one DataFrame."""
     import pandas as pd
 
-    files = sorted(published_dir().glob("*.csv")) if paths is None else list(paths)
+    files = published_files() if paths is None else list(paths)
     frames = []
     for path in files:
         df = pd.read_csv(path, comment="#", dtype={"suite_task": "string", "task": "string"}, keep_default_na=False)

@@ -110,6 +110,16 @@ class ExplorerConfig:
     """Stored concrete states averaged for v(n, n′) (fewer if fewer satisfy l_n(n))."""
     memory_per_label: int = 16
     """Reservoir size of stored (obs, label) per observed label pattern."""
+    evidence_strength: float = 0.0
+    """s: how many pursuits V_seek counts for when an edge goal is valued at a state. Each state's
+    value becomes the Beta posterior mean (s·V_seek + successes) / (s + attempts), where
+    successes/attempts are the pursuit record of the goal the low-level policy would pursue from
+    that state, begun in that state's label pattern; so a goal pursued often without success from
+    such states loses value (and gains weight) whatever V_seek says. 0: V_seek alone."""
+    evidence_memory: int = 100
+    """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,
+    start pattern) by 1 − 1/evidence_memory, so about this many recent pursuits count and a goal
+    that becomes achievable regains its value. Used only when evidence_strength > 0."""
     current_state_first_edge: bool = True
     """Value edges out of the agent's current node at its current state instead of the node's stored states."""
     strengthen_goals: bool = True
@@ -128,6 +138,17 @@ class ExplorerConfig:
     """Hypotheses taken from the queue per task; the one whose first edge has the highest value is pursued."""
     queue_refill: int = 10
     """Hypotheses sampled whenever the queue holds fewer than queue_pick."""
+    precondition_rate: float = 0.0
+    """Share of Algorithm 3's draws that are precondition sequences: a target goal drawn ∝ u(g)
+    among the candidates with a recorded precondition, then, while |G| < l_max and the
+    preconditions' Σ novel(g) < novel_max, a goal drawn ∝ its lift as a precondition of the goal
+    drawn last (`GoalTracker.preconditions`: how much more often it held in the
+    precondition_window states before that goal's onsets than anywhere); the template is filled
+    earliest first, e.g. F(holding_key & F(door_unlocked)). A draw whose target has no recorded
+    precondition is an ordinary draw. 0: ordinary draws only."""
+    precondition_window: int = 5
+    """k: the states before each onset of a tracked goal that the precondition record looks at
+    (within the pursued segment, its start state included). Used only when precondition_rate > 0."""
     return_unpicked: bool = False
     """Put the queue_pick − 1 losers back at the end of the queue instead of discarding them."""
     use_compile_cache: bool = True
@@ -157,5 +178,11 @@ class ExplorerConfig:
                      "queue_pick", "queue_refill", "edge_step_budget", "refresh_every", "log_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name}: must be >= 1, got {getattr(self, name)}")
+        if self.evidence_strength < 0.0 or not 0.0 <= self.precondition_rate <= 1.0:
+            raise ValueError(
+                f"need evidence_strength >= 0 and 0 <= precondition_rate <= 1, got {self.evidence_strength}, {self.precondition_rate}"
+            )
+        if self.evidence_memory < 1 or self.precondition_window < 1:
+            raise ValueError("evidence_memory and precondition_window must be >= 1")
         if not 0.0 <= self.tau_mastered <= 1.0:
             raise ValueError(f"tau_mastered: must be in [0, 1], got {self.tau_mastered}")

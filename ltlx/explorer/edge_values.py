@@ -15,6 +15,9 @@ u = R(g) + novel(g) (`value+utility`, Algorithm 2), the argument clipped to [val
 
 V_seek(s, g) comes from the low-level critic for any conjunctive goal (`edge_values: critic`), or
 from the LSPI GVF of a tracked goal with the same condition where one exists (`lspi`).
+With `evidence_strength` s > 0, each state's V_seek is a Beta prior worth s pursuits, updated with
+the pursuit record of the goal pursued from that state's label pattern (`evidence_posterior`):
+V_seek can read 1.0 for a goal that thousands of pursuits never reached, the record cannot.
 Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
 plausibility verdicts change).
 """
@@ -30,7 +33,8 @@ import numpy as np
 import torch
 
 from ltlx.automaton.model import cube_holds
-from ltlx.explorer.goal_stats import GoalTracker, strengthen, sub_goal
+from ltlx.explorer.goal_stats import GoalTracker, pattern_codes, strengthen, sub_goal
+from ltlx.ltl.labels import LabelCodec
 from ltlx.explorer.plausibility import Verdict, edge_goal_failure
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout
@@ -149,6 +153,13 @@ class WeightRules:
     states_per_node: int = 32
     current_state_first_edge: bool = True
     strengthen_goals: bool = True
+    evidence_strength: float = 0.0
+
+
+def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
+    """Posterior mean of a success probability with a Beta(s·v, s·(1 − v)) prior (v = `prior`,
+    s = `strength` > 0) after `successes` out of `attempts` pursuits: (s·v + successes) / (s + attempts)."""
+    return (strength * np.asarray(prior, dtype=np.float64) + successes) / (strength + np.asarray(attempts, dtype=np.float64))
 
 
 def edge_weight(value: float, utility: float, rules: WeightRules) -> float:
@@ -175,6 +186,7 @@ class EdgeEvaluator:
         self.values = values
         self.gvf_values = gvf_values
         self.rules = rules
+        self._codec = LabelCodec(layout.propositions)
         self.verdicts: Mapping[Goal, Verdict] = {}
         self.version = 0
         self._failure: dict[Goal, str] = {}
@@ -205,42 +217,50 @@ class EdgeEvaluator:
         return max(subs, default=0.0)
 
     def _value_batch(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]] | None = None) -> np.ndarray:
-        """(len(goals),) mean V_seek over the rows of `obs` for each goal.
+        """(len(goals),) mean value over the rows of `obs` for each goal.
 
         labels: each row's label; with `strengthen_goals`, each row is valued for the goal the
-        low-level policy would pursue from there (`ltlx.explorer.goal_stats.strengthen`).
+        low-level policy would pursue from there (`ltlx.explorer.goal_stats.strengthen`), and with
+        `evidence_strength` > 0 each row's V_seek is updated with that goal's pursuit record from
+        the row's label pattern (rows without labels keep V_seek).
         """
-        out = np.zeros(len(goals))
-        if self.rules.strengthen_goals and labels is not None:
-            return self._value_batch_strengthened(obs, goals, labels)
-        critic_goals = []
-        for j, g in enumerate(goals):
-            v = self.gvf_values(obs, g) if self.gvf_values is not None else None
-            if v is None:
-                critic_goals.append(j)
-            else:
-                out[j] = float(np.mean(v))
-        if critic_goals:
-            n = len(obs)
-            vecs = self.layout.encode_many(goals[j] for j in critic_goals)
-            tiled_obs = np.concatenate([obs] * len(critic_goals))
-            tiled_goals = np.repeat(vecs, n, axis=0)
-            v = self.values(tiled_obs, tiled_goals).reshape(len(critic_goals), n).mean(axis=1)
-            out[critic_goals] = v
-        return out
+        pursued = [[self._pursued(g, lab) for lab in labels] for g in goals] if labels is not None else [[g] * len(obs) for g in goals]
+        values = self._row_values(obs, goals, pursued)
+        if self.rules.evidence_strength > 0 and labels is not None:
+            codes = pattern_codes(np.stack([self._codec.row(lab) for lab in labels])).tolist()
+            record = np.array([[self.tracker.evidence_of(p, c) for p, c in zip(row, codes, strict=True)] for row in pursued])
+            values = evidence_posterior(values, record[..., 0], record[..., 1], self.rules.evidence_strength)
+        return values.mean(axis=1)
 
-    def _value_batch_strengthened(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]]) -> np.ndarray:
-        space = self.layout.space
-        rows = [strengthen(g, lab, space) for g in goals for lab in labels]
+    def _pursued(self, goal: Goal, label: frozenset[str]) -> Goal:
+        return strengthen(goal, label, self.layout.space) if self.rules.strengthen_goals else goal
+
+    def _row_values(self, obs: np.ndarray, goals: list[Goal], pursued: list[list[Goal]]) -> np.ndarray:
+        """(len(goals), len(obs)) V_seek of row j for pursued[i][j], edge goal i's goal at that row."""
         n = len(obs)
-        if self.gvf_values is not None:
-            out = np.zeros(len(rows))
-            for j, g in enumerate(rows):
-                v = self.gvf_values(obs[j % n : j % n + 1], g)
-                out[j] = float(v[0]) if v is not None else float(self.values(obs[j % n : j % n + 1], self.layout.encode_many([g]))[0])
-            return out.reshape(len(goals), n).mean(axis=1)
-        v = self.values(np.concatenate([obs] * len(goals)), self.layout.encode_many(rows))
-        return v.reshape(len(goals), n).mean(axis=1)
+        out = np.zeros((len(goals), n))
+        critic: list[tuple[int, int]] = []  # (goal, row) pairs without a GVF
+        for i, g in enumerate(goals):
+            rows = pursued[i]
+            if self.gvf_values is None:
+                critic.extend((i, j) for j in range(n))
+            elif all(p == g for p in rows):  # one goal for every row: one GVF call
+                v = self.gvf_values(obs, g)
+                if v is None:
+                    critic.extend((i, j) for j in range(n))
+                else:
+                    out[i] = v
+            else:
+                for j, p in enumerate(rows):
+                    v = self.gvf_values(obs[j : j + 1], p)
+                    if v is None:
+                        critic.append((i, j))
+                    else:
+                        out[i, j] = v[0]
+        if critic:
+            gi, rj = np.array(critic).T
+            out[gi, rj] = self.values(obs[rj], self.layout.encode_many(pursued[i][j] for i, j in critic))
+        return out
 
     def _states(self, node: TaskNode) -> tuple[np.ndarray, list[frozenset[str]]] | None:
         if node.label_cubes not in self._node_states:

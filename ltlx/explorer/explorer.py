@@ -10,13 +10,14 @@ schedule (`refresh`). It does no file I/O: resolved hypotheses are handed to `on
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 import torch
 
+from ltlx.agents.protocol import Learner
 from ltlx.explorer.agent_values import FrozenFeatures, goal_values
 from ltlx.explorer.config import ExplorerConfig
 from ltlx.explorer.edge_values import EdgeEvaluator, StateMemory, WeightRules
@@ -26,6 +27,7 @@ from ltlx.explorer.lspi import FeatureMap, discretise, lspi_seek_avoid, state_va
 from ltlx.explorer.plausibility import GvfSummary, PlausibilityRules, Verdict, judge
 from ltlx.explorer.pursuit import Event, Pursuit, PursuitStep
 from ltlx.explorer.recombination import recombine
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout
 from ltlx.taskgraph.plan import EdgeWeight, shortest_path, unit_weight
 
@@ -38,18 +40,6 @@ class HighLevel(Protocol):
     RL's bandit, `ltlx.baselines.protogoal.bandit`); None keeps the LTL explorer's behaviour."""
 
     def start_task(self, explorer: Explorer, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task: ...
-
-
-def label_names(label: np.ndarray, propositions: tuple[str, ...]) -> frozenset[str]:
-    return frozenset(p for p, v in zip(propositions, np.asarray(label, dtype=bool), strict=True) if v)
-
-
-def as_label(label: Any, propositions: tuple[str, ...]) -> frozenset[str]:
-    """A label given as a bool row over `propositions`, as proposition names, or as one name."""
-    arr = np.asarray(label)
-    if arr.dtype == bool and arr.shape == (len(propositions),):
-        return label_names(arr, propositions)
-    return frozenset(label if isinstance(label, Iterable) and not isinstance(label, str) else [label])
 
 
 @dataclass
@@ -108,7 +98,7 @@ class Explorer:
         config: ExplorerConfig,
         layout: GoalLayout,
         templates: tuple[str, ...],
-        agent: Any,
+        agent: Learner,
         actions: ActionSpec,
         on_hypothesis: HypothesisLog | None = None,
         high_level: HighLevel | None = None,
@@ -116,11 +106,16 @@ class Explorer:
         self.config = config
         self.high_level = high_level
         self.layout = layout
+        self.labels = LabelCodec(layout.propositions)
         self.agent = agent
         self.actions = actions
         self.on_hypothesis = on_hypothesis
         cfg = config
-        self.tracker = GoalTracker(layout, count_mode=cfg.count_mode, success_window=cfg.success_window)
+        self.tracker = GoalTracker(
+            layout, count_mode=cfg.count_mode, success_window=cfg.success_window,
+            evidence_memory=cfg.evidence_memory if cfg.evidence_strength > 0 else 0,
+            precondition_window=cfg.precondition_window if cfg.precondition_rate > 0 else 0,
+        )  # fmt: skip
         self.memory = StateMemory(layout.propositions, cfg.memory_per_label)
         self.rules = PlausibilityRules(cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction)
         self.evaluator = EdgeEvaluator(
@@ -128,12 +123,15 @@ class Explorer:
             memory=self.memory,
             tracker=self.tracker,
             values=lambda obs, goals: goal_values(self.agent, obs, goals),
-            rules=WeightRules(cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals),
+            rules=WeightRules(
+                cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
+                cfg.evidence_strength,
+            ),  # fmt: skip
             gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
         )
         self.sampler = HypothesisSampler(
             layout=layout, templates=templates, novel_max=cfg.novel_max, l_max=cfg.l_max,
-            max_resamples=cfg.max_resamples, use_cache=cfg.use_compile_cache,
+            max_resamples=cfg.max_resamples, use_cache=cfg.use_compile_cache, precondition_rate=cfg.precondition_rate,
         )  # fmt: skip
         self.queue = HypothesisQueue()
         self.summary: GvfSummary | None = None
@@ -273,7 +271,7 @@ class Explorer:
         if self.high_level is not None:
             return self.high_level.start_task(self, env, obs, label, rng, step)
         cfg = self.config
-        names = label_names(label, self.layout.propositions)
+        names = self.labels.names(label)
         for _ in range(3):
             self._refill(rng, step)
             candidates = self.queue.take(cfg.queue_pick)
@@ -313,6 +311,14 @@ class Explorer:
         task.policy_goal = self.policy_goal(task.last.goal, names)
         return task
 
+    def new_hypothesis_id(self) -> int:
+        """The id of a task record an injected high level starts (Proto-goal RL's `GoalTarget`),
+        counted as sampled like the explorer's own hypotheses."""
+        hyp_id = self.next_id
+        self.next_id += 1
+        self.sampled += 1
+        return hyp_id
+
     def policy_goal(self, goal: Goal | None, label: frozenset[str]) -> Goal | None:
         """What the low-level policy pursues for edge goal `goal` at a state labelled `label`."""
         if goal is None or not self.config.strengthen_goals:
@@ -323,7 +329,7 @@ class Explorer:
         """Feed the label of the state just reached (obs) to the task's pursuit."""
         previous = task.last.goal
         task.obs = obs
-        task.label = label_names(label, self.layout.propositions)
+        task.label = self.labels.names(label)
         task.steps += 1
         task.last = task.pursuit.step(task.label, task.weigh)
         if task.last.goal != previous or task.last.event in (Event.EDGE_DONE, Event.OFF_PLAN, Event.TIMEOUT):

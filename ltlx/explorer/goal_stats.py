@@ -17,6 +17,13 @@ pursued and credited.
   reach literals are among G's reach literals and whose maintain literals are among G's maintain
   literals is credited with h's own outcome on the segment's labels: success iff h's R (§3.1)
   reached +1 before −1 (a maintain-only h: iff it was never violated in the segment). The last `success_window` outcomes give the recent success rate.
+- Pursuit evidence (kept when `evidence_memory` > 0): the pursued goal's own outcome, keyed by the
+  goal and the label pattern of the state the segment started in, as forgetting counts
+  (successes, attempts); `ltlx.explorer.edge_values` turns them into an edge value's posterior.
+- Preconditions (kept when `precondition_window` = k > 0): at every onset of a tracked goal g
+  inside a pursued segment, the share of the k states before it (the segment's start state
+  included) in which each tracked goal h held; `precondition_lifts` compares that with how often h
+  holds anywhere, so what held shortly before g was achieved can be hypothesised before g.
 
 Label patterns (the exact set of true propositions) are counted too, so `condition_observed`
 answers N > 0 for *any* conjunction, tracked or not (Figure 2: reach(a) ∧ reach(b) never observed).
@@ -74,6 +81,29 @@ def strengthen(goal: Goal, label: Iterable[str], space: GoalSpace) -> Goal:
     return Goal.of(reach=keep, maintain=list(goal.maintain) + moved)
 
 
+def pattern_codes(labels: np.ndarray) -> np.ndarray:
+    """int64 (N,) bit codes of bool labels (N, P): bit k is proposition k."""
+    labels = np.asarray(labels, dtype=bool)
+    return labels.astype(np.int64) @ (1 << np.arange(labels.shape[-1], dtype=np.int64))
+
+
+def segment_outcomes(labels: np.ndarray, goals: list[Goal], layout: GoalLayout) -> np.ndarray:
+    """int (len(goals),) 1/0: each goal's outcome on a segment's labels (bool (T, P), T >= 1): a goal
+    with reach literals succeeds iff its R (§3.1) reached +1 before −1; a maintain-only goal
+    succeeds iff it was never violated."""
+    vecs = layout.encode_many(goals)
+    reward, _ = goal_reward(labels[:, None, :], vecs[None, :, :], layout)  # (T, K)
+    nonzero = reward != 0
+    first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), -1)
+    out = np.zeros(len(goals), dtype=np.int64)
+    for j, g in enumerate(goals):
+        if g.reach:
+            out[j] = int(first[j] >= 0 and reward[first[j], j] > 0)
+        else:
+            out[j] = int(not (reward[:, j] < 0).any())
+    return out
+
+
 def single_literal_goals(layout: GoalLayout) -> list[Goal]:
     """Every one-literal goal of the goal space, in goal-vector slot order."""
     goals = []
@@ -90,12 +120,28 @@ def single_literal_goals(layout: GoalLayout) -> list[Goal]:
 class GoalTracker:
     """Statistics of every tracked goal; all updates are vectorised over sub-envs."""
 
-    def __init__(self, layout: GoalLayout, *, count_mode: str = "onset", success_window: int = 20) -> None:
+    def __init__(
+        self, layout: GoalLayout, *, count_mode: str = "onset", success_window: int = 20, evidence_memory: int = 0,
+        precondition_window: int = 0,
+    ) -> None:
+        """evidence_memory: 0 keeps no pursuit evidence; otherwise each new outcome scales the older
+        ones of its (goal, start pattern) record by 1 − 1/evidence_memory.
+        precondition_window: k states before each onset recorded for preconditions (0: none)."""
         if count_mode not in ("onset", "step"):
             raise ValueError(f"count_mode must be 'onset' or 'step', got {count_mode!r}")
+        if evidence_memory < 0 or precondition_window < 0:
+            raise ValueError("evidence_memory and precondition_window must be >= 0")
         self.layout = layout
         self.count_mode = count_mode
         self.success_window = success_window
+        self.evidence_memory = evidence_memory
+        self.precondition_window = precondition_window
+        self.evidence: dict[tuple[Goal, int], tuple[float, float]] = {}
+        """(pursued goal, start label code) -> forgetting (successes, attempts)."""
+        self.onsets = np.zeros(0, dtype=np.int64)
+        """Per tracked goal: onsets inside pursued segments that fed `before`."""
+        self.before = np.zeros((0, 0), dtype=np.float64)
+        """before[g, h]: summed over g's recorded onsets, the share of the k states before it in which h held."""
         self.goals: list[Goal] = []
         self.recombined: list[bool] = []
         self._index: dict[Goal, int] = {}
@@ -144,6 +190,8 @@ class GoalTracker:
         self.reward_sum = np.append(self.reward_sum, 0.0)
         self.pursuits = np.append(self.pursuits, 0)
         self.recent.append([])
+        self.onsets = np.append(self.onsets, 0)
+        self.before = np.pad(self.before, ((0, 1), (0, 1)))
         return True
 
     # ---- achievement -----------------------------------------------------------------------------
@@ -164,8 +212,7 @@ class GoalTracker:
         if self.count_mode == "onset" and previous is not None:
             now = now & ~self.achieved(np.asarray(previous, dtype=bool))
         self.counts += now.sum(axis=0)
-        codes = labels.astype(np.int64) @ (1 << np.arange(labels.shape[1], dtype=np.int64))
-        for code in codes.tolist():
+        for code in pattern_codes(labels).tolist():
             self.pattern_counts[code] = self.pattern_counts.get(code, 0) + 1
         self.steps_observed += len(labels)
 
@@ -178,27 +225,59 @@ class GoalTracker:
 
     # ---- pursuit ---------------------------------------------------------------------------------
 
-    def record_pursuit(self, pursued: Goal, labels: np.ndarray, extrinsic_return: float) -> list[int]:
+    def record_pursuit(self, pursued: Goal, labels: np.ndarray, extrinsic_return: float, start: np.ndarray | None = None) -> list[int]:
         """Credit a finished goal segment (labels bool (T, P) of the reached states) to every tracked
-        sub-goal of `pursued`; returns the indices credited."""
+        sub-goal of `pursued`; returns the indices credited.
+
+        start: the label (P,) of the state the segment started in; required when pursuit evidence is
+        kept (its key), and the first state before an onset at the segment's first step."""
         labels = np.asarray(labels, dtype=bool)
+        if len(labels) and self.evidence_memory:
+            if start is None:
+                raise ValueError("pursuit evidence is keyed by the segment's start label: pass start=")
+            key = (pursued, int(pattern_codes(np.asarray(start, dtype=bool)[None])[0]))
+            (won,) = segment_outcomes(labels, [pursued], self.layout)
+            keep = 1.0 - 1.0 / self.evidence_memory
+            succ, att = self.evidence.get(key, (0.0, 0.0))
+            self.evidence[key] = (keep * succ + float(won), keep * att + 1.0)
+        if len(labels) and self.precondition_window:
+            self._record_onsets(labels if start is None else np.vstack([np.asarray(start, dtype=bool)[None], labels]))
         credited = [k for k, h in enumerate(self.goals) if sub_goal(h, pursued)]
         if not credited or len(labels) == 0:
             return []
-        vecs = self.layout.encode_many(self.goals[k] for k in credited)
-        reward, _ = goal_reward(labels[:, None, :], vecs[None, :, :], self.layout)  # (T, K)
-        nonzero = reward != 0
-        first = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), -1)
-        for j, k in enumerate(credited):
-            if self.goals[k].reach:
-                success = int(first[j] >= 0 and reward[first[j], j] > 0)
-            else:  # a maintain-only goal succeeds when it held over the whole segment
-                success = int(not (reward[:, j] < 0).any())
+        outcomes = segment_outcomes(labels, [self.goals[k] for k in credited], self.layout)
+        for k, success in zip(credited, outcomes.tolist(), strict=True):
             self.recent[k].append(success)
             del self.recent[k][: -self.success_window]
             self.pursuits[k] += 1
             self.reward_sum[k] += extrinsic_return
         return credited
+
+    def _record_onsets(self, trajectory: np.ndarray) -> None:
+        """Onsets in a label trajectory (T, P) whose first state has no known past (so is no onset)."""
+        held = self.achieved(trajectory)  # (T, G)
+        k = self.precondition_window
+        for t in range(1, len(trajectory)):
+            new = np.flatnonzero(held[t] & ~held[t - 1])
+            if len(new):
+                self.onsets[new] += 1
+                self.before[new] += held[max(0, t - k) : t].mean(axis=0)
+
+    def evidence_of(self, goal: Goal, start_code: int) -> tuple[float, float]:
+        """(successes, attempts) of pursuits of `goal` begun in label pattern `start_code` (0, 0 if none)."""
+        return self.evidence.get((goal, start_code), (0.0, 0.0))
+
+    def precondition_lifts(self) -> np.ndarray:
+        """(G, G): entry [g, h] is h's lift as a precondition of g: the mean share of the k states
+        before g's recorded onsets in which h held, minus the share of all visited states in which h
+        holds, clipped at 0 (0 for goals without recorded onsets). Zero on the diagonal and where h
+        contradicts a literal of g: those hold before every onset of g trivially."""
+        support = self.before / np.maximum(self.onsets, 1)[:, None]
+        lift = np.clip(support - self.fraction_holding()[None, :], 0.0, None) * (self.onsets > 0)[:, None]
+        contradicts = (self._pos @ self._neg.T + self._neg @ self._pos.T) > 0
+        lift[contradicts] = 0.0
+        np.fill_diagonal(lift, 0.0)
+        return lift
 
     # ---- derived statistics ----------------------------------------------------------------------
 
@@ -244,6 +323,11 @@ class GoalTracker:
             "pattern_codes": list(self.pattern_counts),
             "pattern_values": list(self.pattern_counts.values()),
             "steps_observed": self.steps_observed,
+            "evidence_goals": [[list(map(list, g.reach)), list(map(list, g.maintain))] for g, _ in self.evidence],
+            "evidence_codes": [c for _, c in self.evidence],
+            "evidence_values": [list(v) for v in self.evidence.values()],
+            "onsets": self.onsets.tolist(),
+            "before": self.before.tolist(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -259,6 +343,13 @@ class GoalTracker:
         self.recent = [list(map(int, r)) for r in state["recent"]]
         self.pattern_counts = {int(c): int(v) for c, v in zip(state["pattern_codes"], state["pattern_values"], strict=True)}
         self.steps_observed = int(state["steps_observed"])
+        goals = [Goal.of(reach=[tuple(x) for x in r], maintain=[tuple(x) for x in m]) for r, m in state["evidence_goals"]]
+        self.evidence = {
+            (g, int(c)): (float(v[0]), float(v[1]))
+            for g, c, v in zip(goals, state["evidence_codes"], state["evidence_values"], strict=True)
+        }
+        self.onsets = np.array(state["onsets"], dtype=np.int64)
+        self.before = np.array(state["before"], dtype=np.float64).reshape(len(self.goals), len(self.goals))
 
 
 def goal_text(goal: Goal) -> str:

@@ -11,6 +11,14 @@
    attempt succeeds when a path from the initial node to a goal node survives. Otherwise the whole
    draw is repeated, up to `max_resamples` attempts.
 
+With `precondition_rate` r > 0, each attempt is, with probability r, a *precondition sequence*
+instead of steps 1–2: a target drawn ∝ u(g) among the candidates with a recorded precondition
+(`GoalTracker.preconditions`), then goals drawn ∝ their lift as a precondition of the goal drawn
+last, while |G| < l_max and the preconditions' Σ novel(g) < novel_max; the template (step 3) is
+filled earliest first and, if it takes fewer goals, with the last ones (the target kept). So a rare
+goal is proposed together with what held shortly before it was achieved:
+F(holding_key & F(door_unlocked)). Steps 3–4 are shared.
+
 At run time `pick_best` takes `queue_pick` (5) hypotheses from the queue and pursues the one whose
 first planned edge, from the agent's current state, has the highest value v.
 """
@@ -31,12 +39,16 @@ from ltlx.ltl.templates import TEMPLATES, Template
 from ltlx.taskgraph.compile import CompiledFormula, compile_formula
 from ltlx.taskgraph.goals import Goal, GoalLayout
 
+PRECONDITION_SUFFIX = "+preconditions"
+"""Appended to a precondition sequence's template name, so hypothesis logs tell the two draws apart."""
+
 
 @dataclass(frozen=True, slots=True)
 class Hypothesis:
     id: int
     formula: str
     template: str
+    """The template's name; PRECONDITION_SUFFIX appended when the goals are a precondition sequence."""
     goals: tuple[Goal, ...]
     compiled: CompiledFormula
     step: int
@@ -46,6 +58,11 @@ class Hypothesis:
     pruned_edges: int
     fallback: bool = False
     """F(p) for a proposition p false now, drawn uniformly: used when sampling found nothing."""
+
+    @property
+    def from_preconditions(self) -> bool:
+        """Its goals are a precondition sequence (the template name carries PRECONDITION_SUFFIX)."""
+        return self.template.endswith(PRECONDITION_SUFFIX)
 
     @property
     def nodes(self) -> int:
@@ -74,6 +91,28 @@ def draw_goals(probabilities: np.ndarray, novelty: np.ndarray, novel_max: float,
     return chosen
 
 
+def draw_preconditions(
+    lifts: np.ndarray, utility: np.ndarray, novelty: np.ndarray, novel_max: float, l_max: int, rng: np.random.Generator
+) -> list[int] | None:
+    """A precondition sequence of candidate indices, earliest first and the target last; None when
+    no candidate has a precondition among the candidates.
+
+    lifts: (C, C), [g, h] = candidate h's lift as a precondition of candidate g
+    (`GoalTracker.precondition_lifts` restricted to the candidates); utility, novelty: (C,)."""
+    has = lifts.sum(axis=1) > 0
+    if not has.any():
+        return None
+    p = sampling_probabilities(np.where(has, utility, 0.0)) * has
+    chain = [int(rng.choice(len(p), p=p / p.sum()))]
+    while len(chain) < l_max and float(np.sum(novelty[chain[1:]])) < novel_max:
+        lift = lifts[chain[-1]].copy()
+        lift[chain] = 0.0
+        if lift.sum() <= 0:
+            break
+        chain.append(int(rng.choice(len(lift), p=lift / lift.sum())))
+    return chain[::-1]
+
+
 def choose_template(templates: Sequence[Template], num_goals: int, rng: np.random.Generator) -> Template | None:
     """A template of arity num_goals (uniformly), else of the largest smaller arity, else None."""
     arities = sorted({t.arity for t in templates if t.arity <= num_goals})
@@ -93,6 +132,7 @@ class HypothesisSampler:
         l_max: int,
         max_resamples: int,
         use_cache: bool = True,
+        precondition_rate: float = 0.0,
     ) -> None:
         self.layout = layout
         self.templates = [TEMPLATES[t] for t in templates]
@@ -100,6 +140,7 @@ class HypothesisSampler:
         self.l_max = l_max
         self.max_resamples = max_resamples
         self.use_cache = use_cache
+        self.precondition_rate = precondition_rate
         self.attempts_total = 0
         self.compile_failures = 0
 
@@ -119,15 +160,22 @@ class HypothesisSampler:
         cands = self.candidates(tracker, verdicts)
         if not cands:
             return None, None
-        probs = sampling_probabilities(tracker.utility()[cands])
+        utility = tracker.utility()[cands]
+        probs = sampling_probabilities(utility)
         novelty = tracker.novelty()[cands]
+        lifts = tracker.precondition_lifts()[np.ix_(cands, cands)] if self.precondition_rate > 0 else None
         for attempt in range(1, self.max_resamples + 1):
             self.attempts_total += 1
-            drawn = draw_goals(probs, novelty, self.novel_max, self.l_max, rng)
+            chain = None
+            if lifts is not None and rng.random() < self.precondition_rate:
+                chain = draw_preconditions(lifts, utility, novelty, self.novel_max, self.l_max, rng)
+            drawn = chain if chain is not None else draw_goals(probs, novelty, self.novel_max, self.l_max, rng)
             template = choose_template(self.templates, len(drawn), rng)
             if template is None:
                 continue
-            goals = tuple(tracker.goals[cands[k]] for k in drawn[: template.arity])
+            # an ordinary draw keeps its first goals, a precondition sequence its last (the target)
+            kept = drawn[len(drawn) - template.arity :] if chain is not None else drawn[: template.arity]
+            goals = tuple(tracker.goals[cands[k]] for k in kept)
             text = template.fill([goal_text(g) for g in goals])
             try:
                 compiled = self.compile(text)
@@ -137,8 +185,9 @@ class HypothesisSampler:
             ann = evaluator.annotate(compiled)
             if ann.plan is None:
                 continue
+            name = template.name + (PRECONDITION_SUFFIX if chain is not None else "")
             hyp = Hypothesis(
-                id=hyp_id, formula=text, template=template.name, goals=goals, compiled=compiled, step=step,
+                id=hyp_id, formula=text, template=name, goals=goals, compiled=compiled, step=step,
                 attempts=attempt, pruned_edges=len(ann.pruned_edges()),
             )  # fmt: skip
             return hyp, ann

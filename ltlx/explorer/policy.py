@@ -15,7 +15,6 @@ GVFs and stored states, and the explorer settings), loadable with `torch.load(we
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from pathlib import Path
 from typing import Any
@@ -23,10 +22,10 @@ from typing import Any
 import numpy as np
 import torch
 
-from ltlx.agents.dqn import DQNAgent, DQNConfig, make_dqn
-from ltlx.agents.sac import SACAgent, SACConfig, make_sac
+from ltlx.agents.build import build_learner
+from ltlx.agents.spec import plain_fields
 from ltlx.explorer.config import ExplorerConfig, LspiConfig, RecombinationConfig
-from ltlx.explorer.explorer import ActionSpec, Explorer, as_label
+from ltlx.explorer.explorer import ActionSpec, Explorer
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.files import atomic_path
 from ltlx.taskgraph.compile import CompiledFormula
@@ -59,14 +58,11 @@ class LtlxTaskPolicy:
         self._weigh: dict[int, Any] = {}
         self._label: dict[int, frozenset[str]] = {}
 
-    def _names(self, label: Any) -> frozenset[str]:
-        return as_label(label, self.layout.propositions)
-
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
         pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget)
         self.pursuits[i] = pursuit
         self._obs[i], self._tick[i] = np.asarray(obs_i), 0
-        self._label[i] = self._names(label_i)
+        self._label[i] = self.explorer.labels.read(label_i)
         weigh = self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, self._obs[i], self._label[i], self._tick[i]))
         self._weigh[i] = weigh
         self.last[i] = pursuit.reset(self._label[i], weigh)
@@ -93,7 +89,7 @@ class LtlxTaskPolicy:
                 self.fresh[i] = False
             elif not self.last[i].done:
                 self._obs[i], self._tick[i] = np.asarray(obs[i]), self._tick[i] + 1
-                self._label[i] = self._names(labels[i])
+                self._label[i] = self.explorer.labels.read(labels[i])
                 previous = self.last[i]
                 self.last[i] = self.pursuits[i].step(self._label[i], self._weigh[i])
                 if self.last[i].goal != previous.goal or self.last[i].edge != previous.edge:
@@ -103,26 +99,6 @@ class LtlxTaskPolicy:
 
 
 # ---- the policy file ------------------------------------------------------------------------------
-
-
-def agent_spec(agent: Any, obs_shape: tuple[int, ...], goal_dim: int) -> dict[str, Any]:
-    """How to rebuild `agent` (its kind, sizes and hyperparameters) as plain data."""
-    if isinstance(agent, SACAgent):
-        return {"algo": "sac", "obs_shape": list(obs_shape), "goal_dim": goal_dim,
-                "action_dim": int(agent.actor.mean.out_features), "config": _plain(agent.config)}  # fmt: skip
-    if isinstance(agent, DQNAgent):
-        return {"algo": "dqn", "obs_shape": list(obs_shape), "goal_dim": goal_dim,
-                "num_actions": int(agent.num_actions), "config": _plain(agent.config)}  # fmt: skip
-    raise TypeError(f"unknown agent {type(agent).__name__}")
-
-
-def build_agent(spec: dict[str, Any], device: str | torch.device = "cpu") -> Any:
-    obs_shape = tuple(int(x) for x in spec["obs_shape"])
-    if spec["algo"] == "sac":
-        cfg = SACConfig(**_tuples(spec["config"]))
-        return make_sac(int(np.prod(obs_shape)), int(spec["goal_dim"]), int(spec["action_dim"]), cfg, device=device)
-    cfg = DQNConfig(**_tuples(spec["config"]))
-    return make_dqn(obs_shape, int(spec["goal_dim"]), int(spec["num_actions"]), cfg, device=device)
 
 
 def explorer_config_from_plain(data: dict[str, Any]) -> ExplorerConfig:
@@ -144,7 +120,7 @@ def save_policy(
         "agent": explorer.agent.state_dict(),
         "layout": {"propositions": list(explorer.layout.propositions), "space": explorer.layout.space.value},
         "templates": list(templates),
-        "explorer_config": _plain(explorer.config),
+        "explorer_config": plain_fields(explorer.config),
         "explorer": explorer.state_dict(with_queue=False),
         "actions": {"num_actions": explorer.actions.num_actions, "box_dim": explorer.actions.box_dim},
     }
@@ -157,7 +133,7 @@ def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cp
     payload = torch.load(Path(path), map_location=device, weights_only=True)
     if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
         raise ValueError(f"{path} is not an {POLICY_FORMAT} file")
-    agent = build_agent(payload["spec"], device)
+    agent = build_learner(payload["spec"], device)
     agent.load_state_dict(payload["agent"])
     layout = GoalLayout(tuple(payload["layout"]["propositions"]), GoalSpace(payload["layout"]["space"]))
     actions = ActionSpec(**payload["actions"])
@@ -177,14 +153,3 @@ def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device
     explorer, payload = load_explorer(path, device)
     return LtlxTaskPolicy(explorer, env_step=int(payload["step"]), seed=int(payload.get("seed", 0)), run=Path(run_dir).name)
 
-
-def _plain(cfg: Any) -> dict[str, Any]:
-    out = {}
-    for f in dataclasses.fields(cfg):
-        v = getattr(cfg, f.name)
-        out[f.name] = _plain(v) if dataclasses.is_dataclass(v) else (list(v) if isinstance(v, tuple) else v)
-    return out
-
-
-def _tuples(d: dict[str, Any]) -> dict[str, Any]:
-    return {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}

@@ -16,19 +16,23 @@ The automaton reads the label of the *first* state too (LTL is evaluated on the 
 s0 s1 ...), so a robot that starts inside a zone has already seen that proposition.
 
 Edge weights come from the caller (`weigh`) at each (re)planning, so the same pursuit serves the
-explorer during training and `ltlx eval` with a trained agent's values.
+explorer during training and `ltlx eval` with a trained agent's values. The planner is pluggable
+too: Proto-goal RL's evaluation plans one greedy edge at a time (`ltlx.baselines.protogoal.policy`);
+a plan used up without reaching a goal node is replanned from where it ended (EDGE_DONE), and
+`exclusions="node"` keeps timed-out edges excluded only until the automaton next moves.
 """
 
 from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Literal
 
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
-from ltlx.taskgraph.model import TaskEdge
+from ltlx.taskgraph.model import TaskEdge, TaskGraph
 from ltlx.taskgraph.plan import EdgeWeight, Plan, shortest_path, unit_weight
 
 
@@ -44,6 +48,9 @@ class Event(enum.Enum):
 
 
 TERMINAL_EVENTS = frozenset({Event.ACCEPTED, Event.VIOLATED, Event.NO_PLAN})
+
+Planner = Callable[[TaskGraph, int, EdgeWeight], "Plan | None"]
+"""(task graph, current node, edge weight) -> a plan from that node, or None."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,11 +71,24 @@ class PursuitStep:
 class Pursuit:
     """Plan-and-pursue controller for one episode of one formula."""
 
-    def __init__(self, compiled: CompiledFormula, *, edge_step_budget: int = 200) -> None:
+    def __init__(
+        self,
+        compiled: CompiledFormula,
+        *,
+        edge_step_budget: int = 200,
+        planner: Planner = shortest_path,
+        exclusions: Literal["episode", "node"] = "episode",
+    ) -> None:
+        """`exclusions`: how long a timed-out (edge, goal) stays excluded, with its one retry: the
+        rest of the episode, or until the automaton moves to another node."""
         if edge_step_budget < 1:
             raise ValueError("edge_step_budget must be >= 1")
+        if exclusions not in ("episode", "node"):
+            raise ValueError(f"exclusions must be 'episode' or 'node', got {exclusions!r}")
         self.compiled = compiled
         self.edge_step_budget = edge_step_budget
+        self.planner = planner
+        self.exclusions = exclusions
         self.node = compiled.automaton.initial
         self.plan: Plan | None = None
         self.position = 0
@@ -112,11 +132,26 @@ class Pursuit:
                 self._excluded.add((planned.src, planned.dst, planned.goal))
                 return self._replan(Event.TIMEOUT, weigh)
             return self._pursuing(Event.CONTINUE)
+        if self.exclusions == "node":
+            self._excluded.clear()
+            self._retried = False
         if self.node == planned.dst:
             self.position += 1
             self.steps_on_edge = 0
-            return self._pursuing(Event.EDGE_DONE)
+            if self.position < len(self.plan.steps):
+                return self._pursuing(Event.EDGE_DONE)
+            return self._replan(Event.EDGE_DONE, weigh)
         return self._replan(Event.OFF_PLAN, weigh)
+
+    def replan(self, weigh: EdgeWeight) -> PursuitStep:
+        """Plan again from the current node with fresh weights: for callers whose edge costs
+        change as the agent moves (the ZoneEnv oracle's distances), after an edge is done."""
+        if self.plan is None:
+            raise RuntimeError("call reset() first")
+        ended = self._ended()
+        if ended is not None:
+            return ended
+        return self._replan(Event.EDGE_DONE, weigh)
 
     def _ended(self) -> PursuitStep | None:
         graph = self.compiled.task_graph
@@ -142,11 +177,11 @@ class Pursuit:
         def weight(edge: TaskEdge, goal: Goal) -> float:
             return math.inf if (edge.src, edge.dst, goal) in self._excluded else weigh(edge, goal)
 
-        plan = shortest_path(self.compiled.task_graph, self.node, weight)
+        plan = self.planner(self.compiled.task_graph, self.node, weight)
         if plan is None and self._excluded and not self._retried:
             self._excluded.clear()
             self._retried = True
-            plan = shortest_path(self.compiled.task_graph, self.node, weigh)
+            plan = self.planner(self.compiled.task_graph, self.node, weigh)
         self.position = 0
         self.steps_on_edge = 0
         if plan is None or not plan.steps:

@@ -10,7 +10,11 @@ never interpreted as "the task is done" (that is derived semantically in `ltlx.a
 from __future__ import annotations
 
 import functools
+import os
 import re
+import resource
+import select
+import signal
 from dataclasses import dataclass
 
 import spot
@@ -35,6 +39,42 @@ class FormulaSyntaxError(ValueError):
 
 class UnsupportedFormulaError(ValueError):
     """Spot parsed the text, but ltlx cannot use it (PSL/SERE operators, empty word, ...)."""
+
+
+class FormulaTooLargeError(UnsupportedFormulaError):
+    """The formula is longer or nests deeper than ltlx walks (MAX_FORMULA_LENGTH, MAX_FORMULA_DEPTH)."""
+
+
+class TranslationBudgetError(ValueError):
+    """Translating the formula broke its TranslationBudget (time, memory or automaton states)."""
+
+
+MAX_FORMULA_LENGTH = 4_000
+"""Characters. The paper's formulas are under 100; Spot's LALR parser runs out of stack near 10k
+nested parentheses, and a budget far above any real task keeps every later walk cheap."""
+MAX_FORMULA_DEPTH = 100
+"""Operator nesting after Spot's parse. Formula trees are walked recursively downstream
+(printing, NNF, progression); 100 levels stays far from Python's recursion limit."""
+
+
+@dataclass(frozen=True, slots=True)
+class TranslationBudget:
+    """Limits for translating one user-supplied formula in a child process (`check_budget`).
+
+    Spot's translation has no limit of its own and is exponential in the worst case: 14 `F p_i`
+    conjuncts need > 3 GB, a 20-proposition nested `F(p0 & F(p1 & ...))` takes 105 s."""
+
+    seconds: float = 10.0
+    memory_mb: int = 1_024
+    """Address space the translation may add to the process."""
+    max_states: int = 5_000
+    """Automaton states; a task graph over more is of no use to the explorer."""
+
+    def __post_init__(self) -> None:
+        if not (self.seconds > 0 and self.seconds < float("inf")):
+            raise ValueError(f"time budget must be a positive number of seconds, got {self.seconds}")
+        if self.memory_mb < 64 or self.max_states < 1:
+            raise ValueError("memory budget must be >= 64 MB and the state budget >= 1")
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,21 +112,36 @@ def parse_tree(text: str) -> Formula:
     return _to_tree(_parse(text)[1])
 
 
+# Spot's lexer loses track of the error location when `[]` (its alias of G) follows F, G or X inside
+# "trailing garbage" (`a b F [] 1`): the caret it then prints can be gigabytes long. `G ` is the
+# same operator with the same width, so columns in Spot's messages still match the user's text.
+_BOX = re.compile(r'"(?:[^"\\]|\\.)*"?|\[\]')
+
+
+def _spot_syntax(text: str) -> str:
+    return _BOX.sub(lambda m: "G " if m.group() == "[]" else m.group(), text)
+
+
 def _parse(text: str) -> tuple[ParsedFormula, spot.formula]:
     if not text.strip():
         raise FormulaSyntaxError(text, 0, 1, "empty formula")
+    if len(text) > MAX_FORMULA_LENGTH:
+        raise FormulaTooLargeError(f"formula of {len(text):,} characters; ltlx accepts at most {MAX_FORMULA_LENGTH:,}")
+    if "\0" in text:
+        raise FormulaSyntaxError(text, text.index("\0"), 1, "NUL character")
     try:
-        f = spot.formula(text)
+        f = spot.formula(_spot_syntax(text))
     except SyntaxError as err:
         match = _ERROR_BLOCK.search(str(err))
         if match is None:
             raise FormulaSyntaxError(text, 0, 1, str(err).strip().splitlines()[-1]) from None
         caret = match["caret"]
-        column = len(caret) - len(caret.lstrip()) - len(">>> ")
-        length = len(caret.strip())
-        raise FormulaSyntaxError(text, max(column, 0), length, match["reason"].strip()) from None
+        column = min(max(len(caret) - len(caret.lstrip()) - len(">>> "), 0), len(text))
+        length = min(len(caret.strip()), max(len(text) - column, 1))
+        raise FormulaSyntaxError(text, column, length, match["reason"].strip()) from None
     if not f.is_ltl_formula():
         raise UnsupportedFormulaError(f"{text!r} uses PSL/SERE operators; ltlx accepts LTL only")
+    _check_shape(f)
     parsed = ParsedFormula(
         text=text,
         normalized=str(f),
@@ -105,17 +160,91 @@ def manna_pnueli_class(text: str) -> str:
     return str(spot.mp_class(spot.formula(text), "v"))
 
 
+def _check_shape(f: spot.formula) -> None:
+    """Refuse empty proposition names and nesting beyond MAX_FORMULA_DEPTH, without recursion."""
+    stack = [(f, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_FORMULA_DEPTH:
+            raise FormulaTooLargeError(f"formula nests deeper than {MAX_FORMULA_DEPTH} operators")
+        if node.kindstr() == "ap" and not node.ap_name():
+            raise UnsupportedFormulaError('empty proposition name ""')
+        stack.extend((child, depth + 1) for child in node)
+
+
 def _to_tree(f: spot.formula) -> Formula:
-    kind = f.kindstr()
-    if kind == "ap":
-        return ap(f.ap_name())
-    if kind == "tt":
-        return Formula("tt")
-    if kind == "ff":
-        return Formula("ff")
-    if kind not in _KIND_MAP:
-        raise UnsupportedFormulaError(f"operator {kind!r} in {f} is not supported by ltlx")
-    return op(_KIND_MAP[kind], *(_to_tree(c) for c in f))
+    """Convert bottom-up with an explicit stack, so no formula depth can exhaust Python's."""
+    done: list[Formula] = []
+    stack: list[tuple[spot.formula, bool]] = [(f, False)]
+    while stack:
+        node, children_done = stack.pop()
+        kind = node.kindstr()
+        if kind == "ap":
+            done.append(ap(node.ap_name()))
+        elif kind in ("tt", "ff"):
+            done.append(Formula(kind))
+        elif kind not in _KIND_MAP:
+            raise UnsupportedFormulaError(f"operator {kind!r} in {node} is not supported by ltlx")
+        elif children_done:
+            arity = node.size()
+            args = done[len(done) - arity:]
+            del done[len(done) - arity:]
+            done.append(op(_KIND_MAP[kind], *args))
+        else:
+            stack.append((node, True))
+            stack.extend((child, False) for child in reversed(list(node)))
+    return done[0]
+
+
+def check_budget(text: str, budget: TranslationBudget = TranslationBudget()) -> int:
+    """Parse, classify and translate `text` in a forked child held to `budget`; return its states.
+
+    Spot runs C++ that no Python signal can interrupt, and a failed allocation inside it aborts the
+    process; a child can be killed at the deadline and capped with RLIMIT_AS without harm to the
+    caller. Forking costs a few milliseconds (`BENCHMARKS.md`), so only user-supplied formulas
+    (the CLI, task suites) come through here; the explorer's own hypotheses are small by
+    construction. Raises TranslationBudgetError, or the parse errors of `parse`.
+    """
+    f = _parse(text)[1]
+    read_fd, write_fd = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child; coverage cannot follow it
+        code = 1
+        try:
+            os.close(read_fd)
+            _, hard = resource.getrlimit(resource.RLIMIT_AS)
+            limit = _address_space() + budget.memory_mb * 2**20
+            resource.setrlimit(resource.RLIMIT_AS, (limit if hard == resource.RLIM_INFINITY else min(limit, hard), hard))
+            if not f.is_syntactic_guarantee():
+                spot.mp_class(f, "v")
+            os.write(write_fd, str(_translator().run(f).num_states()).encode())
+            code = 0
+        except MemoryError:
+            code = 3
+        finally:
+            os._exit(code)
+    os.close(write_fd)
+    try:
+        ready, _, _ = select.select([read_fd], [], [], budget.seconds)
+        if not ready:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            raise TranslationBudgetError(f"translating {text!r} took longer than the {budget.seconds:g} s budget")
+        output = os.read(read_fd, 64)
+        _, status = os.waitpid(pid, 0)
+    finally:
+        os.close(read_fd)
+    if not output or os.waitstatus_to_exitcode(status) != 0:
+        raise TranslationBudgetError(f"translating {text!r} needed more than the {budget.memory_mb:,} MB memory budget")
+    states = int(output)
+    if states > budget.max_states:
+        raise TranslationBudgetError(f"{text!r} translates to {states:,} automaton states; the budget is {budget.max_states:,}")
+    return states
+
+
+def _address_space() -> int:
+    with open("/proc/self/statm", encoding="ascii") as fh:
+        return int(fh.read().split()[0]) * resource.getpagesize()
 
 
 def translate(text: str) -> TranslatedAutomaton:

@@ -17,6 +17,10 @@ R(s, s') (§3.1) is 1 if every reach literal holds in the new label and no maint
 violated, -1 if any maintain literal is violated, else 0; a non-zero R terminates the goal.
 `goal_reward` computes it for whole batches (numpy or torch), since hindsight relabelling
 evaluates it on entire minibatches.
+
+numpy is imported by the vector methods themselves: compiling formulas into task graphs (the
+`ltlx compile` path) uses goals but never their vectors, and importing numpy would cost it more
+than compiling a few hundred formulas.
 """
 
 from __future__ import annotations
@@ -24,11 +28,12 @@ from __future__ import annotations
 import enum
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from ltlx.types import Literal
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class GoalType(enum.Enum):
@@ -178,6 +183,8 @@ class GoalLayout:
         return tuple(t.value[:-2] + p + ")" for p in self.propositions for t in self.types)
 
     def encode(self, goal: Goal) -> np.ndarray:
+        import numpy as np
+
         vec = np.zeros(self.dim, dtype=np.float32)
         for kind, lits in (("reach", goal.reach), ("maintain", goal.maintain)):
             for p, v in lits:
@@ -187,10 +194,14 @@ class GoalLayout:
         return vec
 
     def encode_many(self, goals: Iterable[Goal]) -> np.ndarray:
+        import numpy as np
+
         rows = [self.encode(g) for g in goals]
         return np.stack(rows) if rows else np.zeros((0, self.dim), dtype=np.float32)
 
     def decode(self, vec: Any) -> Goal:
+        import numpy as np
+
         arr = np.asarray(vec).reshape(len(self.propositions), len(self.types)) > 0.5
         reach: list[Literal] = []
         maintain: list[Literal] = []
@@ -203,6 +214,8 @@ class GoalLayout:
 
     def encode_label(self, label: Iterable[str]) -> np.ndarray:
         """A label (the true propositions) as a bool vector in proposition order."""
+        import numpy as np
+
         true = set(label)
         unknown = true - set(self.propositions)
         if unknown:
@@ -235,7 +248,7 @@ def goal_reward(labels: Any, goals: Any, layout: GoalLayout) -> tuple[Any, Any]:
         else:
             violated = violated | (active & label).any(-1)
     success = reach_ok & ~violated
-    reward = success.float() - violated.float() if _is_torch(success) else success.astype(np.float32) - violated.astype(np.float32)
+    reward = success.float() - violated.float() if _is_torch(success) else success.astype("float32") - violated.astype("float32")
     return reward, reward != 0
 
 

@@ -2,9 +2,11 @@
 
 Format: one file written by `torch.save` holding a dict of tensors, numbers, strings, lists and
 dicts only (networks' and optimisers' state_dicts, RNG states, counters, optionally the replay
-buffer's arrays), with a `format` key. Saving writes a temporary file in the same directory,
-fsyncs it and `os.replace`s it over the target, so the target is always either the old or the
-new complete checkpoint. Loading uses `torch.load(weights_only=True)`, which refuses pickled code.
+buffer's arrays), with a `format` key naming the layout. Saving writes a temporary file in the same
+directory, fsyncs it and `os.replace`s it over the target, so the target is always either the old
+or the new complete checkpoint; temporary files a killed save left behind are removed by the next
+save. Loading uses `torch.load(weights_only=True)`, which refuses pickled code; a file that is not
+such a checkpoint (damaged, truncated, foreign, or of another layout) is reported as such.
 """
 
 from __future__ import annotations
@@ -17,13 +19,21 @@ from typing import Any
 
 import torch
 
-FORMAT = "ltlx.lowlevel/1"
+FORMAT = "ltlx.run/2"
+"""The layout of the run engine's checkpoints: the method's entries, `rng` and `loop`."""
+CHECKPOINT_NAME = "checkpoint.pt"
+
+
+class CheckpointError(ValueError):
+    """A file is not a loadable ltlx checkpoint."""
 
 
 def save_checkpoint(path: str | Path, payload: Mapping[str, Any]) -> None:
     """Write `payload` (plus the format tag) to `path` atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in path.parent.glob(path.name + ".*.tmp"):
+        stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
@@ -37,9 +47,17 @@ def save_checkpoint(path: str | Path, payload: Mapping[str, Any]) -> None:
         raise
 
 
-def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:
-    """Load a checkpoint written by `save_checkpoint`; ValueError if it is not one."""
-    payload = torch.load(Path(path), map_location=map_location, weights_only=True)
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ValueError(f"{path} is not an {FORMAT} checkpoint")
+def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu", *, expected: str = FORMAT) -> dict[str, Any]:
+    """Load a checkpoint written by `save_checkpoint`; CheckpointError if it is not one."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"{path} does not exist")
+    try:
+        payload = torch.load(path, map_location=map_location, weights_only=True)
+    except Exception:  # torch raises many types for damaged files; none of its advice applies here
+        raise CheckpointError(f"{path} is damaged or not an ltlx checkpoint (it could not be read as one)") from None
+    found = payload.get("format") if isinstance(payload, dict) else None
+    if found != expected:
+        what = f"format {found!r}" if isinstance(found, str) else "no ltlx format tag"
+        raise CheckpointError(f"{path} is not an {expected} checkpoint ({what})")
     return payload

@@ -1,7 +1,7 @@
-"""The ltlx training loop: explore by hypothesising LTL formulas (§3.2, Figure 1, Algorithms 2–3).
+"""The ltlx explorer's training method: explore by hypothesising LTL formulas (§3.2, Figure 1, Algorithms 2–3).
 
-`train_explorer(config, run_dir=...)` reads top to bottom. For each chunk of `checkpoint_every`
-env steps it resets every sub-env from seeds derived from (seed, chunk), refreshes the explorer's
+`train_explorer(config, run_dir=...)` runs `Exploration` on the run engine (`ltlx.train.engine`).
+Every chunk resets every sub-env from seeds derived from (seed, chunk), refreshes the explorer's
 judgements, and gives every sub-env a task: a hypothesis picked from the queue (best first edge of
 5) and its `Pursuit`. Every vector step then
 
@@ -13,16 +13,18 @@ judgements, and gives every sub-env a task: a hypothesis picked from the queue (
 4. ends a task on acceptance, violation, no plan, or the env's own end (time limit / termination),
    logging it to hypotheses.csv, and starts the next one from the state reached (the env is not
    reset on acceptance or violation; it resets only on its own end);
-5. runs `updates_per_step` gradient updates per transition, refreshes plausibility / recombination
-   / edge values every `explorer.refresh_every` steps and refits the LSPI GVFs every
-   `explorer.lspi.every`, writes metrics.csv and goals.csv rows every `explorer.log_every` steps,
-   and calls the injected `evaluator(step, task_policy)` at step 0, every `eval_every` steps and at the end.
+5. runs `updates_per_step` gradient updates per transition and refreshes plausibility /
+   recombination / edge values every `explorer.refresh_every` steps, refitting the LSPI GVFs every
+   `explorer.lspi.every`.
 
-Chunks end with every open segment stored as truncated, every running task logged as
-`interrupted`, then an atomic checkpoint (checkpoint.pt: everything, replay buffer included;
-policy.pt: what `load_task_policy` needs). Since each chunk starts from a seeded reset, resuming
-from chunk k repeats the uninterrupted run exactly (CSV rows written after the checkpoint are
-dropped and rewritten).
+metrics.csv and goals.csv get rows every `explorer.log_every` steps; the injected
+`evaluator(step, task_policy)` runs at step 0, every `eval_every` steps and at the end. A chunk
+ends with every open segment stored as truncated and every running task logged as `interrupted`;
+its checkpoint holds everything (replay buffer included), and policy.pt beside it holds what
+`load_task_policy` needs.
+
+With `method: protogoal` the same method trains Proto-goal RL: the explorer's goal manager and
+learner with the bandit high level of `ltlx.baselines.protogoal.bandit` (one goal per task).
 """
 
 from __future__ import annotations
@@ -40,51 +42,33 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-import ltlx.envs  # noqa: F401  (registers the env ids)
-from ltlx.agents.dqn import DQNConfig, make_dqn
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.dqn import make_dqn
+from ltlx.agents.protocol import Learner
 from ltlx.agents.sac import make_sac
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.config.schema import ExperimentConfig
 from ltlx.envs.catalog import ENVS
+from ltlx.envs.vector import make_vector_env
 from ltlx.explorer.explorer import ActionSpec, Explorer, HighLevel, Task
-from ltlx.explorer.policy import POLICY_NAME, LtlxTaskPolicy, agent_spec, save_policy
+from ltlx.explorer.policy import POLICY_NAME, LtlxTaskPolicy, save_policy
 from ltlx.explorer.pursuit import Event
 from ltlx.explorer.recombination import mastered
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import GoalLayout, goal_reward
-from ltlx.train.checkpoint import load_checkpoint, save_checkpoint
-from ltlx.train.lowlevel import (
-    CsvLog,
-    Segment,
-    autoreset_mode,
-    chunk_seeds,
-    exploration_noise,
-    explore_kwargs,
-    final_transition,
-    read_labels,
-)
-from ltlx.train.seeding import configure_torch, restore_rng_state, rng_state, seed_everything
+from ltlx.train.csv_logs import CsvLogs
+from ltlx.train.engine import Cadence, LossMeter, ProgressFn, RunOutcome, UpdateSchedule, run
+from ltlx.train.lowlevel import Segment, autoreset_mode, chunk_seeds, exploration_noise, explore_kwargs, final_transition, run_updates
+from ltlx.train.seeding import configure_torch, seed_everything
 
-CHECKPOINT_NAME = "checkpoint.pt"
 METRICS_NAME = "metrics.csv"
 HYPOTHESES_NAME = "hypotheses.csv"
 GOALS_NAME = "goals.csv"
 
-ExploreProgressFn = Callable[[int, Mapping[str, Any]], None]
-"""Called after every vector step with (env steps so far, a status dict: total, sps, hypothesis,
-recent_success, plausible_goals, tracked_goals, hypotheses_sampled, last_row)."""
 Evaluator = Callable[[int, Any], None]
 """evaluator(env_step, task_policy): evaluates the current agent (an `LtlxTaskPolicy`)."""
 
 _SWITCH = frozenset({Event.EDGE_DONE, Event.OFF_PLAN, Event.TIMEOUT})
-
-
-@dataclass(frozen=True, slots=True)
-class ExploreResult:
-    steps: int
-    run_dir: Path
-    last_row: Mapping[str, Any]
-    finished: bool
-    """False when the run stopped early (stop_after_chunks)."""
 
 
 class ConfigMismatch(ValueError):
@@ -94,27 +78,23 @@ class ConfigMismatch(ValueError):
 @dataclass
 class Components:
     env: VectorEnv[Any, Any, Any]
-    agent: Any
+    agent: Learner
     buffer: SegmentReplayBuffer
     layout: GoalLayout
     actions: ActionSpec
     obs_shape: tuple[int, ...]
 
 
-def make_env(config: ExperimentConfig) -> VectorEnv[Any, Any, Any]:
-    info = ENVS[config.env.name]
-    return gym.make_vec(info.gym_id, num_envs=config.env.num_envs, **dict(config.env.kwargs))
-
-
 def build_components(config: ExperimentConfig) -> Components:
     """The vector env, the low-level learner and its replay buffer, as the config says."""
-    env = make_env(config)
+    env = make_vector_env(config.env.name, config.env.num_envs, config.env.kwargs)
     layout = GoalLayout(ENVS[config.env.name].propositions, config.task_graph.goal_space)
     obs_space, act_space = env.single_observation_space, env.single_action_space
     obs_shape = tuple(obs_space.shape or ())
     algo = config.agent.algo
     if algo == "auto":
         algo = "sac" if isinstance(act_space, gym.spaces.Box) else "dqn"
+    agent: Learner
     if algo == "sac":
         if not isinstance(act_space, gym.spaces.Box):
             raise ConfigMismatch(f"agent.algo sac needs a Box action space; {config.env.name} has {act_space}")
@@ -141,31 +121,6 @@ def build_components(config: ExperimentConfig) -> Components:
     return Components(env, agent, buffer, layout, actions, obs_shape)
 
 
-@dataclass
-class _LoopState:
-    step: int = 0
-    chunk: int = 0
-    metric_rows: int = 0
-    goal_rows: int = 0
-    hyp_rows: int = 0
-    updates_owed: float = 0.0
-    last_log_step: int = -1
-    last_eval_step: int = -1
-    last_refresh_step: int = 0
-    times: dict[str, float] = field(default_factory=lambda: {"env_s": 0.0, "learner_s": 0.0, "other_s": 0.0})
-    steps_at_last_row: int = 0
-    wall_at_last_row: float = 0.0
-    tasks: int = 0
-    accepted: int = 0
-    violated: int = 0
-    segments: int = 0
-    segment_successes: int = 0
-    loss_sums: dict[str, float] = field(default_factory=dict)
-    loss_count: int = 0
-    recent: list[int] = field(default_factory=list)
-    """Outcomes (1 accepted) of the last 100 pursued tasks, for the progress display."""
-
-
 def high_level_for(method: str) -> tuple[HighLevel | None, Callable[..., Any]]:
     """The explorer's high level and evaluation policy for `method`: ltlx = the explorer's own
     (hypotheses, `LtlxTaskPolicy`); protogoal = Proto-goal RL's bandit over plausible goals, evaluated
@@ -177,72 +132,179 @@ def high_level_for(method: str) -> tuple[HighLevel | None, Callable[..., Any]]:
         from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy
 
         return ProtoGoalBandit(), ProtoGoalTaskPolicy
-    raise ConfigMismatch(f"train_explorer runs methods ltlx and protogoal, not {method!r}")
+    raise ConfigMismatch(f"the explorer trains methods ltlx and protogoal, not {method!r}")
 
 
-def train_explorer(
-    config: ExperimentConfig,
-    *,
-    run_dir: str | Path,
-    resume: bool = False,
-    progress: ExploreProgressFn | None = None,
-    evaluator: Evaluator | None = None,
-    stop_after_chunks: int | None = None,
-) -> ExploreResult:
-    """Train the ltlx explorer as `config` says, writing into `run_dir` (see the module docstring).
-    With `method: protogoal` the same loop trains Proto-goal RL: the explorer's goal manager and
-    learner with the bandit high level of `ltlx.baselines.protogoal.bandit` (one goal per task)."""
-    cfg, xcfg = config, config.explorer
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    configure_torch(cfg.agent.num_threads)
-    seed_everything(cfg.seed)
-    comp = build_components(cfg)
-    venv, agent, buffer, layout = comp.env, comp.agent, comp.buffer, comp.layout
-    props, num_envs, mode = layout.propositions, venv.num_envs, autoreset_mode(venv)
-    rng = np.random.default_rng([cfg.seed, 7])
-    state = _LoopState()
-    hyp_rows: list[dict[str, Any]] = []
-    high_level, task_policy = high_level_for(cfg.method)
-    explorer = Explorer(
-        config=xcfg, layout=layout, templates=cfg.task_graph.templates, agent=agent, actions=comp.actions,
-        on_hypothesis=hyp_rows.append, high_level=high_level,
-    )  # fmt: skip
-    spec = agent_spec(agent, comp.obs_shape, layout.dim)
+@dataclass
+class _Counters:
+    """What the metrics rows count between rows; saved in checkpoints."""
 
-    ckpt_path = run_dir / CHECKPOINT_NAME
-    if resume and ckpt_path.exists():
-        ckpt = load_checkpoint(ckpt_path, map_location=agent.device)
-        agent.load_state_dict(ckpt["agent"])
-        buffer.load_state_dict(ckpt["buffer"])
-        explorer.load_state_dict(ckpt["explorer"])
-        restore_rng_state(ckpt["rng"], rng)
-        state = _LoopState(**ckpt["loop"])
-    metrics = CsvLog(run_dir / METRICS_NAME, keep_rows=state.metric_rows)
-    goals_log = CsvLog(run_dir / GOALS_NAME, keep_rows=state.goal_rows)
-    hyp_log = CsvLog(run_dir / HYPOTHESES_NAME, keep_rows=state.hyp_rows)
-    wall_start = time.perf_counter() - state.wall_at_last_row
-    last_row: dict[str, Any] = {}
+    tasks: int = 0
+    accepted: int = 0
+    violated: int = 0
+    segments: int = 0
+    segment_successes: int = 0
+    last_refresh_step: int = 0
+    times: dict[str, float] = field(default_factory=lambda: {"env_s": 0.0, "learner_s": 0.0, "other_s": 0.0})
+    steps_at_last_row: int = 0
+    wall_at_last_row: float = 0.0
+    recent: list[int] = field(default_factory=list)
+    """Outcomes (1 accepted) of the last 100 pursued tasks, for the progress display."""
 
-    def flush_hypotheses() -> None:
-        for row in hyp_rows:
-            hyp_log.append(row)
-            state.hyp_rows += 1
-        hyp_rows.clear()
 
-    def write_rows() -> None:
-        nonlocal last_row
-        flush_hypotheses()
-        elapsed = time.perf_counter() - wall_start
-        steps = state.step - state.steps_at_last_row
-        span = elapsed - state.wall_at_last_row
+class Exploration:
+    """The engine method of `train_explorer` (see the module docstring)."""
+
+    log_names = (METRICS_NAME, GOALS_NAME, HYPOTHESES_NAME)
+
+    def __init__(self, config: ExperimentConfig, components: Components, *, run_name: str, evaluator: Evaluator | None) -> None:
+        self.config, self.xcfg = config, config.explorer
+        self.env, self.agent, self.buffer, self.layout = components.env, components.agent, components.buffer, components.layout
+        self.codec = LabelCodec(self.layout.propositions)
+        self.mode = autoreset_mode(self.env)
+        self.rng = np.random.default_rng([config.seed, 7])
+        self.hyp_rows: list[dict[str, Any]] = []
+        high_level, self.task_policy = high_level_for(config.method)
+        self.explorer = Explorer(
+            config=self.xcfg, layout=self.layout, templates=config.task_graph.templates, agent=self.agent,
+            actions=components.actions, on_hypothesis=self.hyp_rows.append, high_level=high_level,
+        )  # fmt: skip
+        self.spec = self.agent.spec()
+        self.schedule = UpdateSchedule(config.agent.updates_per_step, config.agent.learning_starts)
+        self.losses = LossMeter(self.agent.loss_names)
+        self.counters = _Counters()
+        self.recent: deque[int] = deque(maxlen=100)
+        self.run_name, self.evaluator = run_name, evaluator
+        self.wall_start = time.perf_counter()
+
+    def bind(self, logs: CsvLogs) -> None:
+        self.logs = logs
+        self.recent = deque(self.counters.recent, maxlen=100)
+        self.wall_start = time.perf_counter() - self.counters.wall_at_last_row
+
+    # ---- collection ----------------------------------------------------------------------------------
+
+    def begin_chunk(self, chunk: int, step: int) -> None:
+        n, explorer = self.env.num_envs, self.explorer
+        self.obs, info = self.env.reset(seed=chunk_seeds(self.config.seed, chunk, n))
+        self.labels = self.codec.matrix(info["label"], n)
+        explorer.observe(self.obs, self.labels, None, self.rng)
+        explorer.refresh(step)
+        self.tasks: list[Task] = [explorer.start_task(i, self.obs[i], self.labels[i], self.rng, step) for i in range(n)]
+        self.goals = self.layout.encode_many(t.goal for t in self.tasks)  # type: ignore[misc]
+        self.segments = [Segment() for _ in range(n)]
+        self.noise = exploration_noise(self.config.agent.action_noise_beta, self.config.agent.action_noise_length, self.env, self.rng)
+        self.seg_return = np.zeros(n)
+        self.resetting = np.zeros(n, dtype=bool)
+
+    def _start(self, i: int, obs: np.ndarray, label: np.ndarray, step: int) -> None:
+        self.tasks[i] = self.explorer.start_task(i, obs, label, self.rng, step)
+        self.goals[i] = self.layout.encode(self.tasks[i].goal)  # type: ignore[arg-type]
+
+    def collect(self, step: int) -> int:
+        explorer, layout, c, rng = self.explorer, self.layout, self.counters, self.rng
+        n = self.env.num_envs
+        tick = time.perf_counter()
+        actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **explore_kwargs(self.noise))
+        tock = time.perf_counter()
+        next_obs, reward, terminated, truncated, info = self.env.step(actions)
+        tenv = time.perf_counter()
+        c.times["learner_s"] += tock - tick
+        c.times["env_s"] += tenv - tock
+        done = terminated | truncated
+        next_labels = self.codec.matrix(info["label"], n)
+        reached_obs, reached_labels = final_transition(self.mode, next_obs, next_labels, done, info, self.codec)
+
+        live = ~self.resetting
+        explorer.observe(reached_obs[live], reached_labels[live], self.labels[live], rng)
+        stored = 0
+        for i in range(n):
+            if self.resetting[i]:  # next-step autoreset: this step only reset sub-env i
+                self.resetting[i] = False
+                explorer.observe(next_obs[i : i + 1], next_labels[i : i + 1], None, rng)
+                self._start(i, next_obs[i], next_labels[i], step)
+                continue
+            stored += 1
+            task, pursued = self.tasks[i], self.tasks[i].goal
+            self.segments[i].append(self.obs[i], actions[i], reached_obs[i], reached_labels[i], self.labels[i])
+            self.seg_return[i] += float(reward[i])
+            ps = explorer.advance(task, reached_obs[i], reached_labels[i])
+            ended = ps.done or bool(done[i])
+            if ended or task.goal != pursued or ps.event in _SWITCH:
+                seg_labels = np.stack(self.segments[i].labels)
+                self.segments[i].store(self.buffer, layout.encode(pursued), env_terminated=bool(terminated[i]))  # type: ignore[arg-type]
+                explorer.tracker.record_pursuit(pursued, seg_labels, self.seg_return[i])  # type: ignore[arg-type]
+                r, _ = goal_reward(seg_labels, np.broadcast_to(layout.encode(pursued), (len(seg_labels), layout.dim)), layout)  # type: ignore[arg-type]
+                nz = np.flatnonzero(r)
+                c.segments += 1
+                c.segment_successes += int(len(nz) > 0 and r[nz[0]] > 0)
+                self.segments[i], self.seg_return[i] = Segment(), 0.0
+            if ended:
+                outcome = ps.event.value if ps.done else ("env_terminated" if terminated[i] else "time_limit")
+                explorer.end_task(task, i, outcome, step + stored)
+                c.tasks += 1
+                c.accepted += int(outcome == Event.ACCEPTED.value)
+                c.violated += int(outcome == Event.VIOLATED.value)
+                self.recent.append(int(outcome == Event.ACCEPTED.value))
+                if done[i] and self.mode is AutoresetMode.NEXT_STEP:
+                    self.resetting[i] = True
+                    continue
+                if done[i]:  # same-step autoreset: next_obs is already the new episode's first state
+                    explorer.observe(next_obs[i : i + 1], next_labels[i : i + 1], None, rng)
+                self._start(i, next_obs[i], next_labels[i], step + stored)
+            elif task.goal != pursued:
+                self.goals[i] = layout.encode(task.goal)  # type: ignore[arg-type]
+        self.obs, self.labels = next_obs, next_labels
+        c.times["other_s"] += time.perf_counter() - tenv
+        return stored
+
+    def learn(self, step: int, collected: int) -> None:
+        tick = time.perf_counter()
+        run_updates(self.agent, self.buffer, self.schedule, self.losses, step=step, collected=collected,
+                    batch_size=self.config.agent.batch_size, rng=self.rng)  # fmt: skip
+        self.counters.times["learner_s"] += time.perf_counter() - tick
+        # plausibility, recombination and edge values; LSPI refits on its own cadence
+        if step - self.counters.last_refresh_step >= self.xcfg.refresh_every:
+            if self.explorer.lspi_due(step):
+                self.explorer.fit_gvfs(step, self.buffer, self.rng)
+            self.explorer.refresh(step)
+            self.counters.last_refresh_step = step
+
+    def end_chunk(self, step: int) -> None:
+        for i in range(self.env.num_envs):
+            if len(self.segments[i]) and self.tasks[i].goal is not None:
+                self.segments[i].store(self.buffer, self.layout.encode(self.tasks[i].goal), env_terminated=False)  # type: ignore[arg-type]
+            if not self.resetting[i]:
+                self.explorer.end_task(self.tasks[i], i, "interrupted", step)
+
+    def finish(self, step: int) -> None:
+        self.explorer.flush_queue(step)
+
+    # ---- logs and evaluation ------------------------------------------------------------------------
+
+    def _flush_hypotheses(self) -> None:
+        for row in self.hyp_rows:
+            self.logs.append(HYPOTHESES_NAME, row)
+        self.hyp_rows.clear()
+
+    def report(self, step: int, *, log: bool, evaluate: bool) -> None:
+        if log:
+            self._write_rows(step)
+        if evaluate and self.evaluator is not None:
+            self.evaluator(step, self.task_policy(self.explorer, env_step=step, seed=self.config.seed, run=self.run_name))
+
+    def _write_rows(self, step: int) -> None:
+        self._flush_hypotheses()
+        explorer, xcfg, c = self.explorer, self.xcfg, self.counters
+        elapsed = time.perf_counter() - self.wall_start
+        span = elapsed - c.wall_at_last_row
         row: dict[str, Any] = {
-            "step": state.step,
-            "train/tasks": state.tasks,
-            "train/task_success_rate": state.accepted / state.tasks if state.tasks else math.nan,
-            "train/task_violation_rate": state.violated / state.tasks if state.tasks else math.nan,
-            "train/segments": state.segments,
-            "train/edge_success_rate": state.segment_successes / state.segments if state.segments else math.nan,
+            "step": step,
+            "train/tasks": c.tasks,
+            "train/task_success_rate": c.accepted / c.tasks if c.tasks else math.nan,
+            "train/task_violation_rate": c.violated / c.tasks if c.tasks else math.nan,
+            "train/segments": c.segments,
+            "train/edge_success_rate": c.segment_successes / c.segments if c.segments else math.nan,
             "explorer/tracked_goals": len(explorer.tracker),
             "explorer/plausible_goals": len(explorer.plausible_goals()),
             "explorer/mastered_goals": len(mastered(explorer.tracker, xcfg.tau_mastered, xcfg.min_attempts)),
@@ -251,24 +313,21 @@ def train_explorer(
             "explorer/queue": len(explorer.queue),
             "explorer/lspi_fit_step": explorer.last_lspi_step,
         }
-        for k in agent.loss_names:
-            row[k] = state.loss_sums.get(k, 0.0) / state.loss_count if state.loss_count else math.nan
+        row.update(self.losses.means())
         row["time/elapsed_s"] = elapsed
-        row["time/steps_per_s"] = steps / span if span > 0 else math.nan
-        for k, v in state.times.items():
+        row["time/steps_per_s"] = (step - c.steps_at_last_row) / span if span > 0 else math.nan
+        for k, v in c.times.items():
             row[f"time/{k}"] = v
         for k, v in explorer.timings.items():
             row[f"time/{k}"] = v
-        metrics.append(row)
-        state.metric_rows += 1
-        verdicts = explorer.verdicts
-        tr = explorer.tracker
+        self.logs.append(METRICS_NAME, row)
+        verdicts, tr = explorer.verdicts, explorer.tracker
         nov, rew, rate, att = tr.novelty(), tr.mean_reward(), tr.success_rate(), tr.attempts()
         mastered_set = set(mastered(tr, xcfg.tau_mastered, xcfg.min_attempts))
         for k, g in enumerate(tr.goals):
             v = verdicts.get(g)
-            goals_log.append({
-                "step": state.step, "goal": str(g), "recombined": int(tr.recombined[k]), "count": int(tr.counts[k]),
+            self.logs.append(GOALS_NAME, {
+                "step": step, "goal": str(g), "recombined": int(tr.recombined[k]), "count": int(tr.counts[k]),
                 "novelty": float(nov[k]), "reward": float(rew[k]), "pursuits": int(tr.pursuits[k]),
                 "recent_attempts": int(att[k]), "success_rate": float(rate[k]),
                 "observed": _flag(v.observed if v else None), "reachable": _flag(v.reachable if v else None),
@@ -276,161 +335,64 @@ def train_explorer(
                 "plausible": _flag(v.plausible if v else None), "mastered": int(k in mastered_set),
                 "reach_value": v.reach_value if v else math.nan, "gap": v.gap if v else math.nan,
             })  # fmt: skip
-            state.goal_rows += 1
-        state.last_log_step = state.step
-        state.steps_at_last_row, state.wall_at_last_row = state.step, elapsed
-        state.tasks = state.accepted = state.violated = state.segments = state.segment_successes = 0
-        state.loss_sums, state.loss_count = {}, 0
-        last_row = row
+        c.steps_at_last_row, c.wall_at_last_row = step, elapsed
+        c.tasks = c.accepted = c.violated = c.segments = c.segment_successes = 0
+        self.losses.reset()
 
-    def checkpoint() -> None:
-        flush_hypotheses()
-        payload = {
-            "agent": agent.state_dict(),
-            "buffer": buffer.state_dict(),
-            "explorer": explorer.state_dict(),
-            "rng": rng_state(rng),
-            "loop": asdict(state),
+    def status(self) -> Mapping[str, Any]:
+        return {
+            "hypothesis": self.tasks[0].hypothesis.formula if getattr(self, "tasks", None) else "-",
+            "success": float(np.mean(self.recent)) if self.recent else math.nan,
+            "plausible goals": f"{len(self.explorer.plausible_goals())}/{len(self.explorer.tracker)}",
+            "hypotheses": self.explorer.sampled,
         }
-        save_checkpoint(ckpt_path, payload)
-        save_policy(run_dir / POLICY_NAME, explorer, spec=spec, templates=cfg.task_graph.templates, step=state.step, seed=cfg.seed)
 
-    def evaluate() -> None:
-        if evaluator is not None:
-            evaluator(state.step, task_policy(explorer, env_step=state.step, seed=cfg.seed, run=run_dir.name))
-        state.last_eval_step = state.step
+    # ---- checkpoints -----------------------------------------------------------------------------
 
-    if state.metric_rows == 0:  # the untrained agent, at step 0
-        write_rows()
-        evaluate()
-    chunks_run = 0
-    recent: deque[int] = deque(state.recent, maxlen=100)
+    def state_dict(self) -> dict[str, Any]:
+        self._flush_hypotheses()
+        self.counters.recent = list(self.recent)
+        return {
+            "agent": self.agent.state_dict(),
+            "buffer": self.buffer.state_dict(),
+            "explorer": self.explorer.state_dict(),
+            "method": {"counters": asdict(self.counters), "losses": self.losses.state_dict(), "updates_owed": self.schedule.owed},
+        }
 
-    while state.step < cfg.total_steps:
-        chunk_end = min((state.chunk + 1) * cfg.checkpoint_every, cfg.total_steps)
-        obs, info = venv.reset(seed=chunk_seeds(cfg.seed, state.chunk, num_envs))
-        labels = read_labels(info["label"], props, num_envs)
-        explorer.observe(obs, labels, None, rng)
-        explorer.refresh(state.step)
-        tasks: list[Task] = [explorer.start_task(i, obs[i], labels[i], rng, state.step) for i in range(num_envs)]
-        goals = layout.encode_many(t.goal for t in tasks)  # type: ignore[misc]
-        segments = [Segment() for _ in range(num_envs)]
-        noise = exploration_noise(cfg.agent.action_noise_beta, cfg.agent.action_noise_length, venv, rng)
-        seg_return = np.zeros(num_envs)
-        resetting = np.zeros(num_envs, dtype=bool)
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self.agent.load_state_dict(state["agent"])
+        self.buffer.load_state_dict(state["buffer"])
+        self.explorer.load_state_dict(state["explorer"])
+        method = state["method"]
+        self.counters = _Counters(**method["counters"])
+        self.losses.load_state_dict(method["losses"])
+        self.schedule.owed = float(method["updates_owed"])
 
-        while state.step < chunk_end:
-            tick = time.perf_counter()
-            actions = agent.act(obs, goals, explore=True, step=state.step, **explore_kwargs(noise))
-            tock = time.perf_counter()
-            next_obs, reward, terminated, truncated, info = venv.step(actions)
-            tenv = time.perf_counter()
-            state.times["learner_s"] += tock - tick
-            state.times["env_s"] += tenv - tock
-            done = terminated | truncated
-            next_labels = read_labels(info["label"], props, num_envs)
-            reached_obs, reached_labels = final_transition(mode, next_obs, next_labels, done, info, props)
+    def on_checkpoint(self, run_dir: Path, step: int) -> None:
+        save_policy(run_dir / POLICY_NAME, self.explorer, spec=self.spec, templates=self.config.task_graph.templates, step=step, seed=self.config.seed)
 
-            live = ~resetting
-            explorer.observe(reached_obs[live], reached_labels[live], labels[live], rng)
-            stored = 0
-            for i in range(num_envs):
-                if resetting[i]:  # next-step autoreset: this step only reset sub-env i
-                    resetting[i] = False
-                    explorer.observe(next_obs[i : i + 1], next_labels[i : i + 1], None, rng)
-                    tasks[i] = explorer.start_task(i, next_obs[i], next_labels[i], rng, state.step)
-                    goals[i] = layout.encode(tasks[i].goal)  # type: ignore[arg-type]
-                    continue
-                stored += 1
-                task, pursued = tasks[i], tasks[i].goal
-                segments[i].append(obs[i], actions[i], reached_obs[i], reached_labels[i], labels[i])
-                seg_return[i] += float(reward[i])
-                ps = explorer.advance(task, reached_obs[i], reached_labels[i])
-                ended = ps.done or bool(done[i])
-                if ended or task.goal != pursued or ps.event in _SWITCH:
-                    seg_labels = np.stack(segments[i].labels)
-                    segments[i].store(buffer, layout.encode(pursued), env_terminated=bool(terminated[i]))  # type: ignore[arg-type]
-                    explorer.tracker.record_pursuit(pursued, seg_labels, seg_return[i])  # type: ignore[arg-type]
-                    r, _ = goal_reward(seg_labels, np.broadcast_to(layout.encode(pursued), (len(seg_labels), layout.dim)), layout)  # type: ignore[arg-type]
-                    nz = np.flatnonzero(r)
-                    state.segments += 1
-                    state.segment_successes += int(len(nz) > 0 and r[nz[0]] > 0)
-                    segments[i], seg_return[i] = Segment(), 0.0
-                if ended:
-                    outcome = ps.event.value if ps.done else ("env_terminated" if terminated[i] else "time_limit")
-                    explorer.end_task(task, i, outcome, state.step + stored)
-                    state.tasks += 1
-                    state.accepted += int(outcome == Event.ACCEPTED.value)
-                    state.violated += int(outcome == Event.VIOLATED.value)
-                    recent.append(int(outcome == Event.ACCEPTED.value))
-                    if done[i] and mode is AutoresetMode.NEXT_STEP:
-                        resetting[i] = True
-                        continue
-                    if done[i]:  # same-step autoreset: next_obs is already the new episode's first state
-                        explorer.observe(next_obs[i : i + 1], next_labels[i : i + 1], None, rng)
-                    tasks[i] = explorer.start_task(i, next_obs[i], next_labels[i], rng, state.step + stored)
-                    goals[i] = layout.encode(tasks[i].goal)  # type: ignore[arg-type]
-                elif task.goal != pursued:
-                    goals[i] = layout.encode(task.goal)  # type: ignore[arg-type]
-            obs, labels = next_obs, next_labels
-            state.step += stored
-            tother = time.perf_counter()
-            state.times["other_s"] += tother - tenv
 
-            # --- gradient updates ---
-            if state.step >= cfg.agent.learning_starts and len(buffer) > 0:
-                state.updates_owed += stored * cfg.agent.updates_per_step
-                while state.updates_owed >= 1.0:
-                    batch = buffer.sample(cfg.agent.batch_size, rng).to_torch(agent.device)
-                    for k, v in agent.update(batch).items():
-                        state.loss_sums[k] = state.loss_sums.get(k, 0.0) + v
-                    state.loss_count += 1
-                    state.updates_owed -= 1.0
-            state.times["learner_s"] += time.perf_counter() - tother
+def explorer_cadence(config: ExperimentConfig) -> Cadence:
+    return Cadence(total_steps=config.total_steps, checkpoint_every=config.checkpoint_every,
+                   log_every=config.explorer.log_every, eval_every=config.eval_every)  # fmt: skip
 
-            # --- explorer refresh: LSPI, plausibility, recombination, edge values ---
-            if state.step - state.last_refresh_step >= xcfg.refresh_every:
-                if explorer.lspi_due(state.step):
-                    explorer.fit_gvfs(state.step, buffer, rng)
-                explorer.refresh(state.step)
-                state.last_refresh_step = state.step
-            if state.step // xcfg.log_every > state.last_log_step // xcfg.log_every:
-                write_rows()
-            if state.step // cfg.eval_every > state.last_eval_step // cfg.eval_every:
-                evaluate()
-            if progress is not None:
-                status = {
-                    "total": cfg.total_steps,
-                    "sps": (state.step - state.steps_at_last_row) / max(time.perf_counter() - wall_start - state.wall_at_last_row, 1e-9),
-                    "hypothesis": tasks[0].hypothesis.formula,
-                    "recent_success": float(np.mean(recent)) if recent else math.nan,
-                    "plausible_goals": len(explorer.plausible_goals()),
-                    "tracked_goals": len(explorer.tracker),
-                    "hypotheses_sampled": explorer.sampled,
-                    "last_row": last_row,
-                }
-                progress(state.step, status)
 
-        # --- chunk end: open segments stored as truncated, running tasks logged, checkpoint ---
-        for i in range(num_envs):
-            if len(segments[i]) and tasks[i].goal is not None:
-                segments[i].store(buffer, layout.encode(tasks[i].goal), env_terminated=False)  # type: ignore[arg-type]
-            if not resetting[i]:
-                explorer.end_task(tasks[i], i, "interrupted", state.step)
-        state.chunk += 1
-        state.recent = list(recent)
-        if state.step >= cfg.total_steps:
-            explorer.flush_queue(state.step)
-            if state.last_log_step != state.step:
-                write_rows()
-            if state.last_eval_step != state.step:
-                evaluate()
-        checkpoint()
-        chunks_run += 1
-        if stop_after_chunks is not None and chunks_run >= stop_after_chunks and state.step < cfg.total_steps:
-            return ExploreResult(state.step, run_dir, last_row, finished=False)
-
-    return ExploreResult(state.step, run_dir, last_row, finished=True)
+def train_explorer(
+    config: ExperimentConfig,
+    *,
+    run_dir: str | Path,
+    resume: bool = False,
+    progress: ProgressFn | None = None,
+    evaluator: Evaluator | None = None,
+    stop_after_chunks: int | None = None,
+) -> RunOutcome:
+    """Train the ltlx explorer (or Proto-goal RL) as `config` says, writing into `run_dir`."""
+    run_dir = Path(run_dir)
+    configure_torch(config.agent.num_threads)
+    seed_everything(config.seed)
+    method = Exploration(config, build_components(config), run_name=run_dir.name, evaluator=evaluator)
+    return run(method, explorer_cadence(config), run_dir=run_dir, resume=resume, progress=progress,
+               stop_after_chunks=stop_after_chunks, map_location=method.agent.device)  # fmt: skip
 
 
 def _flag(v: bool | None) -> int | float:
@@ -450,11 +412,11 @@ def run_policy_episodes(
     interface; returns each outcome: accepted, violated, no_plan, or timeout (env end or max_steps).
     A small check for tests and benchmarks; `ltlx eval` is the full evaluation."""
     outcomes: list[str] = []
-    n = env.num_envs
+    n, codec = env.num_envs, LabelCodec(propositions)
     for start in range(0, len(compiled), n):
         batch = compiled[start : start + n]
         obs, info = env.reset(seed=[seeds[(start + k) % len(seeds)] for k in range(n)])
-        labels = read_labels(info["label"], propositions, n)
+        labels = codec.matrix(info["label"], n)
         for k, c in enumerate(batch):
             policy.reset(k, c, obs[k], labels[k])
         result = ["timeout"] * len(batch)
@@ -470,7 +432,7 @@ def run_policy_episodes(
             if not active.any() or t == max_steps:
                 break
             obs, _, terminated, truncated, info = env.step(actions)
-            labels = read_labels(info["label"], propositions, n)
+            labels = codec.matrix(info["label"], n)
             ending = terminated | truncated
         outcomes += result
     return outcomes

@@ -2,10 +2,11 @@
 
 Goals are reach(p) (one-hot over the env's propositions), drawn uniformly among the
 propositions false at the goal's start (GCRL-LTL cycles J → W → R → Y over episodes; uniform
-draws give the same marginal). The learner is ltlx's shared goal-conditioned SAC run by
-`train_lowlevel` (same chunked, resumable loop and metrics.csv as ltlx's own low-level learner);
-no hindsight relabelling by default, as in GCRL-LTL. The LTL part only happens at test time
-(`ltlx.baselines.gcrl.policy`).
+draws give the same marginal). The learner is ltlx's shared goal-conditioned SAC, configured by
+the experiment's `agent:` section like every learner, and trained by the low-level method
+(`ltlx.train.lowlevel.GoalPractice`) on the run engine; GCRL-LTL's own training has no hindsight
+relabelling, so its experiments set `agent.replay.relabel_ratio: 0`. The LTL part only happens at
+test time (`ltlx.baselines.gcrl.policy`).
 """
 
 from __future__ import annotations
@@ -22,27 +23,31 @@ from gymnasium.vector import VectorEnv
 
 from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
-from ltlx.baselines.gcrl.policy import META_NAME, GCRLConfig, GCRLTaskPolicy, ValueCritic, reach_layout, write_metadata
-from ltlx.buffers.relabel import RelabelStrategy
-from ltlx.buffers.replay import ReplayConfig, SegmentReplayBuffer
+from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.baselines.gcrl.policy import META_NAME, GCRLTaskPolicy, ValueCritic, reach_layout, write_metadata
+from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.config.schema import AgentConfig
 from ltlx.files import write_text_atomic
 from ltlx.taskgraph.goals import goal_reward
-from ltlx.train.lowlevel import LowLevelConfig, ProgressFn, RunResult, as_vector_env, train_lowlevel
+from ltlx.train.engine import ProgressFn
+from ltlx.train.lowlevel import LowLevelConfig, RunResult, as_vector_env, train_lowlevel
 from ltlx.train.seeding import seed_everything
 
 
 def train_gcrl(
     env: gym.Env[Any, Any] | VectorEnv[Any, Any, Any],
     config: GCRLConfig,
+    learner: AgentConfig,
     *,
     propositions: Sequence[str],
     total_steps: int,
     seed: int,
     run_dir: str | Path,
+    checkpoint_every: int = 50_000,
     eval_env: gym.Env[Any, Any] | VectorEnv[Any, Any, Any] | None = None,
     eval_every: int = 50_000,
     resume: bool = False,
-    progress_fn: ProgressFn | None = None,
+    progress: ProgressFn | None = None,
     device: str = "cpu",
     input_scale: Callable[[int], Sequence[float] | None] | None = None,
     task_hook: Callable[[int, GCRLTaskPolicy], None] | None = None,
@@ -62,29 +67,21 @@ def train_gcrl(
     obs_shape = venv.single_observation_space.shape
     assert obs_shape is not None
     obs_dim, action_dim = int(np.prod(obs_shape)), int(np.prod(space.shape))
-    meta = write_metadata(run_dir, obs_dim=obs_dim, action_low=space.low, action_high=space.high, propositions=layout.propositions, config=config, seed=seed)
+    meta = write_metadata(run_dir, obs_dim=obs_dim, action_low=space.low, action_high=space.high, propositions=layout.propositions,
+                          config=config, sac=learner.sac, seed=seed)  # fmt: skip
     write_text_atomic(run_dir / META_NAME, json.dumps(meta, indent=2) + "\n")
 
     seed_everything(seed)
     obs_scale = None if input_scale is None else input_scale(obs_dim)
-    agent = make_sac(obs_dim, layout.dim, action_dim, config.sac, device=device, obs_scale=obs_scale)
+    agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
-        layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
-        config=ReplayConfig(
-            capacity=config.replay_capacity, relabel_ratio=config.relabel_ratio,
-            strategy=RelabelStrategy.NONE if config.relabel_ratio == 0 else RelabelStrategy.FUTURE,
-            n_step=config.n_step,
-        ),
-        gamma=config.sac.gamma,
+        layout=layout, reward_fn=functools.partial(goal_reward, layout=layout), config=learner.replay, gamma=learner.sac.gamma,
     )  # fmt: skip
     low = LowLevelConfig(
-        total_steps=total_steps, seed=seed, batch_size=config.batch_size, learning_starts=config.learning_starts,
-        updates_per_step=config.updates_per_step, goal_timeout=config.goal_timeout, eval_every=eval_every,
-        eval_episodes=config.eval_episodes, checkpoint_every=config.checkpoint_every, num_threads=config.num_threads,
-        action_noise_beta=config.action_noise_beta,
+        total_steps=total_steps, seed=seed, learner=learner, goal_timeout=config.goal_timeout, eval_every=eval_every,
+        eval_episodes=config.eval_episodes, checkpoint_every=checkpoint_every,
     )  # fmt: skip
-    sampler = SingleEdgeGoalSampler(layout)
 
     def on_evaluate(env_step: int, _agent: object) -> None:
         assert task_hook is not None
@@ -93,6 +90,6 @@ def train_gcrl(
         task_hook(env_step, policy)
 
     return train_lowlevel(
-        venv, agent, buffer, sampler, low, run_dir=run_dir, eval_env=eval_env, resume=resume, progress=progress_fn,
-        on_evaluate=None if task_hook is None else on_evaluate,
+        venv, agent, buffer, SingleEdgeGoalSampler(layout), low, run_dir=run_dir, eval_env=eval_env, resume=resume,
+        progress=progress, on_evaluate=None if task_hook is None else on_evaluate,
     )  # fmt: skip

@@ -1,10 +1,10 @@
-"""LTL2Action's training loop: PPO on tasks from its own task sampler, rewards +1 / −1 by progression.
+"""LTL2Action's training method: PPO on tasks from its own task sampler, rewards +1 / −1 by progression.
 
-Reads top to bottom. Training is split into chunks of `checkpoint_every` PPO updates; each chunk
-resets every sub-env from seeds derived from (seed, chunk), draws its tasks from a
-`random.Random` seeded the same way, and ends with an atomic checkpoint (networks, optimiser,
-torch/NumPy RNG states, counters). A run resumed after a kill therefore repeats exactly what the
-uninterrupted run did from the last checkpoint on, and writes the same metrics rows.
+`train_ltl2action` runs `PpoOnTasks` on the run engine (`ltlx.train.engine`). One collection is
+one PPO rollout of `frames_per_proc` steps per sub-env followed by its update, so chunks
+(`checkpoint_every` env steps, rounded up to whole rollouts) hold whole updates. Each chunk resets
+every sub-env from seeds derived from (seed, chunk) and draws its tasks from a `random.Random`
+seeded the same way, so a resumed run repeats exactly what the uninterrupted run did.
 
 Per step, every sub-env's formula is progressed by the label of the state reached: `true` gives
 reward +1 and ends the task, `false` gives −1 and ends it, anything else 0 (LTL2Action's
@@ -14,8 +14,8 @@ runs with autoreset disabled) and draws a new formula, progressed by the new fir
 LTL2Action is trained on the task distribution (`Until_1_2_1_1` on ZoneEnv): unlike ltlx's
 explorer, it is told which tasks it will be tested on.
 
-metrics.csv: one row per PPO update (and one at step 0), flushed per row; `eval/*` columns come
-from the injected `evaluate` callback at step 0, every `eval_every` steps and at the end.
+metrics.csv: one row per PPO update (and one at step 0); the injected `evaluator(step, policy)`
+runs at step 0, every `eval_every` steps and at the end, as for every method.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from __future__ import annotations
 import random
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,62 +32,221 @@ import numpy as np
 import torch
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from ltlx.baselines.ltl2action.policy import CHECKPOINT_NAME, LTL2ActionConfig, LTL2ActionTaskPolicy, agent_metadata
+from ltlx.baselines.ltl2action.config import LTL2ActionConfig
+from ltlx.baselines.ltl2action.policy import LTL2ActionTaskPolicy, agent_metadata
 from ltlx.baselines.ltl2action.ppo import LTL2ActionAgent, Rollout, gae
-from ltlx.ltl.formula import FALSE, TRUE, Formula
+from ltlx.ltl.formula import TRUE, FALSE, Formula
+from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.ltl2action_progression import progress
 from ltlx.ltl.samplers import UntilSampler
-from ltlx.train.checkpoint import load_checkpoint, save_checkpoint
-from ltlx.train.lowlevel import METRICS_NAME, CsvLog, ProgressFn, RunResult, read_labels
-from ltlx.train.seeding import configure_torch, restore_rng_state, rng_state, seed_everything
+from ltlx.train.csv_logs import CsvLogs
+from ltlx.train.engine import Cadence, LossMeter, ProgressFn, RunOutcome, run
+from ltlx.train.seeding import configure_torch, seed_everything
 
-EvaluateFn = Callable[[LTL2ActionTaskPolicy], Mapping[str, float]]
-"""Runs the evaluation protocol on a policy; returns `eval/*` metrics."""
+METRICS_NAME = "metrics.csv"
 
-
-def make_task_env(gym_id: str, num_envs: int, **kwargs: Any) -> VectorEnv[Any, Any, Any]:
-    """A vector env with autoreset disabled (the loop resets sub-envs itself when their task ends)."""
-    spec = gym.spec(gym_id)
-    if spec.vector_entry_point is not None:
-        return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode=AutoresetMode.DISABLED, **kwargs)
-    return gym.vector.SyncVectorEnv([lambda: gym.make(gym_id, **kwargs) for _ in range(num_envs)], autoreset_mode=AutoresetMode.DISABLED)
-
-
-@dataclass
-class _LoopState:
-    step: int = 0
-    updates: int = 0
-    chunk: int = 0
-    rows: int = 0
-    last_eval_step: int = -1
-    elapsed_s: float = 0.0
-    episodes: int = 0
-    successes: int = 0
-    violations: int = 0
-    return_sum: float = 0.0
-    length_sum: int = 0
-    loss_sums: dict[str, float] = field(default_factory=dict)
-    loss_counts: int = 0
-    steps_at_last_row: int = 0
-    time_since_row: float = 0.0
+Evaluator = Callable[[int, LTL2ActionTaskPolicy], None]
+"""evaluator(env_step, policy): runs the evaluation protocol on the current policy."""
 
 
 class _Tasks:
-    """Per sub-env: the current progressed formula, its return and length so far."""
+    """Per sub-env: the current progressed formula and its length so far."""
 
-    def __init__(self, sampler: UntilSampler, rng: random.Random, propositions: tuple[str, ...], resamples: int, n: int) -> None:
-        self.sampler, self.rng, self.props, self.resamples = sampler, rng, propositions, resamples
+    def __init__(self, sampler: UntilSampler, rng: random.Random, codec: LabelCodec, resamples: int, n: int) -> None:
+        self.sampler, self.rng, self.codec, self.resamples = sampler, rng, codec, resamples
         self.formulas: list[Formula] = [TRUE] * n
         self.lengths = np.zeros(n, dtype=np.int64)
 
     def new(self, i: int, label: np.ndarray) -> None:
-        true = frozenset(p for p, v in zip(self.props, label, strict=True) if v)
+        true = self.codec.names(label)
         for _ in range(self.resamples + 1):
             f = progress(self.sampler.sample(self.rng), true)
             if f not in (TRUE, FALSE):
                 break
         self.formulas[i] = f
         self.lengths[i] = 0
+
+
+@dataclass
+class _Counters:
+    updates: int = 0
+    episodes: int = 0
+    successes: int = 0
+    violations: int = 0
+    return_sum: float = 0.0
+    length_sum: int = 0
+    elapsed_s: float = 0.0
+    steps_at_last_row: int = 0
+    time_since_row: float = 0.0
+
+
+class PpoOnTasks:
+    """The engine method of `train_ltl2action` (see the module docstring)."""
+
+    log_names = (METRICS_NAME,)
+
+    def __init__(self, env: VectorEnv[Any, Any, Any], config: LTL2ActionConfig, *, propositions: Sequence[str], seed: int,
+                 run_name: str, evaluator: Evaluator | None, device: str) -> None:  # fmt: skip
+        ppo = config.ppo
+        if env.num_envs != ppo.num_envs:
+            raise ValueError(f"env has {env.num_envs} sub-envs but ppo.num_envs is {ppo.num_envs}")
+        if env.metadata.get("autoreset_mode") is not AutoresetMode.DISABLED:
+            raise ValueError("LTL2Action's training needs a vector env with autoreset disabled")
+        self.env, self.config, self.ppo, self.seed = env, config, ppo, seed
+        self.props = tuple(propositions)
+        self.codec = LabelCodec(self.props)
+        obs_space, act_space = env.single_observation_space, env.single_action_space
+        self.discrete = isinstance(act_space, gym.spaces.Discrete)
+        self.obs_dim = int(np.prod(obs_space.shape))
+        self.action_dim = int(act_space.n) if self.discrete else int(np.prod(act_space.shape))
+        self.low, self.high = (None, None) if self.discrete else (act_space.low, act_space.high)
+        self.agent = LTL2ActionAgent(self.obs_dim, self.props, action_dim=self.action_dim, discrete=self.discrete, config=ppo, device=device)
+        self.sampler = UntilSampler.from_name(config.sampler, self.props)
+        # PPO draws its minibatches from a per-chunk generator; this one only carries the global
+        # RNG states (Python, NumPy, torch) through checkpoints.
+        self.rng = np.random.default_rng()
+        self.losses = LossMeter(self.agent.loss_names)
+        self.counters = _Counters()
+        self.run_name, self.evaluator = run_name, evaluator
+
+    @property
+    def rollout_size(self) -> int:
+        return self.ppo.rollout_size
+
+    def bind(self, logs: CsvLogs) -> None:
+        self.logs = logs
+
+    def begin_chunk(self, chunk: int, step: int) -> None:
+        n = self.ppo.num_envs
+        chunk_seed = int(np.random.SeedSequence([self.seed, chunk]).generate_state(1)[0])
+        self.task_rng, self.batch_rng = random.Random(chunk_seed), np.random.default_rng([self.seed, chunk, 1])
+        obs, info = self.env.reset(seed=[self.task_rng.randrange(2**31) for _ in range(n)])
+        self.obs = np.array(obs, dtype=np.float32).reshape(n, self.obs_dim)
+        self.tasks = _Tasks(self.sampler, self.task_rng, self.codec, self.config.max_task_resamples, n)
+        labels = self.codec.matrix(info["label"], n)
+        for i in range(n):
+            self.tasks.new(i, labels[i])
+        self.returns_so_far = np.zeros(n)
+
+    def collect(self, step: int) -> int:
+        """One rollout of frames_per_proc steps per sub-env, then its PPO update."""
+        tick = time.perf_counter()
+        n, t_max, obs_dim, c, tasks = self.ppo.num_envs, self.ppo.frames_per_proc, self.obs_dim, self.counters, self.tasks
+        buf_obs = np.zeros((t_max, n, obs_dim), dtype=np.float32)
+        buf_actions: list[np.ndarray] = []
+        buf_logp = np.zeros((t_max, n), dtype=np.float32)
+        buf_values = np.zeros((t_max, n), dtype=np.float32)
+        buf_rewards = np.zeros((t_max, n), dtype=np.float32)
+        buf_dones = np.zeros((t_max, n), dtype=bool)
+        buf_formulas: list[Formula] = []
+        obs = self.obs
+        for t in range(t_max):
+            actions, logp, values = self.agent.act(obs, tasks.formulas, deterministic=False)
+            buf_obs[t], buf_logp[t], buf_values[t] = obs, logp, values
+            buf_actions.append(actions)
+            buf_formulas.extend(tasks.formulas)
+            env_actions = actions if self.discrete else np.clip(actions, self.low, self.high)
+            next_obs, _, terminated, truncated, info = self.env.step(env_actions)
+            next_obs = np.array(next_obs, dtype=np.float32).reshape(n, obs_dim)
+            labels = self.codec.matrix(info["label"], n)
+            ended = np.zeros(n, dtype=bool)
+            for i in range(n):
+                f = progress(tasks.formulas[i], self.codec.names(labels[i]))
+                reward = 1.0 if f == TRUE else -1.0 if f == FALSE else 0.0
+                buf_rewards[t, i] = reward
+                tasks.formulas[i] = f
+                tasks.lengths[i] += 1
+                self.returns_so_far[i] += reward
+                ended[i] = reward != 0.0 or bool(terminated[i]) or bool(truncated[i])
+                if ended[i]:
+                    c.episodes += 1
+                    c.successes += int(reward > 0)
+                    c.violations += int(reward < 0)
+                    c.return_sum += self.returns_so_far[i]
+                    c.length_sum += int(tasks.lengths[i])
+                    self.returns_so_far[i] = 0.0
+            buf_dones[t] = ended
+            if ended.any():
+                seeds = [self.task_rng.randrange(2**31) if e else None for e in ended]
+                reset_obs, reset_info = self.env.reset(seed=seeds, options={"reset_mask": ended.copy()})
+                reset_obs = np.asarray(reset_obs, dtype=np.float32).reshape(n, obs_dim)
+                reset_labels = self.codec.matrix(reset_info["label"], n)
+                for i in np.flatnonzero(ended):
+                    next_obs[i] = reset_obs[i]
+                    tasks.new(int(i), reset_labels[i])
+            obs = next_obs
+        self.obs = obs
+
+        # --- advantages and the PPO update ---
+        last_value = torch.as_tensor(self.agent.value(obs, tasks.formulas))
+        adv, ret = gae(torch.as_tensor(buf_rewards), torch.as_tensor(buf_values), torch.as_tensor(buf_dones), last_value,
+                       self.ppo.gamma, self.ppo.gae_lambda)  # fmt: skip
+        dev, size = self.agent.device, t_max * n
+        rollout = Rollout(
+            obs=torch.as_tensor(buf_obs.reshape(-1, obs_dim), device=dev),
+            formulas=tuple(buf_formulas),
+            actions=torch.as_tensor(np.stack(buf_actions).reshape(size, *(() if self.discrete else (self.action_dim,))), device=dev),
+            log_probs=torch.as_tensor(buf_logp.reshape(-1), device=dev),
+            values=torch.as_tensor(buf_values.reshape(-1), device=dev),
+            advantages=adv.reshape(-1).to(dev),
+            returns=ret.reshape(-1).to(dev),
+        )
+        self.losses.add(self.agent.update(rollout, self.batch_rng))
+        c.updates += 1
+        spent = time.perf_counter() - tick
+        c.elapsed_s += spent
+        c.time_since_row += spent
+        return size
+
+    def learn(self, step: int, collected: int) -> None:
+        pass  # on-policy: the update is part of the rollout's collection
+
+    def report(self, step: int, *, log: bool, evaluate: bool) -> None:
+        if log:
+            c = self.counters
+            eps = c.episodes
+            row: dict[str, float] = {"step": step, "updates": c.updates, "train/episodes": eps}
+            row["train/success_rate"] = c.successes / eps if eps else float("nan")
+            row["train/violation_rate"] = c.violations / eps if eps else float("nan")
+            row["train/mean_return"] = c.return_sum / eps if eps else float("nan")
+            row["train/mean_length"] = c.length_sum / eps if eps else float("nan")
+            row.update(self.losses.means())
+            row["time/train_s"] = c.elapsed_s
+            row["time/train_steps_per_s"] = (step - c.steps_at_last_row) / c.time_since_row if c.time_since_row > 0 else float("nan")
+            self.logs.append(METRICS_NAME, row)
+            c.episodes = c.successes = c.violations = c.length_sum = 0
+            c.return_sum = 0.0
+            self.losses.reset()
+            c.steps_at_last_row, c.time_since_row = step, 0.0
+        if evaluate and self.evaluator is not None:
+            self.evaluator(step, LTL2ActionTaskPolicy(self.agent, self.props, env_step=step, seed=self.seed, run=self.run_name))
+
+    def end_chunk(self, step: int) -> None:
+        pass
+
+    def finish(self, step: int) -> None:
+        pass
+
+    def status(self) -> Mapping[str, Any]:
+        return {"updates": self.counters.updates}
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "agent": self.agent.state_dict(),
+            "meta": agent_metadata(self.agent, self.obs_dim, self.action_dim, self.discrete),
+            "ppo_config": asdict(self.ppo),
+            "config": {"sampler": self.config.sampler},
+            "seed": self.seed,
+            "method": {"counters": asdict(self.counters), "losses": self.losses.state_dict()},
+        }
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        self.agent.load_state_dict(state["agent"])
+        self.counters = _Counters(**state["method"]["counters"])
+        self.losses.load_state_dict(state["method"]["losses"])
+
+    def on_checkpoint(self, run_dir: Path, step: int) -> None:
+        pass
 
 
 def train_ltl2action(
@@ -98,164 +257,17 @@ def train_ltl2action(
     total_steps: int,
     seed: int,
     run_dir: str | Path,
+    checkpoint_every: int = 50_000,
     eval_every: int = 50_000,
-    evaluate: EvaluateFn | None = None,
+    evaluator: Evaluator | None = None,
     resume: bool = False,
-    progress_fn: ProgressFn | None = None,
+    progress: ProgressFn | None = None,
     device: str = "cpu",
-) -> RunResult:
-    """Train LTL2Action on `env` (autoreset disabled, see `make_task_env`); see the module docstring."""
-    cfg, ppo = config, config.ppo
-    configure_torch(cfg.num_threads)
-    if env.num_envs != ppo.num_envs:
-        raise ValueError(f"env has {env.num_envs} sub-envs but ppo.num_envs is {ppo.num_envs}")
-    if env.metadata.get("autoreset_mode") is not AutoresetMode.DISABLED:
-        raise ValueError("train_ltl2action needs a vector env with autoreset disabled (make_task_env)")
-    props = tuple(propositions)
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    n, steps_per_rollout = ppo.num_envs, ppo.frames_per_proc
-    obs_space, act_space = env.single_observation_space, env.single_action_space
-    discrete = isinstance(act_space, gym.spaces.Discrete)
-    obs_dim = int(np.prod(obs_space.shape))
-    action_dim = int(act_space.n) if discrete else int(np.prod(act_space.shape))
-
+) -> RunOutcome:
+    """Train LTL2Action on `env` (autoreset disabled); see the module docstring."""
+    configure_torch(config.num_threads)
     seed_everything(seed)
-    agent = LTL2ActionAgent(obs_dim, props, action_dim=action_dim, discrete=discrete, config=ppo, device=device)
-    sampler = UntilSampler.from_name(cfg.sampler, props)
-    state = _LoopState()
-    ckpt_path = run_dir / CHECKPOINT_NAME
-    if resume and ckpt_path.exists():
-        ckpt = load_checkpoint(ckpt_path, map_location=agent.device)
-        agent.load_state_dict(ckpt["agent"])
-        restore_rng_state(ckpt["rng"], np.random.default_rng())
-        state = _LoopState(**ckpt["loop"])
-    metrics = CsvLog(run_dir / METRICS_NAME, keep_rows=state.rows)
-    num_updates = -(-total_steps // ppo.rollout_size)
-
-    def policy() -> LTL2ActionTaskPolicy:
-        return LTL2ActionTaskPolicy(agent, props, env_step=state.step, seed=seed, run=run_dir.name)
-
-    last_row: dict[str, float] = {}
-
-    def write_row(with_eval: bool) -> None:
-        nonlocal last_row
-        eps = state.episodes
-        row: dict[str, float] = {"step": state.step, "updates": state.updates, "train/episodes": eps}
-        row["train/success_rate"] = state.successes / eps if eps else float("nan")
-        row["train/violation_rate"] = state.violations / eps if eps else float("nan")
-        row["train/mean_return"] = state.return_sum / eps if eps else float("nan")
-        row["train/mean_length"] = state.length_sum / eps if eps else float("nan")
-        for k in agent.loss_names:
-            row[k] = state.loss_sums[k] / state.loss_counts if state.loss_counts else float("nan")
-        row["time/train_s"] = state.elapsed_s
-        row["time/train_steps_per_s"] = (state.step - state.steps_at_last_row) / state.time_since_row if state.time_since_row > 0 else float("nan")
-        if evaluate is not None and with_eval:
-            row.update(evaluate(policy()))
-            state.last_eval_step = state.step
-        metrics.append(row)
-        state.rows += 1
-        state.episodes = state.successes = state.violations = state.length_sum = 0
-        state.return_sum, state.loss_sums, state.loss_counts = 0.0, {}, 0
-        state.steps_at_last_row, state.time_since_row = state.step, 0.0
-        last_row = row
-
-    def checkpoint() -> None:
-        save_checkpoint(ckpt_path, {
-            "agent": agent.state_dict(), "rng": rng_state(np.random.default_rng()), "loop": asdict(state),
-            "meta": agent_metadata(agent, obs_dim, action_dim, discrete), "ppo_config": asdict(ppo),
-            "config": {"sampler": cfg.sampler, "checkpoint_every": cfg.checkpoint_every}, "seed": seed,
-        })  # fmt: skip
-
-    if state.rows == 0:
-        write_row(with_eval=True)
-
-    low, high = (None, None) if discrete else (act_space.low, act_space.high)
-    while state.updates < num_updates:
-        chunk_end = min((state.chunk + 1) * cfg.checkpoint_every, num_updates)
-        chunk_seed = int(np.random.SeedSequence([seed, state.chunk]).generate_state(1)[0])
-        task_rng, batch_rng = random.Random(chunk_seed), np.random.default_rng([seed, state.chunk, 1])
-        obs, info = env.reset(seed=[task_rng.randrange(2**31) for _ in range(n)])
-        obs = np.array(obs, dtype=np.float32).reshape(n, obs_dim)
-        tasks = _Tasks(sampler, task_rng, props, cfg.max_task_resamples, n)
-        labels = read_labels(info["label"], props, n)
-        for i in range(n):
-            tasks.new(i, labels[i])
-        returns_so_far = np.zeros(n)
-
-        while state.updates < chunk_end:
-            tick = time.perf_counter()
-            # --- collect one rollout of frames_per_proc steps per sub-env ---
-            buf_obs = np.zeros((steps_per_rollout, n, obs_dim), dtype=np.float32)
-            buf_actions: list[np.ndarray] = []
-            buf_logp = np.zeros((steps_per_rollout, n), dtype=np.float32)
-            buf_values = np.zeros((steps_per_rollout, n), dtype=np.float32)
-            buf_rewards = np.zeros((steps_per_rollout, n), dtype=np.float32)
-            buf_dones = np.zeros((steps_per_rollout, n), dtype=bool)
-            buf_formulas: list[Formula] = []
-            for t in range(steps_per_rollout):
-                actions, logp, values = agent.act(obs, tasks.formulas, deterministic=False)
-                buf_obs[t], buf_logp[t], buf_values[t] = obs, logp, values
-                buf_actions.append(actions)
-                buf_formulas.extend(tasks.formulas)
-                env_actions = actions if discrete else np.clip(actions, low, high)
-                next_obs, _, terminated, truncated, info = env.step(env_actions)
-                next_obs = np.array(next_obs, dtype=np.float32).reshape(n, obs_dim)
-                labels = read_labels(info["label"], props, n)
-                ended = np.zeros(n, dtype=bool)
-                for i in range(n):
-                    f = progress(tasks.formulas[i], frozenset(p for p, v in zip(props, labels[i], strict=True) if v))
-                    reward = 1.0 if f == TRUE else -1.0 if f == FALSE else 0.0
-                    buf_rewards[t, i] = reward
-                    tasks.formulas[i] = f
-                    tasks.lengths[i] += 1
-                    returns_so_far[i] += reward
-                    ended[i] = reward != 0.0 or bool(terminated[i]) or bool(truncated[i])
-                    if ended[i]:
-                        state.episodes += 1
-                        state.successes += int(reward > 0)
-                        state.violations += int(reward < 0)
-                        state.return_sum += returns_so_far[i]
-                        state.length_sum += int(tasks.lengths[i])
-                        returns_so_far[i] = 0.0
-                buf_dones[t] = ended
-                if ended.any():
-                    seeds = [task_rng.randrange(2**31) if e else None for e in ended]
-                    reset_obs, reset_info = env.reset(seed=seeds, options={"reset_mask": ended.copy()})
-                    reset_obs = np.asarray(reset_obs, dtype=np.float32).reshape(n, obs_dim)
-                    reset_labels = read_labels(reset_info["label"], props, n)
-                    for i in np.flatnonzero(ended):
-                        next_obs[i] = reset_obs[i]
-                        tasks.new(int(i), reset_labels[i])
-                obs = next_obs
-
-            # --- advantages and the PPO update ---
-            last_value = torch.as_tensor(agent.value(obs, tasks.formulas))
-            adv, ret = gae(torch.as_tensor(buf_rewards), torch.as_tensor(buf_values), torch.as_tensor(buf_dones), last_value, ppo.gamma, ppo.gae_lambda)
-            dev = agent.device
-            rollout = Rollout(
-                obs=torch.as_tensor(buf_obs.reshape(-1, obs_dim), device=dev),
-                formulas=tuple(buf_formulas),
-                actions=torch.as_tensor(np.stack(buf_actions).reshape(steps_per_rollout * n, *(() if discrete else (action_dim,))), device=dev),
-                log_probs=torch.as_tensor(buf_logp.reshape(-1), device=dev),
-                values=torch.as_tensor(buf_values.reshape(-1), device=dev),
-                advantages=adv.reshape(-1).to(dev),
-                returns=ret.reshape(-1).to(dev),
-            )
-            for k, v in agent.update(rollout, batch_rng).items():
-                state.loss_sums[k] = state.loss_sums.get(k, 0.0) + v
-            state.loss_counts += 1
-            state.updates += 1
-            state.step += steps_per_rollout * n
-            spent = time.perf_counter() - tick
-            state.elapsed_s += spent
-            state.time_since_row += spent
-            due = state.step // eval_every > max(state.last_eval_step, 0) // eval_every or state.updates == num_updates
-            write_row(with_eval=due)
-            if progress_fn is not None:
-                progress_fn(state.step, last_row)
-
-        state.chunk += 1
-        checkpoint()
-
-    return RunResult(steps=state.step, metrics_path=run_dir / METRICS_NAME, final_eval=last_row)
+    method = PpoOnTasks(env, config, propositions=propositions, seed=seed, run_name=Path(run_dir).name, evaluator=evaluator, device=device)
+    size = method.rollout_size
+    cadence = Cadence(total_steps=total_steps, checkpoint_every=-(-checkpoint_every // size) * size, log_every=size, eval_every=eval_every)
+    return run(method, cadence, run_dir=run_dir, resume=resume, progress=progress, map_location=method.agent.device)

@@ -9,7 +9,8 @@ import pytest
 import torch
 from torch import distributions as D
 
-from ltlx.agents.dqn import DQNConfig, double_q_target, epsilon_at, make_dqn
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.dqn import double_q_target, epsilon_at, make_dqn
 from ltlx.agents.networks import CNNEncoder, SquashedGaussianActor
 from ltlx.agents.sac import alpha_loss, polyak_update, soft_td_target
 

@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 import torch
 
-from ltlx.agents import SACConfig, make_sac
+from ltlx.agents.config import SACConfig
+from ltlx.agents.sac import make_sac
 from ltlx.agents.exploration_noise import ColoredNoise, colored_noise
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 import torch
 
-from ltlx.agents import SACConfig, make_sac
+from ltlx.agents.config import SACConfig
+from ltlx.agents.sac import make_sac
 
 
 def test_zone_input_scale_is_applied_inside_the_networks_and_saved_with_the_weights():

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-import ltlx.envs  # noqa: F401  (registers the toy ids)
+import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.taskgraph.compile import compile_formula
 from ltlx.taskgraph.goals import GoalSpace
 from ltlx.train.lowlevel import read_labels

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ltlx.baselines.gcrl.avoidance import blend, candidate_actions, threat
-from ltlx.baselines.gcrl.policy import GCRLConfig, GCRLTaskPolicy, avoid_set, pursued_proposition, reach_layout
+from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.baselines.gcrl.policy import GCRLTaskPolicy, avoid_set, pursued_proposition, reach_layout
 from ltlx.taskgraph.compile import compile_formula
 from ltlx.taskgraph.goals import Goal, GoalSpace
 

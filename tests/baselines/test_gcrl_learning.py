@@ -10,8 +10,9 @@ import gymnasium as gym
 import pandas as pd
 from gymnasium.vector import AutoresetMode
 
-from ltlx.agents.sac import SACConfig
-from ltlx.baselines.gcrl.policy import GCRLConfig, load_task_policy
+from ltlx.agents.config import SACConfig
+from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.baselines.gcrl.policy import load_task_policy
 from ltlx.train.gcrl import train_gcrl
 from tests.baselines.task_eval import TOY_PROPS, run_tasks, toy_tasks
 

@@ -10,8 +10,9 @@ import pandas as pd
 import pytest
 import torch
 
-from ltlx.baselines.ltl2action.policy import LTL2ActionConfig, load_task_policy
-from ltlx.baselines.ltl2action.ppo import PPOConfig, gae, ppo_losses
+from ltlx.baselines.ltl2action.config import LTL2ActionConfig, PPOConfig
+from ltlx.baselines.ltl2action.policy import load_task_policy
+from ltlx.baselines.ltl2action.ppo import gae, ppo_losses
 from ltlx.train.ltl2action import make_task_env, train_ltl2action
 from tests.baselines.task_eval import TOY_PROPS, run_tasks, toy_tasks
 

@@ -9,8 +9,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import ltlx.envs  # noqa: F401  (registers the toy ids)
-from ltlx.agents.dqn import DQNConfig, make_dqn
+import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.dqn import make_dqn
 from ltlx.baselines.protogoal.bandit import ProtoGoalBandit, candidate_goals, goal_distribution
 from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy, greedy_choice, load_task_policy
 from ltlx.config.registry import load_registry
@@ -164,3 +165,73 @@ def test_protogoal_learns_the_toy_suite(tmp_path: Path) -> None:
     loaded, cfg = load_run_policy(run)
     assert isinstance(loaded, ProtoGoalTaskPolicy) and cfg.method == "protogoal"
 
+
+
+def _crafted_policy(budget: int) -> ProtoGoalTaskPolicy:
+    """A policy on a fresh explorer whose goal values are those of the goal's reach proposition."""
+    ex = _explorer()
+    policy = ProtoGoalTaskPolicy(ex, edge_step_budget=budget)
+    crafted = {"a": 0.3, "b": 0.6, "c": 0.9}
+
+    def values(obs: np.ndarray, goals: list[Goal], label: frozenset[str]) -> np.ndarray:
+        return np.array([max(crafted[p] if v else 0.0 for p, v in g.reach) for g in goals])
+
+    policy.values = values  # type: ignore[method-assign]
+    return policy
+
+
+def test_exclusions_and_their_one_retry_last_one_node_visit() -> None:
+    policy = _crafted_policy(budget=1)
+    # node 0: reach(a & c) → 2 (0.9), reach(b) → 2 (0.6), reach(a & !c) → 1 (0.3); node 1: reach(c) (0.9), reach(b) (0.6)
+    compiled = compile_formula("F (a & F c) | F b", GoalSpace.FULL, propositions=PROPS)
+    obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
+    policy.reset(0, compiled, obs[0], _label())
+    policy.act(obs, _label()[None])  # the reset state
+    seen = [policy.last[0].edge]
+    for _ in range(6):  # budget 1: every step at node 0 times the pick out
+        policy.act(obs, _label()[None])
+        seen.append(policy.last[0].edge)
+    # best first, each excluded in turn, all cleared once, then nothing is left at node 0
+    assert seen == [(0, 2), (0, 2), (0, 1), (0, 2), (0, 2), (0, 1), None]
+    assert policy.last[0].event is Event.NO_PLAN and policy.last[0].done
+
+    policy.reset(0, compiled, obs[0], _label())
+    policy.act(obs, _label()[None])
+    for _ in range(5):  # use up node 0's retry once more, ending on reach(a & !c)
+        policy.act(obs, _label()[None])
+    assert dict(policy.current_goal(0).reach) == {"a": True, "c": False}  # type: ignore[union-attr]
+    policy.act(obs, _label("a")[None])  # to node 1: a fresh visit, with its own retry
+    goals = [policy.current_goal(0)]
+    for _ in range(4):
+        policy.act(obs, _label("a")[None])
+        goals.append(policy.current_goal(0))
+    c, b = Goal.of(reach={"c": True}), Goal.of(reach={"b": True})
+    assert [g if g is None else Goal.of(reach=dict(g.reach)) for g in goals] == [c, b, c, b, None]
+
+
+def test_each_sub_env_keeps_its_own_state_and_goal_across_episodes() -> None:
+    policy = _crafted_policy(budget=5)
+    compiled = compile_formula("F b", GoalSpace.FULL, propositions=PROPS)
+    obs = np.zeros((2, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
+    policy.reset(0, compiled, obs[0], _label())
+    policy.reset(1, compiled, obs[1], ("a",))  # names are read as well as bool rows
+    assert policy.envs[1].label == {"a"} and policy.envs[0].fresh and policy.envs[1].fresh
+    first = policy.envs[0].goal_vec.copy()
+    assert first.any()
+    moved = np.ones_like(obs)
+    policy.act(moved, np.stack([_label(), _label("a")]))  # reset states: nothing advances
+    assert not policy.envs[0].fresh and not policy.envs[0].obs.any()
+    policy.act(moved, np.stack([_label("c"), _label("a")]))
+    assert policy.envs[0].label == {"c"} and policy.envs[0].obs.all() and policy.last[0].event is Event.CONTINUE
+    # a new episode of sub-env 0 that is accepted at once acts on with the goal it had
+    policy.reset(0, compiled, obs[0], _label("b"))
+    assert policy.last[0].event is Event.ACCEPTED and policy.current_goal(0) is None
+    np.testing.assert_array_equal(policy.envs[0].goal_vec, first)
+    assert policy.last[1].event is Event.CONTINUE  # sub-env 1 is untouched
+
+
+def test_bandit_tasks_take_their_ids_from_the_explorer() -> None:
+    ex = _explorer()
+    rng = np.random.default_rng(0)
+    ids = [ex.start_task(0, np.zeros(1), _label(), rng, step=0).hypothesis.id for _ in range(3)]
+    assert ids == [0, 1, 2] and ex.next_id == 3 and ex.sampled == 3

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from ltlx.buffers import RelabelStrategy, ReplayConfig, SegmentReplayBuffer
+from ltlx.buffers.config import RelabelStrategy, ReplayConfig
+from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
 
 PROPS = ("a", "b", "c", "d")

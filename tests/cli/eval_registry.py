@@ -1,5 +1,5 @@
 """A private experiment registry for the eval/plot CLI tests: the checkout's suites and published
-numbers plus one toy experiment, so the tests do not depend on other experiment entries."""
+numbers plus one toy experiment, used as the user registry (it adds to the built-in entries)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "ltlx" / "registry"
 
 TOY_EXPERIMENT = """experiments:
   toy-eval:

@@ -30,7 +30,7 @@ def test_eval_oracle_writes_one_row_per_episode_and_a_summary(registry: Path, tm
     assert "overall" in out and "1.000" in out and "Wilson" in out
     # Running again keeps the rows (same keys), it does not duplicate them.
     assert main(["eval", "--tasks", "toy", "--method", "oracle", "--episodes", "2"]) == 0
-    assert "16 of 16 rows were already in" in capsys.readouterr().out
+    assert "16 of 16 rows were already in" in capsys.readouterr().err
     assert len(read_eval_csv(tmp_path / path)) == 16
 
 

@@ -14,7 +14,7 @@ from minigrid.core.actions import Actions as MiniGridActions
 from minigrid.core.world_object import Key
 from minigrid.minigrid_env import MiniGridEnv
 
-import ltlx.envs  # noqa: F401  (registers the id)
+import ltlx.envs.registry  # noqa: F401  (registers the id)
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.minigrid import (
     REFERENCE_LAYOUT,

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-import ltlx.envs  # noqa: F401  (registers the id)
+import ltlx.envs.registry  # noqa: F401  (registers the id)
 from ltlx.envs.minigrid import TASK_FORMULA, Action
 from ltlx.envs.minigrid.solver import is_solved, read_state, solve, solve_state, successor
 
@@ -139,7 +139,7 @@ def test_solver_reports_exhausted_search() -> None:
 
 
 def test_experiment_suite_records_the_task_on_solved_layouts() -> None:
-    path = Path(__file__).parents[2] / "experiments" / "suites" / "minigrid.yaml"
+    path = Path(__file__).parents[2] / "ltlx" / "registry" / "suites" / "minigrid.yaml"
     suite = yaml.safe_load(path.read_text())["suites"]["minigrid-unlock"]
     assert suite["env"] == "minigrid"
     assert {t["formula"] for t in suite["tasks"]} == {TASK_FORMULA}

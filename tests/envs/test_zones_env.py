@@ -16,7 +16,7 @@ from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import ltlx.envs  # noqa: F401  (registers the ids)
+import ltlx.envs.registry  # noqa: F401  (registers the ids)
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.zones.layout import sample_layout
 from ltlx.envs.zones.params import variant_params

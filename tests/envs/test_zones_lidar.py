@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import ltlx.envs  # noqa: F401  (registers the ids)
+import ltlx.envs.registry  # noqa: F401  (registers the ids)
 from ltlx.envs.zones.params import variant_params
 from ltlx.envs.zones.sensors import zone_readings
 

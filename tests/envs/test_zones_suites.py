@@ -1,4 +1,4 @@
-"""ZoneEnv task suites in experiments/suites/zones.yaml: shape, distributions, regeneration, Spot syntax."""
+"""ZoneEnv task suites in ltlx/registry/suites/zones.yaml: shape, distributions, regeneration, Spot syntax."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ import yaml
 from ltlx.envs.catalog import ENVS
 
 ROOT = Path(__file__).resolve().parents[2]
-SUITES = ROOT / "experiments" / "suites" / "zones.yaml"
+SUITES = ROOT / "ltlx" / "registry" / "suites" / "zones.yaml"
 SCRIPT = ROOT / "scripts" / "make_zone_suites.py"
 RECORDED_SEED = 20261213
 PROP = r'(J|Y|"R"|"W")'
@@ -77,11 +77,49 @@ def test_deepltl_finite_has_the_six_test_formulas(suites):
     assert words == set(ENVS["zones-deepltl"].propositions)
 
 
+def test_generalization_uses_no_training_template_shape(suites):
+    gen = _generator()
+    suite = suites["generalization"]
+    assert suite["env"] == "zones" and suite["gamma"] == 0.998 and len(suite["tasks"]) == 50
+    shapes = dict(gen.GENERALIZATION_SHAPES)
+    seen = set()
+    for task in suite["tasks"]:
+        shape = task["name"].split("-", 2)[2]
+        pattern = re.escape(shapes[shape]).replace(r"\{", "{").replace(r"\}", "}")
+        m = re.fullmatch(pattern.format(a=PROP, b=PROP, c=PROP, d=PROP), task["formula"])
+        assert m, (shape, task["formula"])
+        # Each placeholder is a different proposition ({d} of seq3-avoid recurs as one avoid set).
+        assert len(set(_props(m))) == len(set(re.findall(r"{(\w)}", shapes[shape]))), task["formula"]
+        seen.add(shape)
+    assert seen == set(shapes)
+    assert len({t["layout_seed"] for t in suite["tasks"]}) == 50
+
+
+@pytest.mark.spot
+def test_no_generalization_task_is_a_training_template(suites):
+    spot = pytest.importorskip("spot")
+    from ltlx.ltl.templates import TEMPLATES
+
+    experiments = yaml.safe_load((ROOT / "ltlx" / "registry" / "zones.yaml").read_text())["experiments"]
+    trained = {t for e in experiments.values() for t in e.get("task_graph", {}).get("templates", [])}
+    assert trained
+    for task in suites["generalization"]["tasks"]:
+        formula = spot.formula(task["formula"])
+        aps = sorted(a.ap_name() for a in spot.atomic_prop_collect(formula))
+        for name in trained:
+            template = TEMPLATES[name]
+            if template.arity != len(aps):
+                continue
+            for order in itertools.permutations(aps):
+                filled = spot.formula(template.fill([f'"{p}"' for p in order]))
+                assert not spot.are_equivalent(formula, filled), (task["formula"], name, order)
+
+
 def test_loads_through_the_experiment_registry(tmp_path):
     registry = pytest.importorskip("ltlx.config.registry")
     shutil.copy(SUITES, tmp_path / "zones.yaml")
     loaded = registry.load_registry(tmp_path)
-    assert sorted(loaded.suites) == ["avoidance", "chain", "deepltl-finite"]
+    assert sorted(loaded.suites) == ["avoidance", "chain", "deepltl-finite", "generalization"]
     assert loaded.suite("avoidance").tasks[0].layout_seed == yaml.safe_load(SUITES.read_text())["suites"]["avoidance"]["tasks"][0]["layout_seed"]
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-import ltlx.envs  # noqa: F401  (registers the ids)
+import ltlx.envs.registry  # noqa: F401  (registers the ids)
 from ltlx.envs.zones.vector import ZoneVectorEnv
 
 N = 4

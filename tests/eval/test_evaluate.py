@@ -17,7 +17,7 @@ from ltlx.ltl.formula import ap, op, to_spot
 from ltlx.ltl.progression import PrefixOracle, progress
 from ltlx.taskgraph.compile import compile_formula
 
-SUITES = Path(__file__).resolve().parents[2] / "experiments" / "suites"
+SUITES = Path(__file__).resolve().parents[2] / "ltlx" / "registry" / "suites"
 SUITE = load_registry(SUITES).suite("toy")  # the suites alone: independent of experiment entries
 a, b, c = ap("a"), ap("b"), ap("c")
 # The toy suite's formulas as trees, for the independent judge (formula progression, no automaton).

@@ -25,8 +25,8 @@ def test_scripted_methods_are_task_policies() -> None:
     assert rnd.act(__import__("numpy").zeros((4, 76)), __import__("numpy").zeros((4, 4), bool)).shape == (4, 2)
     oracle = scripted_policy("oracle", "toy")
     assert isinstance(oracle, OraclePolicy) and isinstance(oracle, TaskPolicy) and oracle.method == "oracle"
-    with pytest.raises(PolicyLoadError, match="toy grid only"):
-        scripted_policy("oracle", "zones")
+    with pytest.raises(PolicyLoadError, match="toy grid and ZoneEnv"):
+        scripted_policy("oracle", "minigrid")
     with pytest.raises(PolicyLoadError, match="unknown scripted method 'nope'"):
         scripted_policy("nope", "toy")
 

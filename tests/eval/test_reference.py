@@ -10,7 +10,19 @@ import pytest
 from ltlx.config.registry import load_registry
 from ltlx.eval.reference import PUBLISHED_COLUMNS, load_published, published_for_suite
 
-SPEC = Path(__file__).resolve().parents[3] / "shared" / "spec" / "baselines.md"
+# DeepLTL's published ZoneEnv (PointLtl2-v0) finite-horizon table (deep-ltl@3157200,
+# results/PointLtl2-v0.csv), as mean ± std over seeds: success rate and mean steps of successes.
+PUBLISHED_TABLE = r"""
+| `F (green & (!blue U yellow)) & F magenta` | 0.922 ± 0.055 | 303.383 ± 19.431 | 0.852 ± 0.026 | 452.186 ± 15.588 | 0.595 ± 0.198 | 424.067 ± 14.948 |
+| `(F blue) & (!blue U (green & F yellow))` | 0.912 ± 0.026 | 299.954 ± 9.472 | 0.847 ± 0.052 | 451.177 ± 4.914 | 0.142 ± 0.180 | 416.778 ± 66.381 |
+| `F (blue \| green) & F yellow & F magenta` | 0.962 ± 0.039 | 259.748 ± 8.074 | 0.892 ± 0.039 | 449.697 ± 16.817 | 0.667 ± 0.259 | 414.485 ± 68.521 |
+| `!(magenta \| yellow) U (blue & F green)` | 0.901 ± 0.026 | 203.357 ± 14.970 | 0.872 ± 0.024 | 303.127 ± 5.834 | 0.690 ± 0.223 | 331.547 ± 41.405 |
+| `!green U ((blue \| magenta) & (!green U yellow))` | 0.912 ± 0.020 | 187.131 ± 10.613 | 0.851 ± 0.023 | 290.726 ± 17.393 | 0.660 ± 0.194 | 293.218 ± 63.942 |
+| `((green \| blue) => (!yellow U magenta)) U yellow` | 0.978 ± 0.007 | 106.209 ± 7.882 | 0.894 ± 0.012 | 137.417 ± 8.300 | 0.930 ± 0.070 | 123.889 ± 7.299 |
+| `RA` | 0.932 ± 0.024 | 261.967 ± 11.793 | — | — | — | — |
+| `fixedparity` | 0.960 ± 0.033 | 211.066 ± 12.159 | — | — | — | — |
+| `(green => F (yellow & (F (magenta & (F blue))))) U ((blue & F magenta) & (!yellow U green))` | 0.943 ± 0.019 | 322.380 ± 24.014 | — | — | — | — |
+"""
 
 
 def test_published_csv_schema_and_suite_tasks() -> None:
@@ -18,7 +30,7 @@ def test_published_csv_schema_and_suite_tasks() -> None:
     assert tuple(df.columns) == PUBLISHED_COLUMNS and len(df) == 42
     assert set(df["method"]) == {"DeepLTL", "GCRL-LTL", "LTL2Action"} and set(df["env"]) == {"zones-deepltl"}
     assert df["source"].str.contains("deep-ltl@3157200").all()
-    suite = load_registry(Path(__file__).resolve().parents[2] / "experiments" / "suites").suite("deepltl-finite")
+    suite = load_registry(Path(__file__).resolve().parents[2] / "ltlx" / "registry" / "suites").suite("deepltl-finite")
     named = {t for t in df["suite_task"] if t}
     assert named == {t.name for t in suite.tasks}
     summary = published_for_suite(df, [t.name for t in suite.tasks]).set_index("method")
@@ -27,11 +39,8 @@ def test_published_csv_schema_and_suite_tasks() -> None:
     assert published_for_suite(df, ["avoid-000"]).empty
 
 
-@pytest.mark.skipif(not SPEC.is_file(), reason="the shared spec is not beside this checkout")
-def test_published_numbers_equal_the_spec_table() -> None:
-    text = SPEC.read_text()
-    section = text[text.index("**ZoneEnv (PointLtl2-v0), finite-horizon**") :]
-    section = section[: section.index("**LetterWorld")]
+def test_published_numbers_equal_the_published_table() -> None:
+    section = PUBLISHED_TABLE
     df = load_published()
     methods = ["DeepLTL", "GCRL-LTL", "LTL2Action"]
     checked = 0

@@ -124,5 +124,5 @@ def test_parquet_only_where_an_engine_is_installed(tmp_path: Path) -> None:
     written = write_parquet(df, tmp_path / "eval.parquet")
     if not parquet_available():
         assert written is None and not (tmp_path / "eval.parquet").exists()
-        pytest.skip("no Parquet engine (pyarrow / fastparquet) installed: the CSV is the format")
+        return
     assert written is not None and len(pd.read_parquet(written)) == 1

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from ltlx.agents.dqn import DQNConfig, make_dqn
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.dqn import make_dqn
 from ltlx.explorer.agent_values import FrozenFeatures
 
 

@@ -33,11 +33,11 @@ RUNS: dict[str, list[str]] = {
         "--set", "eval_episodes=8",
     ],
     "toy-gcrl": [
-        "toy-gcrl", "--seed", "3", "--steps", "3000", "--set", "gcrl.checkpoint_every=1500", "--set", "eval_every=1500",
+        "toy-gcrl", "--seed", "3", "--steps", "3000", "--set", "checkpoint_every=1500", "--set", "eval_every=1500",
         "--set", "eval_episodes=8", "--set", "gcrl.eval_episodes=8",
     ],
     "toy-ltl2action": [
-        "toy-ltl2action", "--seed", "3", "--steps", "5120", "--set", "ltl2action.checkpoint_every=4",
+        "toy-ltl2action", "--seed", "3", "--steps", "5120", "--set", "checkpoint_every=2048",
         "--set", "eval_every=2560", "--set", "eval_episodes=8",
     ],
     "zones": [
@@ -55,7 +55,7 @@ IGNORED_PREFIXES = ("time/",)
 
 def train(name: str, results: Path) -> Path:
     """Run `ltlx train` for golden run `name` into `results`; return its run folder."""
-    env = {**os.environ, "PYTHONHASHSEED": "0", "MPLBACKEND": "Agg", "LTLX_EXPERIMENTS": str(ROOT / "experiments")}
+    env = {**os.environ, "PYTHONHASHSEED": "0", "MPLBACKEND": "Agg"}
     cmd = [sys.executable, "-m", "ltlx.cli.app", "train", *RUNS[name], "--results", str(results), "--quiet"]
     out = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=ROOT)
     if out.returncode != 0:

@@ -17,9 +17,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
-import ltlx.envs  # noqa: F401  (registers the toy ids)
-from ltlx.agents import DQNConfig, SACConfig, SingleEdgeGoalSampler, make_dqn, make_sac
-from ltlx.buffers import ReplayConfig, SegmentReplayBuffer
+import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
+from ltlx.agents.config import DQNConfig, SACConfig
+from ltlx.agents.dqn import make_dqn
+from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
+from ltlx.agents.sac import make_sac
+from ltlx.buffers.config import ReplayConfig
+from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.lowlevel import LowLevelConfig, ProgressFn, RunResult, train_lowlevel
 from ltlx.train.seeding import seed_everything

@@ -26,8 +26,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-VALUE_THRESHOLD = 0.85
-"""GCRL-LTL's `value_threshold`."""
+from ltlx.baselines.gcrl.config import VALUE_THRESHOLD
 
 
 def threat(goal_value: float, avoid_values: Mapping[str, float], threshold: float = VALUE_THRESHOLD) -> str | None:

@@ -1,4 +1,4 @@
-"""GCRL-LTL's configuration, its test-time policy (`TaskPolicy`) and the loader for trained runs.
+"""GCRL-LTL's test-time policy (`TaskPolicy`) and the loader for trained runs (settings: `config.py`).
 
 Training (ltlx/train/gcrl.py) learns one goal-conditioned policy for reaching each proposition,
 without LTL: goals are reach(p) only (GoalSpace.REACH, a one-hot goal vector), reward 1 on
@@ -25,60 +25,25 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 
-from ltlx.agents.sac import SACAgent, SACConfig, make_sac
-from ltlx.baselines.gcrl.avoidance import VALUE_THRESHOLD, blend, candidate_actions, threat
-from ltlx.baselines.labels import label_set
+from ltlx.agents.config import SACConfig
+from ltlx.agents.protocol import Learner
+from ltlx.agents.sac import make_sac
+from ltlx.baselines.gcrl.avoidance import blend, candidate_actions, threat
+from ltlx.baselines.gcrl.config import GCRLConfig
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 from ltlx.taskgraph.model import TaskEdge
 
 CHECKPOINT_NAME = "checkpoint.pt"
 META_NAME = "gcrl.json"
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class GCRLConfig:
-    sac: SACConfig = field(default_factory=lambda: SACConfig(gamma=0.998))
-    """The goal-conditioned learner (ltlx's shared SAC); γ = 0.998 as GCRL-LTL's PPO, so V's scale matches the threshold."""
-    value_threshold: float = VALUE_THRESHOLD
-    """Avoidance: steer away when V(s, z) exceeds this and V(s, g)."""
-    blend_weights: tuple[float, float] = (1.0, 1.0)
-    """Weights of the safe and the masked goal action under danger (GCRL-LTL: [1, 1])."""
-    min_value: float = 1e-3
-    """V is clamped to [min_value, 1] before the edge cost −log V."""
-    edge_step_budget: int = 1000
-    """Steps on one plan edge before the pursuit gives it up and replans (GCRL-LTL never does: one episode)."""
-    batch_size: int = 256
-    learning_starts: int = 1_000
-    updates_per_step: float = 1.0
-    goal_timeout: int | None = None
-    """Training goals end after this many steps (None: only on success or the env's end)."""
-    relabel_ratio: float = 0.0
-    """Hindsight relabelling fraction; 0 = none, as in GCRL-LTL's ZoneEnv training."""
-    action_noise_beta: float | None = None
-    """Colored exploration noise for the shared SAC (see `ltlx.agents.exploration_noise`); None: white."""
-    n_step: int = 1
-    """n-step returns of the shared SAC (`ReplayConfig.n_step`)."""
-    replay_capacity: int = 1_000_000
-    checkpoint_every: int = 50_000
-    """Env steps per chunk (seeded reset at the start, checkpoint at the end)."""
-    eval_episodes: int = 100
-    """Fixed (layout, reach goal) pairs of the low-level evaluation during training."""
-    num_threads: int = 2
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.min_value < 1.0:
-            raise ValueError(f"min_value must be in (0, 1), got {self.min_value}")
-        if self.edge_step_budget < 1 or self.checkpoint_every < 1 or self.batch_size < 1:
-            raise ValueError("edge_step_budget, checkpoint_every and batch_size must be >= 1")
 
 
 def reach_layout(propositions: Sequence[str]) -> GoalLayout:
@@ -107,33 +72,24 @@ def avoid_set(goal: Goal) -> tuple[str, ...]:
 class ValueCritic:
     """V(s, p) and Q(s, c_k, p) over candidate actions, from a goal-conditioned SAC agent."""
 
-    def __init__(self, agent: SACAgent, layout: GoalLayout, action_dim: int) -> None:
+    def __init__(self, agent: Learner, layout: GoalLayout, action_dim: int) -> None:
         self.agent, self.layout = agent, layout
         self.candidates = candidate_actions(action_dim)
         self._one_hot = {p: layout.encode(Goal.of(reach={p: True})) for p in layout.propositions}
 
-    @torch.no_grad()
     def values(self, obs: np.ndarray, props: Sequence[str]) -> np.ndarray:
         """V(obs_k, props_k) for paired rows (K,)."""
-        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.agent.device)
-        g = torch.as_tensor(np.stack([self._one_hot[p] for p in props]), device=self.agent.device)
-        a, _ = self.agent.actor(o, g, deterministic=True)
-        return torch.minimum(*self.agent.critic(o, g, a)).cpu().numpy()
+        return self.agent.value(np.asarray(obs, dtype=np.float32), np.stack([self._one_hot[p] for p in props]))
 
-    @torch.no_grad()
     def candidate_q(self, obs_row: np.ndarray, prop: str) -> np.ndarray:
         """Q(s, c_k, p) for every candidate action c_k (K,)."""
         k = len(self.candidates)
-        o = torch.as_tensor(np.repeat(np.asarray(obs_row, dtype=np.float32)[None], k, 0), device=self.agent.device)
-        g = torch.as_tensor(np.repeat(self._one_hot[prop][None], k, 0), device=self.agent.device)
-        c = torch.as_tensor(self.candidates, device=self.agent.device)
-        return torch.minimum(*self.agent.critic(o, g, c)).cpu().numpy()
+        obs = np.repeat(np.asarray(obs_row, dtype=np.float32)[None], k, 0)
+        return self.agent.action_value(obs, np.repeat(self._one_hot[prop][None], k, 0), self.candidates)
 
-    @torch.no_grad()
     def greedy(self, obs: np.ndarray, props: Sequence[str]) -> np.ndarray:
-        o = torch.as_tensor(np.asarray(obs), dtype=torch.float32, device=self.agent.device)
-        g = torch.as_tensor(np.stack([self._one_hot[p] for p in props]), device=self.agent.device)
-        return self.agent.actor(o, g, deterministic=True)[0].cpu().numpy()
+        """π's mean action for goal reach(props_k) at obs_k."""
+        return self.agent.act(np.asarray(obs, dtype=np.float32), np.stack([self._one_hot[p] for p in props]), explore=False, step=0)
 
 
 class GCRLTaskPolicy:
@@ -144,6 +100,7 @@ class GCRLTaskPolicy:
     def __init__(self, critic: ValueCritic, config: GCRLConfig, *, action_low: np.ndarray, action_high: np.ndarray, env_step: int, seed: int, run: str) -> None:
         self.critic, self.config = critic, config
         self.propositions = critic.layout.propositions
+        self.labels = LabelCodec(self.propositions)
         self.low, self.high = np.asarray(action_low, np.float32), np.asarray(action_high, np.float32)
         self.env_step, self.seed, self.run = env_step, seed, run
         self.pursuits: dict[int, Pursuit] = {}
@@ -167,7 +124,7 @@ class GCRLTaskPolicy:
         v = self.critic.values(np.repeat(row, len(self.propositions), 0), self.propositions)
         self.value_maps[i] = {p: float(x) for p, x in zip(self.propositions, v, strict=True)}
         self.pursuits[i] = Pursuit(compiled, edge_step_budget=self.config.edge_step_budget)
-        self.steps[i] = self.pursuits[i].reset(label_set(label_i, self.propositions), self._weigh(i))
+        self.steps[i] = self.pursuits[i].reset(self.labels.read(label_i), self._weigh(i))
         self._fresh.add(i)
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
@@ -181,7 +138,7 @@ class GCRLTaskPolicy:
             if i in self._fresh:
                 self._fresh.discard(i)
             elif not self.steps[i].done:
-                self.steps[i] = self.pursuits[i].step(label_set(labels[i], self.propositions), self._weigh(i))
+                self.steps[i] = self.pursuits[i].step(self.labels.read(labels[i]), self._weigh(i))
             if not self.steps[i].done and self.steps[i].goal is not None and pursued_proposition(self.steps[i].goal) is not None:
                 active.append(i)
         if not active:
@@ -204,9 +161,11 @@ class GCRLTaskPolicy:
         return actions
 
 
-def write_metadata(run_dir: Path, *, obs_dim: int, action_low: np.ndarray, action_high: np.ndarray, propositions: Sequence[str], config: GCRLConfig, seed: int) -> dict[str, Any]:
+def write_metadata(
+    run_dir: Path, *, obs_dim: int, action_low: np.ndarray, action_high: np.ndarray, propositions: Sequence[str],
+    config: GCRLConfig, sac: SACConfig, seed: int,
+) -> dict[str, Any]:
     """What `load_task_policy` needs besides the checkpoint's weights (JSON)."""
-    sac = config.sac
     return {
         "obs_dim": obs_dim,
         "action_low": [float(x) for x in action_low],
@@ -229,7 +188,7 @@ def load_task_policy(run_dir: str | Path, device: str | torch.device = "cpu") ->
     sac_fields["hidden"] = tuple(sac_fields["hidden"])
     sac = SACConfig(**sac_fields)
     config = GCRLConfig(
-        sac=sac, value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
+        value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
         min_value=meta["min_value"], edge_step_budget=meta["edge_step_budget"],
     )  # fmt: skip
     layout = reach_layout(meta["propositions"])

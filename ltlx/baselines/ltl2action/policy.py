@@ -1,4 +1,4 @@
-"""LTL2Action's configuration, its evaluation policy (`TaskPolicy`) and the loader for trained runs.
+"""LTL2Action's evaluation policy (`TaskPolicy`) and the loader for trained runs (settings: `config.py`).
 
 At test time the policy conditions on the progressed formula exactly as in training: `reset`
 rewrites the compiled formula into LTL2Action's grammar and progresses it by the first state's
@@ -10,41 +10,21 @@ policy (deterministic, as LTL2Action's evaluator does).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
 
-from ltlx.baselines.labels import label_set
-from ltlx.baselines.ltl2action.ppo import LTL2ActionAgent, PPOConfig
+from ltlx.baselines.ltl2action.config import PPOConfig
+from ltlx.baselines.ltl2action.ppo import LTL2ActionAgent
 from ltlx.ltl.formula import Formula
+from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.ltl2action_progression import progress, to_ltl2action
 from ltlx.ltl.spot_backend import parse_tree
 from ltlx.taskgraph.compile import CompiledFormula
 
 CHECKPOINT_NAME = "checkpoint.pt"
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class LTL2ActionConfig:
-    sampler: str = "Until_1_2_1_1"
-    """Training task distribution, LTL2Action's sampler id (`Until_a_b_c_d`; spec zoneenv.md §6.1)."""
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-    """PPO hyperparameters; defaults are LTL2Action's ZoneEnv run."""
-    checkpoint_every: int = 5
-    """PPO updates per chunk: each chunk starts with a seeded reset of every env and ends with a checkpoint."""
-    max_task_resamples: int = 100
-    """Formulas decided by the first state's label (e.g. starting in an avoided zone) are redrawn up to this often."""
-    num_threads: int = 2
-    """torch.set_num_threads (the dev machines have 2 shared cores)."""
-
-    def __post_init__(self) -> None:
-        if self.checkpoint_every < 1 or self.num_threads < 1 or self.max_task_resamples < 0:
-            raise ValueError("checkpoint_every and num_threads must be >= 1, max_task_resamples >= 0")
-        if not self.sampler.startswith("Until_"):
-            raise ValueError(f"sampler: only LTL2Action's Until_a_b_c_d samplers are implemented, got {self.sampler!r}")
 
 
 def formula_of(compiled: CompiledFormula) -> Formula:
@@ -60,6 +40,7 @@ class LTL2ActionTaskPolicy:
     def __init__(self, agent: LTL2ActionAgent, propositions: Sequence[str], *, env_step: int, seed: int, run: str) -> None:
         self.agent = agent
         self.propositions = tuple(propositions)
+        self.labels = LabelCodec(self.propositions)
         self.env_step, self.seed, self.run = env_step, seed, run
         self.formulas: dict[int, Formula] = {}
         self._fresh: set[int] = set()
@@ -67,7 +48,7 @@ class LTL2ActionTaskPolicy:
         """Take the mode of the policy (True, as in evaluation) or sample from it."""
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: Any, label_i: Any) -> None:
-        self.formulas[i] = progress(formula_of(compiled), label_set(label_i, self.propositions))
+        self.formulas[i] = progress(formula_of(compiled), self.labels.read(label_i))
         self._fresh.add(i)
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
@@ -77,7 +58,7 @@ class LTL2ActionTaskPolicy:
             if i in self._fresh:
                 self._fresh.discard(i)
             elif i in self.formulas:
-                self.formulas[i] = progress(self.formulas[i], label_set(labels[i], self.propositions))
+                self.formulas[i] = progress(self.formulas[i], self.labels.read(labels[i]))
         missing = [i for i in range(len(obs)) if i not in self.formulas]
         if missing:
             raise RuntimeError(f"act() before reset() for sub-envs {missing}")

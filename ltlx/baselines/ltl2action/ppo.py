@@ -17,44 +17,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from ltlx.baselines.ltl2action.config import PPOConfig
 from ltlx.baselines.ltl2action.graph import FormulaGraph, Vocabulary, batch_graphs, build_graph
 from ltlx.baselines.ltl2action.model import ActorCritic
 from ltlx.ltl.formula import Formula
-
-
-@dataclass(frozen=True, kw_only=True, slots=True)
-class PPOConfig:
-    """Defaults: LTL2Action's ZoneEnv command (`--frames-per-proc 4096 --batch-size 2048 --lr 0.0003
-    --discount 0.998 --entropy-coef 0.003 --epochs 10`) and torch-ac's defaults for the rest."""
-
-    num_envs: int = 16
-    """Parallel environments (`--procs`)."""
-    frames_per_proc: int = 4096
-    """Steps per environment per rollout: a rollout holds num_envs × frames_per_proc transitions."""
-    epochs: int = 10
-    batch_size: int = 2048
-    """Minibatch size (transitions)."""
-    gamma: float = 0.998
-    lr: float = 3e-4
-    gae_lambda: float = 0.95
-    entropy_coef: float = 0.003
-    value_loss_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    clip_eps: float = 0.2
-    adam_eps: float = 1e-8
-
-    def __post_init__(self) -> None:
-        for name in ("num_envs", "frames_per_proc", "epochs", "batch_size"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if not 0.0 < self.gamma <= 1.0 or not 0.0 <= self.gae_lambda <= 1.0:
-            raise ValueError(f"need 0 < gamma <= 1 and 0 <= gae_lambda <= 1, got {self.gamma}, {self.gae_lambda}")
-        if self.clip_eps <= 0 or self.lr <= 0:
-            raise ValueError("clip_eps and lr must be positive")
-
-    @property
-    def rollout_size(self) -> int:
-        return self.num_envs * self.frames_per_proc
 
 
 # ---- algorithm: pure functions -----------------------------------------------------------------------

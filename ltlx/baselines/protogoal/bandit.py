@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlx.explorer.explorer import Explorer, Task, label_names
+from ltlx.explorer.explorer import Explorer, Task
 from ltlx.explorer.goal_stats import GoalTracker
 from ltlx.explorer.hypotheses import draw_goals, sampling_probabilities
 from ltlx.explorer.pursuit import Event, PursuitStep
@@ -139,7 +139,7 @@ class ProtoGoalBandit:
     """The injected high level (`Explorer(high_level=...)`): one desirability-sampled goal per task."""
 
     def start_task(self, explorer: Explorer, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task:
-        names = label_names(label, explorer.layout.propositions)
+        names = explorer.labels.names(label)
         cands = candidate_goals(explorer, names)
         if cands:
             goal, fallback = explorer.tracker.goals[draw_goal(explorer.tracker, cands, rng)], False
@@ -147,9 +147,7 @@ class ProtoGoalBandit:
             goal, fallback = fallback_goal(names, explorer.layout.propositions, explorer.layout.space, rng), True
         policy_goal = explorer.policy_goal(goal, names)
         assert policy_goal is not None
-        target = GoalTarget(id=explorer.next_id, goal=goal, step=step, fallback=fallback)
-        explorer.next_id += 1
-        explorer.sampled += 1
+        target = GoalTarget(id=explorer.new_hypothesis_id(), goal=goal, step=step, fallback=fallback)
         pursuit = GoalPursuit(policy_goal, step_budget=explorer.config.edge_step_budget)
         task = Task(hypothesis=target, pursuit=pursuit, last=pursuit.reset(names), started=step, obs=obs, label=names)  # type: ignore[arg-type]
         task.policy_goal = policy_goal

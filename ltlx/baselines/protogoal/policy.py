@@ -19,13 +19,19 @@ with this rule, per sub-env:
 4. With no non-violation out-edge left the task ends (no_plan); the policy keeps acting with the
    last goal, and eval decides when the episode stops.
 
+Rules 1–4 are a `Pursuit` (the LTL explorer's controller) with `greedy_edge_planner` as its
+planner and exclusions that last one node visit (`exclusions="node"`).
+
 `load_task_policy(run_dir, device)` reads the run's `policy.pt` (the same file format as the
 LTL explorer's: agent, goal layout, explorer statistics and settings).
 """
 
 from __future__ import annotations
 
+import math
 import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,11 +39,13 @@ import numpy as np
 import torch
 
 from ltlx.explorer.agent_values import goal_values
-from ltlx.explorer.explorer import Explorer, as_label
+from ltlx.explorer.explorer import Explorer
 from ltlx.explorer.policy import POLICY_NAME, load_explorer
-from ltlx.explorer.pursuit import Event, PursuitStep
+from ltlx.explorer.pursuit import Event, Planner, Pursuit, PursuitStep
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
+from ltlx.taskgraph.model import TaskEdge, TaskGraph
+from ltlx.taskgraph.plan import EdgeWeight, Plan, PlanStep
 
 Choice = tuple[int, int, Goal]
 """(src, dst, edge goal) of the task graph."""
@@ -48,6 +56,40 @@ def greedy_choice(choices: list[Choice], values: np.ndarray) -> Choice | None:
     if not choices:
         return None
     return choices[int(np.argmax(np.asarray(values, dtype=np.float64)))]
+
+
+def greedy_edge_planner(values: Callable[[list[Goal]], np.ndarray]) -> Planner:
+    """Rule 2 as a `Pursuit` planner: a one-edge plan along the best-valued (edge, goal) out of
+    the node. `values(goals)` scores goals at the sub-env's current state; an infinite weight
+    marks an excluded (timed-out) choice."""
+
+    def plan(graph: TaskGraph, node: int, weight: EdgeWeight) -> Plan | None:
+        options: list[tuple[TaskEdge, Goal]] = [
+            (e, g) for e in graph.out_edges(node) if not e.violation and e.dst != node
+            for g in e.goals if weight(e, g) != math.inf
+        ]  # fmt: skip
+        if not options:
+            return None
+        choice = greedy_choice([(e.src, e.dst, g) for e, g in options], values([g for _, g in options]))
+        assert choice is not None
+        src, dst, goal = choice
+        return Plan(nodes=(src, dst), steps=(PlanStep(src, dst, goal, weight(graph.edge(src, dst), goal)),))
+
+    return plan
+
+
+@dataclass
+class SubEnvPursuit:
+    """One sub-env's episode: its pursuit, the state it is in, and the goal vector the policy acts on."""
+
+    pursuit: Pursuit
+    obs: np.ndarray
+    label: frozenset[str]
+    goal_vec: np.ndarray
+    """Kept across episodes: a task that ends at once keeps acting with the previous goal."""
+    last: PursuitStep = field(init=False)
+    fresh: bool = True
+    """reset() has read the current state already; the next act() must not advance on it."""
 
 
 class ProtoGoalTaskPolicy:
@@ -63,18 +105,12 @@ class ProtoGoalTaskPolicy:
         self.agent = explorer.agent
         self.layout = explorer.layout
         self.edge_step_budget = edge_step_budget or explorer.config.edge_step_budget
-        self.compiled: dict[int, CompiledFormula] = {}
-        self.node: dict[int, int] = {}
-        self.choice: dict[int, Choice | None] = {}
-        self.steps_on_edge: dict[int, int] = {}
-        self.excluded: dict[int, set[Choice]] = {}
-        self.retried: dict[int, bool] = {}
-        self.last: dict[int, PursuitStep] = {}
-        self.goal_vec: dict[int, np.ndarray] = {}
-        self.fresh: dict[int, bool] = {}
+        self.envs: dict[int, SubEnvPursuit] = {}
 
-    def _names(self, label: Any) -> frozenset[str]:
-        return as_label(label, self.layout.propositions)
+    @property
+    def last(self) -> Mapping[int, PursuitStep]:
+        """Each started sub-env's latest pursuit step."""
+        return {i: env.last for i, env in self.envs.items()}
 
     def values(self, obs: np.ndarray, goals: list[Goal], label: frozenset[str]) -> np.ndarray:
         """V(s, g) of the low-level critic for each goal, strengthened at `label` as in training."""
@@ -82,82 +118,43 @@ class ProtoGoalTaskPolicy:
         vecs = self.layout.encode_many(g for g in pursued if g is not None)
         return goal_values(self.agent, np.repeat(np.asarray(obs)[None], len(goals), axis=0), vecs)
 
-    def choices(self, i: int) -> list[Choice]:
-        graph = self.compiled[i].task_graph
-        n = self.node[i]
-        return [
-            (e.src, e.dst, g) for e in graph.out_edges(n) if not e.violation and e.dst != n
-            for g in e.goals if (e.src, e.dst, g) not in self.excluded[i]
-        ]  # fmt: skip
-
-    def _pick(self, i: int, obs: np.ndarray, label: frozenset[str], event: Event) -> None:
-        options = self.choices(i)
-        if not options and self.excluded[i] and not self.retried[i]:
-            self.excluded[i].clear()
-            self.retried[i] = True
-            options = self.choices(i)
-        self.steps_on_edge[i] = 0
-        choice = greedy_choice(options, self.values(obs, [g for _, _, g in options], label)) if options else None
-        self.choice[i] = choice
-        if choice is None:
-            self.last[i] = PursuitStep(Event.NO_PLAN, self.node[i], None, None)
-            return
-        self.last[i] = PursuitStep(event, self.node[i], choice[2], (choice[0], choice[1]))
-        goal = self.explorer.policy_goal(choice[2], label)
-        assert goal is not None
-        self.goal_vec[i] = self.layout.encode(goal)
-
-    def _ended(self, i: int) -> bool:
-        graph = self.compiled[i].task_graph
-        if self.node[i] in graph.goal_nodes:
-            self.last[i] = PursuitStep(Event.ACCEPTED, self.node[i], None, None)
-        elif self.node[i] in graph.rejecting:
-            self.last[i] = PursuitStep(Event.VIOLATED, self.node[i], None, None)
-        else:
-            return False
-        return True
-
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
-        label = self._names(label_i)
-        a = compiled.automaton
-        self.compiled[i], self.node[i] = compiled, a.step(a.initial, label)
-        self.excluded[i], self.retried[i], self.fresh[i] = set(), False, True
-        self.goal_vec.setdefault(i, np.zeros(self.layout.dim, dtype=np.float32))
-        if not self._ended(i):
-            self._pick(i, np.asarray(obs_i), label, Event.STARTED)
+        previous = self.envs.get(i)
+        goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
+        label = self.explorer.labels.read(label_i)
+        # The planner scores goals at the state `env` is in when it (re)plans; `env` is bound below.
+        planner = greedy_edge_planner(lambda goals: self.values(env.obs, goals, env.label))
+        pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget, planner=planner, exclusions="node")
+        env = SubEnvPursuit(pursuit=pursuit, obs=np.asarray(obs_i), label=label, goal_vec=goal_vec)
+        self.envs[i] = env
+        self._record(env, pursuit.reset(label))
 
-    def _advance(self, i: int, obs: np.ndarray, label: frozenset[str]) -> None:
-        previous = self.node[i]
-        self.node[i] = self.compiled[i].automaton.step(previous, label)
-        if self._ended(i):
-            return
-        if self.node[i] != previous:
-            planned = self.choice[i]
-            event = Event.EDGE_DONE if planned is not None and planned[1] == self.node[i] else Event.OFF_PLAN
-            self.excluded[i], self.retried[i] = set(), False
-            self._pick(i, obs, label, event)
-            return
-        self.steps_on_edge[i] += 1
-        if self.steps_on_edge[i] >= self.edge_step_budget and self.choice[i] is not None:
-            self.excluded[i].add(self.choice[i])  # type: ignore[arg-type]
-            self._pick(i, obs, label, Event.TIMEOUT)
-        else:
-            self.last[i] = PursuitStep(Event.CONTINUE, self.node[i], self.last[i].goal, self.last[i].edge)
+    def _record(self, env: SubEnvPursuit, step: PursuitStep) -> None:
+        """Keep `step`; a fresh pick (anything but CONTINUE with a goal) sets the goal vector,
+        strengthened at the state where it was picked."""
+        env.last = step
+        if step.goal is not None and step.event is not Event.CONTINUE:
+            goal = self.explorer.policy_goal(step.goal, env.label)
+            assert goal is not None
+            env.goal_vec = self.layout.encode(goal)
 
     def current_goal(self, i: int) -> Goal | None:
-        return self.last[i].goal if i in self.last else None
+        return self.envs[i].last.goal if i in self.envs else None
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
         """Greedy low-level actions for every sub-env's current edge goal."""
         n = len(obs)
         for i in range(n):
-            if i not in self.compiled:
+            env = self.envs.get(i)
+            if env is None:
                 continue
-            if self.fresh[i]:  # the reset state was already read in reset()
-                self.fresh[i] = False
-            elif not self.last[i].done:
-                self._advance(i, np.asarray(obs[i]), self._names(labels[i]))
-        goals = np.stack([self.goal_vec.get(i, np.zeros(self.layout.dim, dtype=np.float32)) for i in range(n)])
+            if env.fresh:
+                env.fresh = False
+            elif not env.last.done:
+                env.obs, env.label = np.asarray(obs[i]), self.explorer.labels.read(labels[i])
+                self._record(env, env.pursuit.step(env.label))
+        zeros = np.zeros(self.layout.dim, dtype=np.float32)
+        goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
         return self.agent.act(obs, goals, explore=False, step=0)
 
 

@@ -1,6 +1,6 @@
 # ZoneEnv baselines run in ltlx's engine (issue 8; README "Baselines: LTL2Action and GCRL-LTL").
 # Same env, seed, budget, evaluation suite and CSV schema as `zones`, so `ltlx plot` overlays them.
-# Hyperparameters are the defaults of LTL2ActionConfig / GCRLConfig (ltlx/baselines/*/policy.py).
+# The learner of gcrl-ltl is the shared `agent:` section; LTL2Action's PPO is its own `ltl2action:` section.
 experiments:
   zones-ltl2action:
     description: "LTL2Action (R-GCN over the progressed formula, PPO), trained on Until_1_2_1_1; avoidance suite."
@@ -18,15 +18,16 @@ experiments:
     total_steps: 1000000
     eval_suite: avoidance
     eval_every: 50000
-    gcrl:
+    agent:
       # ltlx's ZoneEnv SAC recipe (as `zones`: noise, n-step, alpha, batch, updates per step), so both
       # methods get the same low-level learner and update budget; no HER (GCRL-LTL's training has none).
       sac: {gamma: 0.998, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
+      replay: {capacity: 1000000, relabel_ratio: 0.0, n_step: 10}
       action_noise_beta: 1.0
-      n_step: 10
       batch_size: 256
       learning_starts: 5000
       updates_per_step: 0.25
+    gcrl:
       # the reach-primitive check in metrics.csv (up to 1000 steps an episode); the LTL-suite curve
       # in RUN/eval/ is the comparison
       eval_episodes: 20
@@ -39,9 +40,9 @@ experiments:
     total_steps: 60000
     eval_suite: toy
     eval_every: 20000
+    checkpoint_every: 5120
     ltl2action:
       sampler: Until_1_1_1_1
-      checkpoint_every: 10
       num_threads: 1
       ppo: {frames_per_proc: 64, epochs: 4, batch_size: 256, gamma: 0.94, lr: 0.003, entropy_coef: 0.01}
   toy-gcrl:
@@ -52,13 +53,14 @@ experiments:
     total_steps: 8000
     eval_suite: toy-continuous
     eval_every: 4000
-    gcrl:
+    checkpoint_every: 100000
+    agent:
       sac: {gamma: 0.9, actor_lr: 0.001, critic_lr: 0.001, hidden: [64, 64]}
+      replay: {relabel_ratio: 0.8}
       batch_size: 128
       learning_starts: 500
       updates_per_step: 0.5
-      checkpoint_every: 100000
-      eval_episodes: 50
       num_threads: 1
+    gcrl:
+      eval_episodes: 50
       edge_step_budget: 50
-      relabel_ratio: 0.8

@@ -99,3 +99,59 @@ suites:
     - {name: deepltl-finite-4, formula: '!(magenta | yellow) U (blue & F green)', layout_seed: 1618029000}
     - {name: deepltl-finite-5, formula: '!green U ((blue | magenta) & (!green U yellow))', layout_seed: 956183761}
     - {name: deepltl-finite-6, formula: ((green | blue) -> (!yellow U magenta)) U yellow, layout_seed: 967690954}
+  generalization:
+    description: 'Co-safe shapes outside the training templates: 3/4-goal sequences, conjunctions in any order, disjunctions, two avoid sets at once; 50 fixed pairs.'
+    env: zones
+    gamma: 0.998
+    generator: python3 scripts/make_zone_suites.py --seed 20261213
+    tasks:
+    - {name: gen-000-seq3-avoid, formula: '!Y U ("W" & (!Y U (J & (!Y U "R"))))', layout_seed: 1612719348}
+    - {name: gen-001-seq4, formula: F(J & F(Y & F("R" & F "W"))), layout_seed: 307128182}
+    - {name: gen-002-conj3, formula: F J & F "W" & F "R", layout_seed: 551115495}
+    - {name: gen-003-conj4, formula: F J & F Y & F "R" & F "W", layout_seed: 829212424}
+    - {name: gen-004-disj-reach, formula: F("R" | Y) & F J, layout_seed: 646782499}
+    - {name: gen-005-disj-until, formula: (!J U Y) | (!"W" U "R"), layout_seed: 1530263774}
+    - {name: gen-006-avoid2, formula: (!J & !"R") U Y, layout_seed: 1196798634}
+    - {name: gen-007-avoid2-then, formula: (!Y & !"R") U ("W" & F J), layout_seed: 724874471}
+    - {name: gen-008-seq3-avoid, formula: '!"W" U ("R" & (!"W" U (Y & (!"W" U J))))', layout_seed: 265471331}
+    - {name: gen-009-seq4, formula: F("W" & F(J & F("R" & F Y))), layout_seed: 301294788}
+    - {name: gen-010-conj3, formula: F Y & F "R" & F "W", layout_seed: 1680428775}
+    - {name: gen-011-conj4, formula: F "W" & F "R" & F J & F Y, layout_seed: 1915299789}
+    - {name: gen-012-disj-reach, formula: F("R" | J) & F Y, layout_seed: 1720997701}
+    - {name: gen-013-disj-until, formula: (!J U "R") | (!"W" U Y), layout_seed: 1656448417}
+    - {name: gen-014-avoid2, formula: (!J & !"W") U Y, layout_seed: 824771565}
+    - {name: gen-015-avoid2-then, formula: (!J & !Y) U ("W" & F "R"), layout_seed: 198136032}
+    - {name: gen-016-seq3-avoid, formula: '!J U (Y & (!J U ("R" & (!J U "W"))))', layout_seed: 1035826178}
+    - {name: gen-017-seq4, formula: F("W" & F("R" & F(J & F Y))), layout_seed: 2082792377}
+    - {name: gen-018-conj3, formula: F "W" & F J & F "R", layout_seed: 1156702781}
+    - {name: gen-019-conj4, formula: F "W" & F Y & F J & F "R", layout_seed: 1865906510}
+    - {name: gen-020-disj-reach, formula: F("W" | J) & F Y, layout_seed: 1566245040}
+    - {name: gen-021-disj-until, formula: (!"R" U Y) | (!J U "W"), layout_seed: 765792453}
+    - {name: gen-022-avoid2, formula: (!J & !"R") U Y, layout_seed: 1598378190}
+    - {name: gen-023-avoid2-then, formula: (!"W" & !"R") U (Y & F J), layout_seed: 308932967}
+    - {name: gen-024-seq3-avoid, formula: '!J U ("W" & (!J U ("R" & (!J U Y))))', layout_seed: 1207059289}
+    - {name: gen-025-seq4, formula: F("W" & F(Y & F("R" & F J))), layout_seed: 1201565334}
+    - {name: gen-026-conj3, formula: F Y & F J & F "R", layout_seed: 1221616465}
+    - {name: gen-027-conj4, formula: F "W" & F "R" & F Y & F J, layout_seed: 118034717}
+    - {name: gen-028-disj-reach, formula: F("R" | "W") & F Y, layout_seed: 1408824905}
+    - {name: gen-029-disj-until, formula: (!"W" U Y) | (!J U "R"), layout_seed: 1147155696}
+    - {name: gen-030-avoid2, formula: (!J & !"W") U "R", layout_seed: 2019699407}
+    - {name: gen-031-avoid2-then, formula: (!J & !"W") U ("R" & F Y), layout_seed: 534412319}
+    - {name: gen-032-seq3-avoid, formula: '!"W" U (J & (!"W" U (Y & (!"W" U "R"))))', layout_seed: 1155922895}
+    - {name: gen-033-seq4, formula: F(Y & F("R" & F(J & F "W"))), layout_seed: 469815632}
+    - {name: gen-034-conj3, formula: F J & F "W" & F "R", layout_seed: 321536340}
+    - {name: gen-035-conj4, formula: F Y & F "R" & F "W" & F J, layout_seed: 206251981}
+    - {name: gen-036-disj-reach, formula: F("R" | J) & F "W", layout_seed: 1684941452}
+    - {name: gen-037-disj-until, formula: (!"W" U J) | (!"R" U Y), layout_seed: 993304294}
+    - {name: gen-038-avoid2, formula: (!J & !"W") U "R", layout_seed: 58237936}
+    - {name: gen-039-avoid2-then, formula: (!Y & !"W") U ("R" & F J), layout_seed: 1046556101}
+    - {name: gen-040-seq3-avoid, formula: '!Y U (J & (!Y U ("R" & (!Y U "W"))))', layout_seed: 1559158509}
+    - {name: gen-041-seq4, formula: F(Y & F("W" & F("R" & F J))), layout_seed: 432769225}
+    - {name: gen-042-conj3, formula: F J & F "R" & F "W", layout_seed: 1240684483}
+    - {name: gen-043-conj4, formula: F Y & F "W" & F "R" & F J, layout_seed: 1252548089}
+    - {name: gen-044-disj-reach, formula: F("R" | "W") & F Y, layout_seed: 1104428063}
+    - {name: gen-045-disj-until, formula: (!"R" U "W") | (!J U Y), layout_seed: 1526254200}
+    - {name: gen-046-avoid2, formula: (!Y & !J) U "R", layout_seed: 550022115}
+    - {name: gen-047-avoid2-then, formula: (!J & !"R") U ("W" & F Y), layout_seed: 578796114}
+    - {name: gen-048-seq3-avoid, formula: '!"W" U (Y & (!"W" U ("R" & (!"W" U J))))', layout_seed: 469092759}
+    - {name: gen-049-seq4, formula: F(Y & F("W" & F(J & F "R"))), layout_seed: 364144796}

@@ -1,0 +1,65 @@
+"""The low-level learners' hyperparameters, importable without torch (the registry schema embeds them)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SACConfig:
+    gamma: float = 0.98
+    """Discount per env step."""
+    tau: float = 0.005
+    """Polyak factor of the target critic update (1.0 copies the critic)."""
+    actor_lr: float = 3e-4
+    critic_lr: float = 3e-4
+    alpha_lr: float = 3e-4
+    init_alpha: float = 0.1
+    """Initial entropy temperature α."""
+    autotune_alpha: bool = True
+    """Learn α so that the policy entropy tracks `target_entropy_per_dim` × action dimension."""
+    target_entropy_per_dim: float = -1.0
+    backup_entropy: bool = True
+    """Include −α log π in the critic's target (standard SAC). False keeps the entropy bonus in the
+    actor's loss only, so Q is the plain expected R. With goals that end on R ≠ 0 the soft backup
+    pays α·H per step for *not* ending: at α = 0.01 and H ≈ 0.7 nats that is ≈ 0.7 over γ = 0.99's
+    horizon, as much as a success 150 steps away (0.99^150 ≈ 0.22) is worth."""
+    hidden: tuple[int, ...] = (256, 256)
+    """Hidden layer widths of the actor and of each critic."""
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
+            raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
+        if self.init_alpha <= 0.0 or not self.hidden:
+            raise ValueError("init_alpha must be positive and hidden non-empty")
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class DQNConfig:
+    gamma: float = 0.98
+    """Discount per env step."""
+    lr: float = 5e-4
+    """Adam learning rate."""
+    tau: float = 1.0
+    """Target update factor: 1.0 copies the online net every `target_update_interval` updates."""
+    target_update_interval: int = 250
+    """Gradient updates between target-network updates."""
+    eps_start: float = 1.0
+    eps_end: float = 0.05
+    eps_decay_steps: int = 10_000
+    """Env steps over which ε decays linearly from eps_start to eps_end."""
+    max_grad_norm: float = 10.0
+    value_bounds: tuple[float, float] = (-1.0, 1.0)
+    """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
+    hidden: tuple[int, ...] = (256, 256)
+    """Hidden widths of the Q head (after the observation encoder)."""
+    encoder: str = "flat"
+    """Observation encoder: "flat" (symbolic vectors) or "cnn" (uint8 RGB images, H × W × 3)."""
+
+    def __post_init__(self) -> None:
+        if self.encoder not in ("flat", "cnn"):
+            raise ValueError(f"encoder must be 'flat' or 'cnn', got {self.encoder!r}")
+        if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
+            raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
+        if self.eps_decay_steps <= 0 or self.target_update_interval <= 0:
+            raise ValueError("eps_decay_steps and target_update_interval must be positive")
