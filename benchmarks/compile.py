@@ -114,9 +114,13 @@ def measure_processes(batch: int, seed: int, repeats: int) -> dict[str, float]:
         formulas, bare = Path(tmp) / "formulas.txt", Path(tmp) / "bare_spot.py"
         formulas.write_text("\n".join(texts) + "\n")
         bare.write_text(BARE_SPOT)
-        ltlx_s = process_median([*ltlx_argv(), "compile", "-f", str(formulas), "--format", "jsonl"], repeats)
-        spot_s = process_median([sys.executable, str(bare), str(formulas)], repeats)
-    return {"formulas": len(texts), "ltlx_compile_s": ltlx_s, "bare_spot_s": spot_s, "ratio": ltlx_s / spot_s}
+        ltlx_wall, ltlx_cpu = process_median([*ltlx_argv(), "compile", "-f", str(formulas), "--format", "jsonl"], repeats)
+        spot_wall, spot_cpu = process_median([sys.executable, str(bare), str(formulas)], repeats)
+    return {
+        "formulas": len(texts),
+        "ltlx_wall_s": ltlx_wall, "bare_spot_wall_s": spot_wall, "ratio_wall": ltlx_wall / spot_wall,
+        "ltlx_cpu_s": ltlx_cpu, "bare_spot_cpu_s": spot_cpu, "ratio_cpu": ltlx_cpu / spot_cpu,
+    }  # fmt: skip
 
 
 def main() -> None:
@@ -131,9 +135,11 @@ def main() -> None:
     if args.process:
         r = measure_processes(args.batch, args.seed, args.repeats)
         print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, median of {args.repeats}")
-        print(f"ltlx compile -f FILE --format jsonl ({r['formulas']} formulas): {r['ltlx_compile_s']:.3f} s")
-        print(f"bare Spot script, same formulas:                  {r['bare_spot_s']:.3f} s")
-        print(f"ratio: {r['ratio']:.2f}")
+        print(f"{'':<52} {'wall s':>7} {'CPU s':>7}")
+        label = f"ltlx compile -f FILE --format jsonl ({r['formulas']} formulas)"
+        print(f"{label:<52} {r['ltlx_wall_s']:7.3f} {r['ltlx_cpu_s']:7.3f}")
+        print(f"{'bare Spot script, same formulas':<52} {r['bare_spot_wall_s']:7.3f} {r['bare_spot_cpu_s']:7.3f}")
+        print(f"{'ratio':<52} {r['ratio_wall']:7.2f} {r['ratio_cpu']:7.2f}")
         if args.json:
             Path(args.json).write_text(json.dumps(r, indent=2) + "\n")
         return

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import functools
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import gymnasium as gym
@@ -33,14 +34,16 @@ from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
 from ltlx.buffers.config import ReplayConfig
 from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.config.schema import AgentConfig
 from ltlx.envs.catalog import ENVS
+from ltlx.envs.vector import make_vector_env
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.lowlevel import METRICS_NAME, LowLevelConfig, train_lowlevel
 from ltlx.train.seeding import seed_everything
 
 
 def _make_env(num_envs: int) -> gym.vector.VectorEnv:
-    return gym.make_vec("ltlx/Zones-v0", num_envs=num_envs)
+    return make_vector_env("zones", num_envs)
 
 
 def _plot(metrics: Path, out: Path) -> None:
@@ -104,11 +107,13 @@ def main() -> None:
         _plot(run_dir / METRICS_NAME, args.out)
         return
 
+    learner = AgentConfig(
+        batch_size=args.batch_size, learning_starts=5_000, updates_per_step=args.updates_per_step, num_threads=args.threads,
+        action_noise_beta=args.noise_beta if args.noise_beta >= 0 else None,
+    )
     cfg = LowLevelConfig(
-        total_steps=args.steps, seed=args.seed, batch_size=args.batch_size, learning_starts=5_000,
-        updates_per_step=args.updates_per_step, goal_timeout=args.goal_timeout, eval_every=args.eval_every,
-        eval_episodes=args.eval_episodes, eval_max_steps=args.eval_max_steps, checkpoint_every=args.eval_every,
-        save_buffer=True, num_threads=args.threads, action_noise_beta=args.noise_beta if args.noise_beta >= 0 else None,
+        total_steps=args.steps, seed=args.seed, learner=learner, goal_timeout=args.goal_timeout, eval_every=args.eval_every,
+        eval_episodes=args.eval_episodes, eval_max_steps=args.eval_max_steps, checkpoint_every=args.eval_every, save_buffer=True,
     )
     seed_everything(cfg.seed)
     layout = GoalLayout(ENVS["zones"].propositions, GoalSpace.REACH_MAINTAIN_NEG)
@@ -125,10 +130,10 @@ def main() -> None:
     start = time.time()
     printed = [0]  # the last 10k-step mark reported
 
-    def progress(step: int, row: object) -> None:
+    def progress(step: int, status: Callable[[], Mapping[str, float]]) -> None:
         if step // 10_000 > printed[0]:
             printed[0] = step // 10_000
-            print(f"step {step:>7}  wall {time.time() - start:7.0f}s  last eval {row}", flush=True)
+            print(f"step {step:>7}  wall {time.time() - start:7.0f}s  last eval success {status()['success']:.2f}", flush=True)
 
     train_lowlevel(
         env, agent, buffer, SingleEdgeGoalSampler(layout), cfg,

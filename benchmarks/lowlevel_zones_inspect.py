@@ -18,7 +18,6 @@ import argparse
 import functools
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import torch
 
@@ -29,7 +28,9 @@ from ltlx.agents.sac import make_sac
 from ltlx.envs.catalog import ENVS
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
 from ltlx.train.checkpoint import load_checkpoint
-from ltlx.train.lowlevel import evaluation_pairs, final_transition, read_labels
+from ltlx.envs.vector import make_vector_env
+from ltlx.ltl.labels import LabelCodec
+from ltlx.train.lowlevel import evaluation_pairs, final_transition
 
 VELOCIMETER = slice(9, 11)  # body-frame x, y velocity (envs/zones/sensors.py observation layout)
 PARKED_SPEED = 0.2
@@ -49,7 +50,8 @@ def failures(agent, episodes: int, max_steps: int, eval_seed: int = 1_000_000) -
     reward_fn = functools.partial(goal_reward, layout=layout)
     sampler = SingleEdgeGoalSampler(layout)
     num_envs = 8
-    env = gym.make_vec("ltlx/Zones-v0", num_envs=num_envs)
+    env = make_vector_env("zones", num_envs)
+    codec = LabelCodec(layout.propositions)
     counts = {"success": 0, "violation": 0, "parked": 0, "moving": 0}
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
@@ -60,7 +62,7 @@ def failures(agent, episodes: int, max_steps: int, eval_seed: int = 1_000_000) -
         for _ in range(max_steps):
             obs, _, terminated, truncated, info = env.step(agent.act(obs, goals, explore=False, step=0))
             done = terminated | truncated
-            _, reached = final_transition(env.metadata["autoreset_mode"], obs, read_labels(info["label"], layout.propositions, num_envs), done, info, layout.propositions)
+            _, reached = final_transition(env.metadata["autoreset_mode"], obs, codec.matrix(info["label"], num_envs), done, info, codec)
             reward, goal_done = reward_fn(reached, goals)
             speed_sum[active] += np.linalg.norm(obs[active, VELOCIMETER], axis=1)
             steps[active] += 1

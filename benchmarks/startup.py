@@ -1,7 +1,9 @@
 """Whole-process start-up of the `ltlx` CLI: `--help`, each subcommand's `--help`, one compile.
 
-Every figure is the median wall time of --repeats fresh processes (interpreter start, imports,
-work, exit), as a user at a shell sees it; `python -c pass` is the floor. As for an installed
+Every figure is the median over --repeats fresh processes (interpreter start, imports, work,
+exit) of the wall time, as a user at a shell sees it, and of the CPU time (user + system, the
+process and its children), which other jobs on a shared machine disturb less; `python -c pass`
+is the floor. As for an installed
 package, modules load from cached bytecode: one untimed run first writes it, with
 PYTHONDONTWRITEBYTECODE (set on the dev machines) removed. Targets: `ltlx --help` <= 0.5 s. The batch-compile comparison against a bare Spot script is `benchmarks/compile.py --process`.
 
@@ -14,6 +16,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -29,15 +32,19 @@ def ltlx_argv() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "ltlx.cli.app"]
 
 
-def process_median(argv: list[str], repeats: int) -> float:
-    """Median wall seconds of `repeats` runs of `argv` after one untimed run; output discarded, a failed run is an error."""
+def process_median(argv: list[str], repeats: int) -> tuple[float, float]:
+    """Median (wall, CPU) seconds of `repeats` runs of `argv` after one untimed run; output
+    discarded, a failed run is an error."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    samples = []
+    wall, cpu = [], []
     for _ in range(repeats + 1):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True, env=env)
-        samples.append(time.perf_counter() - start)
-    return statistics.median(samples[1:])
+        wall.append(time.perf_counter() - start)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(wall[1:]), statistics.median(cpu[1:])
 
 
 def main() -> None:
@@ -51,10 +58,12 @@ def main() -> None:
     cases["ltlx compile 'F a' --format json"] = [*ltlx, "compile", "F a", "--format", "json"]
     results = {name: process_median(argv, args.repeats) for name, argv in cases.items()}
     print(f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, median of {args.repeats}")
-    for name, seconds in results.items():
-        print(f"{name:<36} {seconds:7.3f} s")
+    print(f"{'command':<36} {'wall s':>7} {'CPU s':>7}")
+    for name, (wall, cpu) in results.items():
+        print(f"{name:<36} {wall:7.3f} {cpu:7.3f}")
     if args.json:
-        Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
+        figures = {name: {"wall_s": wall, "cpu_s": cpu} for name, (wall, cpu) in results.items()}
+        Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
 
 
 if __name__ == "__main__":

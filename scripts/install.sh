@@ -19,20 +19,34 @@ else
   py="$(command -v python3)"
 fi
 
+# pip's warnings (running as root, script locations, deprecations of build back ends) would open
+# every test log; its messages are kept and shown only when an install fails.
+export PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_ROOT_USER_ACTION=ignore PIP_NO_WARN_SCRIPT_LOCATION=1
+pip_install() {
+  local log
+  log="$(mktemp)"
+  if ! "$py" -m pip install -q "$@" >"$log" 2>&1; then
+    cat "$log" >&2
+    rm -f "$log"
+    return 1
+  fi
+  rm -f "$log"
+}
+
 if ! "$py" -c "import torch" >/dev/null 2>&1; then
   if command -v nvidia-smi >/dev/null 2>&1 && nvidia-smi -L >/dev/null 2>&1; then
-    "$py" -m pip install -q torch
+    pip_install torch
   elif "$py" - <<'PY' >/dev/null 2>&1
 import urllib.request
 urllib.request.urlopen("https://download.pytorch.org/whl/cpu/torch/", timeout=5)
 PY
   then
-    "$py" -m pip install -q torch --index-url https://download.pytorch.org/whl/cpu
+    pip_install torch --index-url https://download.pytorch.org/whl/cpu
   else
     # No route to PyTorch's CPU index (an offline mirror): take the release that such mirrors
     # ship as a CPU build.
-    "$py" -m pip install -q "torch==2.13.0"
+    pip_install "torch==2.13.0"
   fi
 fi
-"$py" -m pip install -q -e ".[dev]"
+pip_install -e ".[dev]"
 echo "$py"

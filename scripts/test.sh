@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs ltlx into ./.venv (see scripts/install.sh) and runs the default test suite (< 3 min on 2 cores).
+# Installs ltlx into ./.venv (see scripts/install.sh) and runs the default test suite (slow tests excluded).
 #   bash scripts/test.sh            # default suite
 #   bash scripts/test.sh --slow     # only the tests marked slow
 #   bash scripts/test.sh -k compile # extra arguments go to pytest

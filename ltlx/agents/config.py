@@ -5,6 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 
+def check_hidden(hidden: tuple[int, ...]) -> None:
+    if not hidden or any(width < 1 for width in hidden):
+        raise ValueError(f"hidden: need one or more layer widths, each >= 1, got {list(hidden)}")
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class SACConfig:
     gamma: float = 0.98
@@ -30,8 +35,9 @@ class SACConfig:
     def __post_init__(self) -> None:
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
             raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
-        if self.init_alpha <= 0.0 or not self.hidden:
-            raise ValueError("init_alpha must be positive and hidden non-empty")
+        if self.init_alpha <= 0.0:
+            raise ValueError(f"init_alpha must be positive, got {self.init_alpha}")
+        check_hidden(self.hidden)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -63,3 +69,4 @@ class DQNConfig:
             raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
         if self.eps_decay_steps <= 0 or self.target_update_interval <= 0:
             raise ValueError("eps_decay_steps and target_update_interval must be positive")
+        check_hidden(self.hidden)

@@ -48,7 +48,7 @@ def _root(
     debug: bool = typer.Option(False, "--debug", help="On an internal error, print its traceback instead of saving it to a file (also LTLX_DEBUG=1)."),
 ) -> None:
     """Structured exploration in RL by hypothesising co-safe LTL formulas: compile, train, evaluate, plot."""
-    _debug["on"] = debug
+    _debug["on"] = _debug["on"] or debug  # LTLX_DEBUG=1, read by main(), also counts
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,10 +10,11 @@ from typing import TYPE_CHECKING
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.table import Table
 
 from ltlx.cli.compiling import compile_or_explain, resolve_env, resolve_goal_space
 from ltlx.cli.errors import CliError, report
+from ltlx.cli.output import console as output_console
+from ltlx.cli.output import table
 from ltlx.files import atomic_path, write_text_atomic
 from ltlx.ltl.templates import TEMPLATES, template
 from ltlx.taskgraph.goals import GoalSpace
@@ -67,9 +68,7 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
     # Everything below that derives from the formula is user text: rich would read a proposition
     # named "[red]" as a style tag, so it is escaped.
     console.print(f"[bold]{escape(c.formula)}[/bold]   normalized: {escape(c.normalized)}   propositions: {escape(', '.join(c.propositions)) or '-'}")
-    states = Table(title=f"automaton: {a.num_states} states, initial {a.initial}", title_justify="left")
-    for col in ("state", "role", "edge → dst", "guard"):
-        states.add_column(col)
+    states = table(f"automaton: {a.num_states} states, initial {a.initial}", ("state", "role", "edge → dst", "guard"))
     for q in range(a.num_states):
         role = ", ".join(
             r for r, on in (("initial", q == a.initial), ("accepting", q in a.accepting), ("rejecting", q in a.rejecting)) if on
@@ -78,24 +77,18 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
             states.add_row(str(q) if i == 0 else "", role if i == 0 else "", f"→ {e.dst}", escape(e.guard))
         states.add_section()
     console.print(states)
-    tg = Table(title=f"task graph (goal space {g.goal_space.value}): l_e(e) goals per edge", title_justify="left")
-    for col in ("edge", "kind", "goals (any one traverses the edge)"):
-        tg.add_column(col)
+    tg = table(f"task graph (goal space {g.goal_space.value}): l_e(e) goals per edge", ("edge", "kind", "goals (any one traverses the edge)"))
     for e in g.edges:
         kind = "[red]violation[/red]" if e.violation else "plannable"
         tg.add_row(f"{e.src} → {e.dst}", kind, escape("\n".join(str(goal) for goal in e.goals)))
     console.print(tg)
-    nodes = Table(title="nodes: l_n(n)", title_justify="left")
-    nodes.add_column("node")
-    nodes.add_column("l_n")
+    nodes = table("nodes: l_n(n)", ("node", "l_n"))
     for n in g.nodes:
         tag = " (goal)" if n.id in g.goal_nodes else (" (rejecting)" if n.id in g.rejecting else "")
         nodes.add_row(f"{n.id}{tag}", escape(n.label))
     console.print(nodes)
     if g.dropped:
-        dropped = Table(title=f"dropped: {len(g.dropped)}", title_justify="left")
-        for col in ("edge", "goal", "why"):
-            dropped.add_column(col)
+        dropped = table(f"dropped: {len(g.dropped)}", ("edge", "goal", "why"))
         for d in g.dropped:
             dropped.add_row(f"{d.src} → {d.dst}", escape(str(d.goal)) if d.goal else "-", escape(d.reason))
         console.print(dropped)
@@ -125,9 +118,11 @@ def _write_out(out: Path, c: CompiledFormula) -> None:
         from ltlx.plots.taskgraph import draw_task_graph
 
         plan = shortest_path(c.task_graph)
-        fig = draw_task_graph(c, path=plan.nodes if plan else ())
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format=suffix.lstrip("."), dpi=150, bbox_inches="tight")
+        # Proposition names are user text: a `$` must not start matplotlib's mathtext.
+        with plt.rc_context({"text.parse_math": False}):
+            fig = draw_task_graph(c, path=plan.nodes if plan else ())
+            with atomic_path(out) as tmp:
+                fig.savefig(tmp, format=suffix.lstrip("."), dpi=150, bbox_inches="tight")
         plt.close(fig)
 
 
@@ -169,7 +164,7 @@ def compile_command(
     if fmt is OutputFormat.json and len(texts) != 1:
         raise CliError(f"--format json prints one object, but {len(texts)} formulas were given; use --format jsonl")
 
-    console = Console(highlight=False)
+    console = output_console()
     failures: list[CliError] = []
     for text in texts:
         try:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 from ltlx.cli.errors import CliError
@@ -10,6 +10,7 @@ from ltlx.envs.catalog import EnvInfo, env_info
 from ltlx.taskgraph.goals import GoalSpace
 
 if TYPE_CHECKING:
+    from ltlx.config.schema import ExperimentConfig, TaskSuite
     from ltlx.ltl.spot_backend import TranslationBudget
     from ltlx.taskgraph.compile import CompiledFormula
 
@@ -68,3 +69,40 @@ def compile_or_explain(
         ) from None
     except (NotCoSafeError, UnsupportedFormulaError, TranslationBudgetError) as err:
         raise CliError(str(err)) from None
+
+
+def check_device(device: str) -> None:
+    """Refuse a malformed device name, or a CUDA device this machine does not have."""
+    from ltlx.config.schema import DEVICE_PATTERN
+
+    if not DEVICE_PATTERN.fullmatch(device):
+        raise CliError(f"device {device!r}: expected cpu, cuda or cuda:N (N a GPU index)")
+    if device == "cpu":
+        return
+    import torch
+
+    if not torch.cuda.is_available():
+        raise CliError(f"device {device!r}: CUDA is not available on this machine (torch {torch.__version__}); use --device cpu")
+    index = int(device.partition(":")[2] or 0)
+    if index >= torch.cuda.device_count():
+        raise CliError(f"device {device!r}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+
+
+def check_run_config(config: ExperimentConfig, suites: Mapping[str, TaskSuite], source: str) -> None:
+    """What the registry load leaves to run time, because it needs Spot, the simulator or torch:
+    every formula of the eval suite compiles for its env, the env accepts `env.kwargs`, and the
+    device exists. Called when `train` or `eval` resolves a run, before any work starts."""
+    from ltlx.config.registry import check_env_kwargs
+    from ltlx.config.strict import ConfigError
+    from ltlx.eval.evaluate import SuiteCompileError, compile_suite
+
+    try:
+        check_env_kwargs(config.env, f"{source}: experiments.{config.name}")
+    except ConfigError as err:
+        raise CliError(str(err)) from None
+    if config.eval_suite is not None and config.eval_suite in suites:
+        try:
+            compile_suite(suites[config.eval_suite], config.task_graph.goal_space)
+        except SuiteCompileError as err:
+            raise CliError(f"{source}: experiments.{config.name}.eval_suite: {err}") from None
+    check_device(config.device)

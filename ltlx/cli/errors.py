@@ -21,6 +21,7 @@ stderr = Console(stderr=True, highlight=False, soft_wrap=True)
 _USER_ERRORS = {
     "ltlx.config.strict": ("ConfigError",),
     "ltlx.files": ("OutputPathError",),
+    "ltlx.eval.evaluate": ("SuiteCompileError",),
     "ltlx.ltl.spot_backend": ("FormulaSyntaxError", "UnsupportedFormulaError", "TranslationBudgetError"),
     "ltlx.taskgraph.compile": ("NotCoSafeError", "UnknownPropositionError"),
 }

@@ -237,8 +237,10 @@ def eval_command(
     otherwise failure at the time limit). One CSV row per episode; the summary shows the overall
     rates first, per-task rows with --per-task. The last lines printed are the CSV paths.
     """
+    from ltlx.cli.compiling import check_device
     from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
 
+    check_device(device)
     if compare:
         if runs or method:
             raise CliError("--compare takes run folders or CSVs as arguments, not --run/--method")

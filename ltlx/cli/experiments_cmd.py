@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import yaml
 import typer
+from rich.markup import escape  # descriptions are free text, not rich markup
 
 from ltlx.cli.errors import CliError
 from ltlx.cli.output import OutputFormat, console, print_json, table
@@ -29,11 +30,11 @@ def _print_listing(listing: dict[str, list[dict]]) -> None:
     out = console()
     exps = table("experiments", ("name", "method", "env", "steps", "eval suite", "description", "source"), right=("steps",))
     for e in listing["experiments"]:
-        exps.add_row(e["name"], e["method"], e["env"], f"{e['steps']:,}", e["eval_suite"] or "-", e["description"], e["source"])
+        exps.add_row(e["name"], e["method"], e["env"], f"{e['steps']:,}", e["eval_suite"] or "-", escape(e["description"]), escape(str(e["source"])))
     out.print(exps)
     suites = table("task suites", ("name", "env", "tasks", "gamma", "description", "source"), right=("tasks", "gamma"))
     for s in listing["suites"]:
-        suites.add_row(s["name"], s["env"], str(s["tasks"]), f"{s['gamma']:g}", s["description"], s["source"])
+        suites.add_row(s["name"], s["env"], str(s["tasks"]), f"{s['gamma']:g}", escape(s["description"]), escape(str(s["source"])))
     out.print(suites)
 
 

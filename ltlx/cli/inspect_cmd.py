@@ -11,11 +11,10 @@ import math
 from pathlib import Path
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from ltlx.cli.compiling import compile_or_explain
 from ltlx.cli.errors import CliError
+from ltlx.cli.output import OutputFormat, console, print_json, table
 from ltlx.config.run_dir import load_run_config
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import ENVS
@@ -33,6 +32,7 @@ def inspect_command(
     run: Path = typer.Option(..., "--run", help="A training run folder (with policy.pt)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Also draw the annotated task graph to FILE (.png/.svg/.pdf)."),
     device: str = typer.Option("cpu", "--device", help="torch device for the critic."),
+    fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json (one object: goals, edges, pruning, plan)."),
 ) -> None:
     """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
     from ltlx.explorer.goal_stats import sub_condition
@@ -52,20 +52,24 @@ def inspect_command(
     explorer, payload = load_explorer(run / POLICY_NAME, device)
     ann = explorer.evaluator.annotate(compiled)
     graph = compiled.task_graph
-    console = Console(highlight=False)
-    console.print(f"[bold]{compiled.formula}[/bold]   normalized: {compiled.normalized}   run: {run} (step {payload['step']:,})")
+    out_console = console()
+    report = {"formula": compiled.formula, "normalized": compiled.normalized, "run": str(run), "step": payload["step"],
+              "goals": [], "edges": [], "dropped": [], "unreachable": [], "plan": None}  # fmt: skip
 
     tracker, verdicts = explorer.tracker, explorer.verdicts
     edge_goals = {g for e in graph.edges if not e.violation for g in e.goals}
     relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
     nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()
     master = set(mastered(tracker, explorer.config.tau_mastered, explorer.config.min_attempts))
-    goals = Table(title="goals the edges rest on (tracked)", title_justify="left")
-    for col in ("goal", "N", "novelty", "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"):
-        goals.add_column(col)
+    goals = table("goals the edges rest on (tracked)", ("goal", "N", "novelty", "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"))
     for k in relevant:
         g = tracker.goals[k]
         v = verdicts[g]
+        report["goals"].append({
+            "goal": str(g), "mastered": k in master, "count": v.count, "novelty": nov[k], "reward": rew[k], "success": rate[k],
+            "observed": v.observed, "reachable": v.reachable, "controllable": v.controllable, "passive": v.passive,
+            "reach_value": v.reach_value, "gap": v.gap, "plausible": v.plausible,
+        })  # fmt: skip
         goals.add_row(
             str(g) + (" (mastered)" if k in master else ""), str(v.count), f"{nov[k]:.4f}", f"{rew[k]:.3f}",
             "-" if math.isnan(rate[k]) else f"{rate[k]:.2f}", _flag(v.observed), _flag(v.reachable),
@@ -73,13 +77,11 @@ def inspect_command(
             "-" if math.isnan(v.reach_value) else f"{v.reach_value:.3f}", "-" if math.isnan(v.gap) else f"{v.gap:.3f}",
             _flag(v.plausible),
         )  # fmt: skip
-    console.print(goals)
 
-    edges = Table(title="edges: v(n, n′) = mean V_seek over stored states of l_n(n); weight = −log v", title_justify="left")
-    for col in ("edge", "goal", "value", "weight", "states", "status"):
-        edges.add_column(col)
+    edges = table("edges: v(n, n′) = mean V_seek over stored states of l_n(n); weight = −log v", ("edge", "goal", "value", "weight", "states", "status"))
     for e in graph.edges:
         if e.violation:
+            report["edges"].append({"src": e.src, "dst": e.dst, "goals": [str(g) for g in e.goals], "status": "violation"})
             edges.add_row(f"{e.src} → {e.dst}", "\n".join(map(str, e.goals)), "-", "-", "-", "[red]violation edge (never planned)[/red]")
             continue
         for g in e.goals:
@@ -89,18 +91,30 @@ def inspect_command(
             value = "-" if math.isnan(info.value) else f"{info.value:.3f}"
             weight = "∞" if math.isinf(info.weight) else f"{info.weight:.3f}"
             edges.add_row(f"{e.src} → {e.dst}", str(g), value, weight, str(info.states), status)
-    console.print(edges)
-    for d in graph.dropped:
-        console.print(f"dropped by the goal space: {d.src} → {d.dst} {d.goal or ''} ({d.reason})")
+            report["edges"].append({"src": e.src, "dst": e.dst, "goal": str(g), "value": info.value, "weight": info.weight,
+                                    "states": info.states, "status": f"pruned: {info.pruned}" if info.pruned else "plannable"})  # fmt: skip
+    report["dropped"] = [{"src": d.src, "dst": d.dst, "goal": str(d.goal) if d.goal else None, "reason": d.reason} for d in graph.dropped]
     unreachable = sorted(n.id for n in graph.nodes if n.id not in ann.reachable_nodes and n.id not in graph.rejecting)
-    if unreachable:
-        console.print(f"nodes unreachable from the initial node after pruning: {', '.join(map(str, unreachable))}")
-    if ann.plan is None:
-        console.print("[red]no path from the initial node to a goal node survives pruning[/red]")
+    report["unreachable"] = unreachable
+    if ann.plan is not None:
+        report["plan"] = {"nodes": list(ann.plan.nodes), "cost": ann.plan.cost,
+                          "steps": [{"src": s.src, "dst": s.dst, "goal": str(s.goal), "weight": s.weight} for s in ann.plan.steps]}  # fmt: skip
+    if fmt is OutputFormat.json:
+        print_json(report)
     else:
-        console.print(f"planned path: [green]{' → '.join(map(str, ann.plan.nodes))}[/green] (cost {ann.plan.cost:.3f})")
-        for s in ann.plan.steps:
-            console.print(f"  {s.src} → {s.dst}: {s.goal}  (weight {s.weight:.3f})")
+        out_console.print(f"[bold]{compiled.formula}[/bold]   normalized: {compiled.normalized}   run: {run} (step {payload['step']:,})")
+        out_console.print(goals)
+        out_console.print(edges)
+        for d in graph.dropped:
+            out_console.print(f"dropped by the goal space: {d.src} → {d.dst} {d.goal or ''} ({d.reason})")
+        if unreachable:
+            out_console.print(f"nodes unreachable from the initial node after pruning: {', '.join(map(str, unreachable))}")
+        if ann.plan is None:
+            out_console.print("[red]no path from the initial node to a goal node survives pruning[/red]")
+        else:
+            out_console.print(f"planned path: [green]{' → '.join(map(str, ann.plan.nodes))}[/green] (cost {ann.plan.cost:.3f})")
+            for s in ann.plan.steps:
+                out_console.print(f"  {s.src} → {s.dst}: {s.goal}  (weight {s.weight:.3f})")
     if out is not None:
         import matplotlib.pyplot as plt
 
@@ -111,8 +125,10 @@ def inspect_command(
             if not math.isinf(info.weight):
                 key = (info.src, info.dst)
                 weights[key] = min(weights.get(key, math.inf), info.weight)
-        fig = draw_task_graph(compiled, weights=weights, pruned=ann.pruned_edges(), path=ann.plan.nodes if ann.plan else ())
-        with atomic_path(out) as tmp:
-            fig.savefig(tmp, format=out.suffix.lstrip(".").lower(), dpi=150, bbox_inches="tight")
+        with plt.rc_context({"text.parse_math": False}):  # a `$` in a proposition is not mathtext
+            fig = draw_task_graph(compiled, weights=weights, pruned=ann.pruned_edges(), path=ann.plan.nodes if ann.plan else ())
+            with atomic_path(out) as tmp:
+                fig.savefig(tmp, format=out.suffix.lstrip(".").lower(), dpi=150, bbox_inches="tight")
         plt.close(fig)
-        print(out)
+        if fmt is OutputFormat.table:
+            print(out)

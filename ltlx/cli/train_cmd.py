@@ -66,12 +66,13 @@ def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, A
     the file (a resumed run) are skipped, so rows are never duplicated."""
     if config.eval_suite is None:
         return None
-    from ltlx.eval.evaluate import evaluate_suite, make_eval_env
+    from ltlx.envs.vector import make_vector_env
+    from ltlx.eval.evaluate import evaluate_suite
     from ltlx.eval.results_csv import EvalCsvWriter, curve_csv_path
 
     suite = load_registry().suite(config.eval_suite)
     writer = EvalCsvWriter(curve_csv_path(run_dir, suite.name))
-    env = make_eval_env(suite.env, min(config.env.num_envs, config.eval_episodes), config.env.kwargs)
+    env = make_vector_env(suite.env, min(config.env.num_envs, config.eval_episodes), config.env.kwargs)
 
     def evaluate(env_step: int, policy: Any) -> None:
         if writer.complete(policy.run, suite.name, env_step, config.eval_episodes):

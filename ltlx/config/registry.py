@@ -9,16 +9,16 @@ settings between entries. `--set a.b=c` overrides are applied to the raw data an
 
 from __future__ import annotations
 
+import inspect
 import os
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from ltlx.config.schema import ExperimentConfig, TaskSuite
+from ltlx.config.schema import NAME_PATTERN, EnvConfig, ExperimentConfig, TaskSuite
 from ltlx.config.strict import ConfigError, from_mapping
+from ltlx.config.yaml_io import load_yaml_text, load_yaml_file
 
 _SECTIONS = {"experiments": ExperimentConfig, "suites": TaskSuite}
 
@@ -58,7 +58,10 @@ class Registry:
         if not overrides:
             return self.experiments[name]
         data = apply_overrides(self.raw[key], overrides)
-        return from_mapping(ExperimentConfig, {"name": name, **data}, f"{self.sources[key]}: experiments.{name} (with --set)")
+        where = f"{self.sources[key]}: experiments.{name} (with --set)"
+        config = from_mapping(ExperimentConfig, {"name": name, **data}, where)
+        _check_eval_suite(config, self.suites, where)
+        return config
 
     def suite(self, name: str) -> TaskSuite:
         if name not in self.suites:
@@ -67,13 +70,7 @@ class Registry:
 
 
 def _load_yaml(path: Path) -> Any:
-    try:
-        return yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise ConfigError(f"{where}: invalid YAML: {problem}") from None
+    return load_yaml_file(path)
 
 
 def _registry_files(bases: list[Path]) -> list[tuple[Path, Path]]:
@@ -109,6 +106,10 @@ def load_registry(root: Path | None = None) -> Registry:
                 key = f"{section}/{name}"
                 if origin.get(key) == base:
                     raise ConfigError(f"{path}: {section}.{name} is already defined in {sources[key]}")
+                if not NAME_PATTERN.fullmatch(name) or ".." in name:
+                    raise ConfigError(
+                        f"{path}: {section}.{name!r}: a name is letters, digits, '_', '.' and '-' (no '..'), starting with a letter or digit"
+                    )
                 if not isinstance(entry, Mapping):
                     raise ConfigError(f"{path}: {section}.{name}: expected a mapping, got {entry!r}")
                 if "name" in entry:
@@ -118,13 +119,40 @@ def load_registry(root: Path | None = None) -> Registry:
                 sources[key] = path
                 origin[key] = base
     for name, exp in loaded["experiments"].items():
-        suite = loaded["suites"].get(exp.eval_suite) if exp.eval_suite else None
-        where = f"{sources['experiments/' + name]}: experiments.{name}.eval_suite"
-        if exp.eval_suite and suite is None:
-            raise ConfigError(f"{where}: unknown task suite {exp.eval_suite!r} (known: {', '.join(sorted(loaded['suites'])) or 'none'})")
-        if suite is not None and suite.env != exp.env.name:
-            raise ConfigError(f"{where}: suite {suite.name!r} is for env {suite.env!r}, the experiment runs {exp.env.name!r}")
+        _check_eval_suite(exp, loaded["suites"], f"{sources['experiments/' + name]}: experiments.{name}")
     return Registry(experiments=loaded["experiments"], suites=loaded["suites"], raw=raw, sources=sources)
+
+
+def _check_eval_suite(exp: ExperimentConfig, suites: Mapping[str, TaskSuite], where: str) -> None:
+    suite = suites.get(exp.eval_suite) if exp.eval_suite else None
+    where = f"{where}.eval_suite"
+    if exp.eval_suite and suite is None:
+        raise ConfigError(f"{where}: unknown task suite {exp.eval_suite!r} (known: {', '.join(sorted(suites)) or 'none'})")
+    if suite is not None and suite.env != exp.env.name:
+        raise ConfigError(f"{where}: suite {suite.name!r} is for env {suite.env!r}, the experiment runs {exp.env.name!r}")
+
+
+def check_env_kwargs(env: EnvConfig, where: str) -> None:
+    """Build the env once with `env.kwargs`, so a wrong argument name or value is a ConfigError
+    now rather than a traceback inside training. Imports the simulator (MuJoCo for zones), so it
+    runs when a run is resolved (train, eval), not when the registry is listed."""
+    import gymnasium
+
+    import ltlx.envs.registry  # noqa: F401 - registers the ltlx ids
+    from ltlx.envs.catalog import env_info
+
+    spec = gymnasium.spec(env_info(env.name).gym_id)
+    creator = gymnasium.envs.registration.load_env_creator(spec.entry_point)
+    params = inspect.signature(creator).parameters
+    if not any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        accepted = sorted(n for n, p in params.items() if p.kind is not inspect.Parameter.VAR_POSITIONAL and n not in spec.kwargs)
+        unknown = sorted(set(env.kwargs) - set(accepted))
+        if unknown:
+            raise ConfigError(f"{where}.env.kwargs: {env.name} takes no argument {unknown[0]!r} (accepted: {', '.join(accepted) or 'none'})")
+    try:
+        gymnasium.make(spec.id, **dict(env.kwargs)).close()
+    except (TypeError, ValueError, KeyError) as err:
+        raise ConfigError(f"{where}.env.kwargs: {err}") from None
 
 
 def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
@@ -137,10 +165,7 @@ def apply_overrides(data: Mapping[str, Any], overrides: Iterable[str]) -> dict[s
         parts = [p for p in key.strip().split(".") if p]
         if not parts:
             raise ConfigError(f"--set {item!r}: empty key")
-        try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError:
-            raise ConfigError(f"--set {item!r}: the value is not valid YAML") from None
+        value = load_yaml_text(text, f"--set {item!r}")
         node = result
         for part in parts[:-1]:
             child = node.setdefault(part, {})

@@ -6,6 +6,7 @@ own sections here as they land; an unknown key in YAML is always an error.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -22,6 +23,28 @@ from ltlx.ltl.templates import TEMPLATES
 from ltlx.taskgraph.goals import GoalSpace
 
 METHODS = ("ltlx", "protogoal", "gcrl-ltl", "ltl2action")
+"""The training methods, named here once; `ltlx.train.trainers` and `ltlx.eval.loaders` are keyed by them."""
+METHOD_SECTIONS = {
+    "ltlx": ("agent", "explorer"),
+    "protogoal": ("agent", "explorer"),
+    "gcrl-ltl": ("agent", "gcrl"),
+    "ltl2action": ("ltl2action",),
+}
+"""The method-specific sections each method reads; setting another one is an error, not a no-op."""
+
+
+DEVICE_PATTERN = re.compile(r"cpu|cuda(:[0-9]{1,3})?")
+"""The torch devices a run may name; whether CUDA is present is checked when the run starts."""
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+"""Experiment and suite names: they become folder and file names under results/."""
+
+SEED_LIMIT = 2**32
+"""Seeds lie in [0, 2**32): NumPy's legacy seeding and gymnasium layouts take no other value."""
+
+
+def check_seed(key: str, seed: int) -> None:
+    if not 0 <= seed < SEED_LIMIT:
+        raise ConfigError(f"{key}: must be in [0, 2**32), got {seed}")
 
 
 def _check_env(key: str, name: str) -> None:
@@ -52,6 +75,8 @@ class TaskGraphConfig:
     """LTL templates the explorer fills with goals (names from `ltlx/ltl/templates.py`)."""
 
     def __post_init__(self) -> None:
+        if not self.templates:
+            raise ConfigError(f"templates: name at least one template (known: {', '.join(TEMPLATES)})")
         unknown = [t for t in self.templates if t not in TEMPLATES]
         if unknown:
             raise ConfigError(f"templates: unknown template {unknown[0]!r} (known: {', '.join(TEMPLATES)})")
@@ -62,7 +87,8 @@ AGENT_ALGOS = ("auto", "sac", "dqn")
 
 @dataclass(frozen=True, kw_only=True, slots=True)
 class AgentConfig:
-    """The goal-conditioned low-level learner (issue 5) and how the explorer trains it."""
+    """The goal-conditioned low-level learner and its training budget: one section for every method
+    that trains SAC or Double DQN (ltlx, protogoal, gcrl-ltl)."""
 
     algo: str = "auto"
     """sac, dqn, or auto: SAC for Box action spaces (ZoneEnv), Double DQN for Discrete ones (MiniGrid, toy)."""
@@ -136,6 +162,7 @@ class ExperimentConfig:
     """Named override sets (`ltlx train NAME --preset quick`): dotted key -> value, applied before --set."""
 
     def __post_init__(self) -> None:
+        check_seed("seed", self.seed)
         if self.checkpoint_every < 1:
             raise ConfigError(f"checkpoint_every: must be >= 1, got {self.checkpoint_every}")
         if self.method not in METHODS:
@@ -146,8 +173,23 @@ class ExperimentConfig:
             raise ConfigError(f"eval_every: must be >= 1, got {self.eval_every}")
         if self.eval_episodes < 1:
             raise ConfigError(f"eval_episodes: must be >= 1, got {self.eval_episodes}")
-        if self.device not in ("cpu", "cuda") and not self.device.startswith("cuda:"):
-            raise ConfigError(f"device: expected cpu, cuda or cuda:N, got {self.device!r}")
+        if not DEVICE_PATTERN.fullmatch(self.device):
+            raise ConfigError(f"device: expected cpu, cuda or cuda:N (N a GPU index), got {self.device!r}")
+        self._check_sections()
+
+    def _check_sections(self) -> None:
+        used = METHOD_SECTIONS[self.method]
+        defaults = {"agent": AgentConfig(), "explorer": ExplorerConfig(), "gcrl": None, "ltl2action": None}
+        for section, default in defaults.items():
+            if section not in used and getattr(self, section) != default:
+                raise ConfigError(
+                    f"{section}: method {self.method} does not use this section (it reads {', '.join(used)}); remove it"
+                )
+        if self.method == "gcrl-ltl":
+            if self.agent.algo == "dqn":
+                raise ConfigError("agent.algo: gcrl-ltl trains SAC reach primitives (continuous actions), not dqn")
+            if self.agent.dqn != DQNConfig():
+                raise ConfigError("agent.dqn: method gcrl-ltl trains SAC; remove the dqn settings")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -158,6 +200,9 @@ class SuiteTask:
     """Co-safe LTL in Spot syntax over the suite env's propositions."""
     layout_seed: int
     """`reset(seed=...)` of the episode: fixes the env layout."""
+
+    def __post_init__(self) -> None:
+        check_seed("layout_seed", self.layout_seed)
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

@@ -2,13 +2,15 @@
 
 No `eval`, no implicit coercion beyond int → float: an unknown key, a missing required key or a
 value of the wrong type is a ConfigError whose message names the file, the key path and the
-expected type.
+expected type. A float field takes finite numbers only (YAML's `.nan` and `.inf` would train with
+zero updates or loop forever), unless the field says otherwise with `metadata=ALLOW_NONFINITE`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 import types
 import typing
 from collections.abc import Mapping
@@ -21,6 +23,10 @@ class ConfigError(ValueError):
     """Invalid configuration; the message is one line that names where and what."""
 
 
+ALLOW_NONFINITE = {"nonfinite": True}
+"""`field(metadata=ALLOW_NONFINITE)`: this float field may be nan, inf or -inf."""
+
+
 def _type_name(tp: Any) -> str:
     if isinstance(tp, type) and issubclass(tp, enum.Enum):
         return "one of " + ", ".join(repr(m.value) for m in tp)
@@ -31,8 +37,9 @@ def _type_name(tp: Any) -> str:
     return str(tp).replace("typing.", "")
 
 
-def convert(tp: Any, value: Any, where: str) -> Any:
-    """Convert `value` to type `tp`, or raise ConfigError mentioning `where`."""
+def convert(tp: Any, value: Any, where: str, finite: bool = True) -> Any:
+    """Convert `value` to type `tp`, or raise ConfigError mentioning `where`; `finite`: floats
+    must be finite."""
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if origin in (typing.Union, types.UnionType):
@@ -42,7 +49,7 @@ def convert(tp: Any, value: Any, where: str) -> Any:
         errors = []
         for alt in non_none:
             try:
-                return convert(alt, value, where)
+                return convert(alt, value, where, finite)
             except ConfigError as err:
                 errors.append(err)
         raise errors[0] if len(errors) == 1 else ConfigError(f"{where}: expected {_type_name(tp)}, got {value!r}")
@@ -52,16 +59,16 @@ def convert(tp: Any, value: Any, where: str) -> Any:
         if not isinstance(value, list | tuple):
             raise ConfigError(f"{where}: expected a list, got {value!r}")
         if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(convert(args[0], v, f"{where}[{i}]") for i, v in enumerate(value))
+            return tuple(convert(args[0], v, f"{where}[{i}]", finite) for i, v in enumerate(value))
         if len(args) != len(value):
             raise ConfigError(f"{where}: expected a list of {len(args)} items, got {len(value)}")
-        return tuple(convert(a, v, f"{where}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
+        return tuple(convert(a, v, f"{where}[{i}]", finite) for i, (a, v) in enumerate(zip(args, value, strict=True)))
     if origin in (Mapping, dict, typing.Mapping) or tp is Mapping:
         if not isinstance(value, Mapping):
             raise ConfigError(f"{where}: expected a mapping, got {value!r}")
         key_tp, val_tp = args if args else (str, Any)
         return types.MappingProxyType(
-            {convert(key_tp, k, f"{where}"): convert(val_tp, v, f"{where}.{k}") for k, v in value.items()}
+            {convert(key_tp, k, f"{where}"): convert(val_tp, v, f"{where}.{k}", finite) for k, v in value.items()}
         )
     if tp is Any:
         return value
@@ -78,7 +85,13 @@ def convert(tp: Any, value: Any, where: str) -> Any:
             return value
     elif tp is float:
         if isinstance(value, int | float) and not isinstance(value, bool):
-            return float(value)
+            try:
+                number = float(value)
+            except OverflowError:  # an int beyond float's range
+                raise ConfigError(f"{where}: {value} is too large for a number") from None
+            if finite and not math.isfinite(number):
+                raise ConfigError(f"{where}: expected a finite number, got {value!r}")
+            return number
     elif tp is str:
         if isinstance(value, str):
             return value
@@ -102,7 +115,7 @@ def from_mapping(cls: type[T], data: Any, where: str) -> T:
     for name, f in fields.items():
         key_where = f"{where}.{name}" if where else name
         if name in data:
-            kwargs[name] = convert(hints[name], data[name], key_where)
+            kwargs[name] = convert(hints[name], data[name], key_where, not f.metadata.get("nonfinite", False))
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ConfigError(f"{key_where}: required key is missing ({_type_name(hints[name])})")
     try:

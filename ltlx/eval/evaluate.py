@@ -29,11 +29,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.vector import AutoresetMode
 
-import ltlx.envs.registry  # noqa: F401  (registers the gymnasium ids)
 from ltlx.config.schema import SuiteTask, TaskSuite
 from ltlx.envs.catalog import env_info
+from ltlx.envs.vector import make_vector_env
 from ltlx.eval.protocol import SeedablePolicy, TaskPolicy
 from ltlx.eval.results_csv import EpisodeRow
 from ltlx.eval.stats import discounted_return
@@ -47,7 +46,6 @@ __all__ = [
     "compile_suite",
     "episode_specs",
     "evaluate_suite",
-    "make_eval_env",
 ]
 
 
@@ -84,21 +82,6 @@ def compile_suite(suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, task
     return compiled
 
 
-def make_eval_env(env_name: str, num_envs: int, env_kwargs: Mapping[str, Any] | None = None) -> gym.vector.VectorEnv:
-    """A NEXT_STEP-autoreset vector env of `num_envs` copies of the catalog env `env_name`.
-
-    Envs with a batched implementation (ZoneEnv) use it through `gymnasium.make_vec`; the others
-    are a `SyncVectorEnv` of `gymnasium.make(gym_id, **env_kwargs)`.
-    """
-    gym_id = env_info(env_name).gym_id
-    kwargs = dict(env_kwargs or {})
-    if gym.spec(gym_id).vector_entry_point is not None:
-        return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
-    return gym.vector.SyncVectorEnv(
-        [lambda: gym.make(gym_id, **kwargs) for _ in range(num_envs)], autoreset_mode=AutoresetMode.NEXT_STEP
-    )
-
-
 @dataclass(slots=True)
 class _Episode:
     spec: EpisodeSpec
@@ -133,7 +116,7 @@ def evaluate_suite(
         goal_space: the goal space the policy plans in (the run's `task_graph.goal_space`).
         env_kwargs: `gymnasium.make` kwargs of the env (the run's `env.kwargs`, e.g. observation).
         env: a vector env of the suite's env to reuse (NEXT_STEP autoreset); it is not closed.
-            Without it, one is built with `make_eval_env` and closed at the end.
+            Without it, one is built with `make_vector_env` and closed at the end.
         on_row: called with every row as soon as its episode ends (e.g. `EvalCsvWriter.append`).
 
     Returns the rows ordered by episode.
@@ -146,7 +129,7 @@ def evaluate_suite(
     codec = LabelCodec(propositions)
     if isinstance(policy, SeedablePolicy):
         policy.seed_eval(seed)
-    vec = env if env is not None else make_eval_env(suite.env, min(num_envs, len(specs)), env_kwargs)
+    vec = env if env is not None else make_vector_env(suite.env, min(num_envs, len(specs)), env_kwargs)
     n = vec.num_envs
     queue = deque(specs)
     slots: list[_Episode | None] = [None] * n

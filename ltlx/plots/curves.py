@@ -28,9 +28,20 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ltlx.eval.aggregate import METRIC_LABELS, learning_curve  # noqa: E402
 
-__all__ = ["method_colours", "plot_learning_curves", "plot_minigrid_figure"]
+__all__ = ["band_caption", "method_colours", "plot_learning_curves", "plot_minigrid_figure"]
 
-_Y_LIMITS = {"success_rate": (-0.02, 1.02), "violation_rate": (-0.02, 1.02), "discounted_return": (-1.02, 1.02)}
+_RATE_LIMITS = (-0.02, 1.02)
+"""Rates keep their full range, so curves of different figures compare at a glance."""
+
+_MIN_RETURN_SPAN = 0.1
+"""The discounted return's axis follows the data (a fixed [−1, 1] flattens typical curves near 0.6),
+but never narrower than this, so noise does not look like a trend."""
+
+
+def _return_limits(values: np.ndarray) -> tuple[float, float]:
+    low, high = float(np.nanmin(values)), float(np.nanmax(values))
+    pad = max(0.08 * (high - low), (_MIN_RETURN_SPAN - (high - low)) / 2, 0.0)
+    return max(-1.02, low - pad), min(1.02, high + pad)
 
 
 def method_colours(methods: Sequence[str]) -> dict[str, tuple[float, float, float, float]]:
@@ -42,6 +53,7 @@ def method_colours(methods: Sequence[str]) -> dict[str, tuple[float, float, floa
 def _draw_metric(ax: Axes, df: pd.DataFrame, metric: str, colours: dict, confidence: float, resamples: int, seed: int) -> None:
     curve = learning_curve(df, metric, confidence=confidence, resamples=resamples, seed=seed)
     trained = bool((curve["env_step"] > 0).any())
+    drawn: list[np.ndarray] = []
     for method, group in curve.groupby("method", sort=True):
         group = group.sort_values("env_step")
         x = group["env_step"].to_numpy()
@@ -49,13 +61,15 @@ def _draw_metric(ax: Axes, df: pd.DataFrame, metric: str, colours: dict, confide
         if trained and (x == 0).all():
             # A method without training (random, oracle) is a reference level, not a curve.
             ax.axhline(float(group["mean"].iloc[0]), color=colour, linestyle="--", linewidth=1.2, label=f"{method} (untrained reference)")
+            drawn.append(group["mean"].to_numpy())
             continue
         ax.plot(x, group["mean"].to_numpy(), color=colour, label=str(method), marker="o" if len(x) < 12 else None, ms=3)
         ax.fill_between(x, group["low"].to_numpy(), group["high"].to_numpy(), color=colour, alpha=0.2, linewidth=0)
+        drawn += [group["mean"].to_numpy(), group["low"].to_numpy(), group["high"].to_numpy()]
     ax.set_title(METRIC_LABELS[metric])
     ax.set_xlabel("env steps")
     ax.set_ylabel(METRIC_LABELS[metric])
-    ax.set_ylim(*_Y_LIMITS[metric])
+    ax.set_ylim(*(_return_limits(np.concatenate(drawn)) if metric == "discounted_return" else _RATE_LIMITS))
     ax.grid(True, alpha=0.3)
     ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
 
@@ -82,11 +96,23 @@ def plot_learning_curves(
     for ax, metric in zip(axes, metrics, strict=True):
         _draw_metric(ax, df, metric, colours, confidence, resamples, seed)
     axes[0].legend(loc="best", fontsize="small")
-    runs = df.groupby("method")["run"].nunique()
-    footer = ", ".join(f"{m}: {n} run{'s' if n != 1 else ''}" for m, n in runs.items())
     head = f"{title}\n" if title else ""
-    fig.suptitle(f"{head}mean over runs with {confidence:.0%} bootstrap band ({footer})", fontsize="small")
+    fig.suptitle(f"{head}{band_caption(df, confidence)}", fontsize="small")
     return fig
+
+
+def band_caption(df: pd.DataFrame, confidence: float) -> str:
+    """What the line and the shaded band are, per method: over runs (seeds) when a method has several,
+    over episodes when it has one (learning_curve's rule)."""
+    runs = df.groupby("method")["run"].nunique()
+    several = [f"{m} ({n} runs)" for m, n in runs.items() if n > 1]
+    single = [str(m) for m, n in runs.items() if n == 1]
+    parts = []
+    if several:
+        parts.append(f"mean over runs, {confidence:.0%} bootstrap band over runs: {', '.join(several)}")
+    if single:
+        parts.append(f"one run, mean over episodes with a {confidence:.0%} bootstrap band over episodes: {', '.join(single)}")
+    return "; ".join(parts)
 
 
 def plot_minigrid_figure(
@@ -111,5 +137,5 @@ def plot_minigrid_figure(
     curve_ax = axes[-1]
     _draw_metric(curve_ax, df, "success_rate", colours, confidence, resamples, seed)
     curve_ax.legend(loc="best", fontsize="small")
-    fig.suptitle(title or "", fontsize="medium")
+    fig.suptitle(f"{title}\n{band_caption(df, confidence)}" if title else band_caption(df, confidence), fontsize="small")
     return fig

@@ -111,7 +111,7 @@ def test_a_learner_rebuilt_from_its_spec_computes_the_same_values(make: Any) -> 
 
 
 def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
-    """The literal specs `policy.pt` files have stored (explorer/policy.py's former `agent_spec`)."""
+    """Spec dicts written out literally, as `policy.pt` files on disk hold them."""
     sac_spec = {"algo": "sac", "obs_shape": [OBS_DIM], "goal_dim": GOAL_DIM, "action_dim": ACTION_DIM,
                 "config": {"gamma": 0.98, "tau": 0.005, "actor_lr": 3e-4, "critic_lr": 3e-4, "alpha_lr": 3e-4,
                            "init_alpha": 0.1, "autotune_alpha": True, "target_entropy_per_dim": -1.0,

@@ -11,9 +11,10 @@ from gymnasium.vector import AutoresetMode
 import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.taskgraph.compile import compile_formula
 from ltlx.taskgraph.goals import GoalSpace
-from ltlx.train.lowlevel import read_labels
+from ltlx.ltl.labels import LabelCodec
 
 TOY_PROPS = ("a", "b", "c")
+CODEC = LabelCodec(TOY_PROPS)
 
 
 def toy_tasks(count: int, seed: int) -> list[tuple[str, int]]:
@@ -34,7 +35,7 @@ def run_tasks(policy: Any, gym_id: str, tasks: list[tuple[str, int]], *, num_env
         batch = tasks[start : start + num_envs]
         seeds = [s for _, s in batch] + [0] * (num_envs - len(batch))
         obs, info = env.reset(seed=seeds)
-        labels = read_labels(info["label"], TOY_PROPS, num_envs)
+        labels = CODEC.matrix(info["label"], num_envs)
         compiled = [compile_formula(f, GoalSpace.FULL) for f, _ in batch] + [compile_formula(batch[0][0], GoalSpace.FULL)] * (num_envs - len(batch))
         nodes, result = [], np.zeros(num_envs, dtype=int)
         for i, c in enumerate(compiled):
@@ -46,7 +47,7 @@ def run_tasks(policy: Any, gym_id: str, tasks: list[tuple[str, int]], *, num_env
             if (result != 0).all():
                 break
             obs, _, _, _, info = env.step(policy.act(obs, labels))
-            labels = read_labels(info["label"], TOY_PROPS, num_envs)
+            labels = CODEC.matrix(info["label"], num_envs)
             for i, c in enumerate(compiled):
                 if result[i] == 0:
                     nodes[i] = c.automaton.step(nodes[i], [p for p, v in zip(TOY_PROPS, labels[i], strict=True) if v])

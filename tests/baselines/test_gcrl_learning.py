@@ -11,6 +11,8 @@ import pandas as pd
 from gymnasium.vector import AutoresetMode
 
 from ltlx.agents.config import SACConfig
+from ltlx.buffers.config import ReplayConfig
+from ltlx.config.schema import AgentConfig
 from ltlx.baselines.gcrl.config import GCRLConfig
 from ltlx.baselines.gcrl.policy import load_task_policy
 from ltlx.train.gcrl import train_gcrl
@@ -27,11 +29,13 @@ def _vec() -> gym.vector.VectorEnv:
 @pytest.mark.slow  # ~20-30 s of training; runs with `bash scripts/test.sh --slow` (CI runs both)
 def test_reach_policy_plus_planning_solves_until_tasks(tmp_path: Path):
     # The toy budget needs hindsight relabelling (GCRL-LTL trains without it; the ZoneEnv default is 0).
-    cfg = GCRLConfig(
-        sac=SACConfig(gamma=0.9, actor_lr=1e-3, critic_lr=1e-3, hidden=(64, 64)), batch_size=128, learning_starts=500,
-        updates_per_step=0.5, checkpoint_every=100_000, eval_episodes=50, num_threads=1, edge_step_budget=50, relabel_ratio=0.8,
+    cfg = GCRLConfig(eval_episodes=50, edge_step_budget=50)
+    learner = AgentConfig(
+        sac=SACConfig(gamma=0.9, actor_lr=1e-3, critic_lr=1e-3, hidden=(64, 64)), replay=ReplayConfig(relabel_ratio=0.8),
+        batch_size=128, learning_starts=500, updates_per_step=0.5, num_threads=1,
     )  # fmt: skip
-    result = train_gcrl(_vec(), cfg, propositions=TOY_PROPS, total_steps=8_000, seed=0, run_dir=tmp_path, eval_env=_vec(), eval_every=4_000)
+    result = train_gcrl(_vec(), cfg, learner, propositions=TOY_PROPS, total_steps=8_000, seed=0, run_dir=tmp_path,
+                        checkpoint_every=100_000, eval_env=_vec(), eval_every=4_000)  # fmt: skip
     df = pd.read_csv(result.metrics_path)
     assert list(df["step"]) == [0, 4_000, 8_000]
     assert df["eval/success_rate"].iloc[-1] > df["eval/success_rate"].iloc[0]

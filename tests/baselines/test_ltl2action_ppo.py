@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
@@ -13,11 +12,14 @@ import torch
 from ltlx.baselines.ltl2action.config import LTL2ActionConfig, PPOConfig
 from ltlx.baselines.ltl2action.policy import load_task_policy
 from ltlx.baselines.ltl2action.ppo import gae, ppo_losses
-from ltlx.train.ltl2action import make_task_env, train_ltl2action
+from gymnasium.vector import AutoresetMode
+
+from ltlx.envs.vector import make_vector_env
+from ltlx.train.ltl2action import train_ltl2action
 from tests.baselines.task_eval import TOY_PROPS, run_tasks, toy_tasks
 
 TOY_PPO = PPOConfig(num_envs=8, frames_per_proc=64, epochs=4, batch_size=256, gamma=0.94, lr=3e-3, entropy_coef=0.01)
-TOY = LTL2ActionConfig(sampler="Until_1_1_1_1", ppo=TOY_PPO, checkpoint_every=10, num_threads=1)
+TOY = LTL2ActionConfig(sampler="Until_1_1_1_1", ppo=TOY_PPO, num_threads=1)
 
 
 def test_gae_on_hand_computed_numbers():
@@ -45,9 +47,10 @@ def test_ppo_losses_clip_ratio_and_value():
     assert math.isclose(value.item(), 0.625, abs_tol=1e-6)
 
 
-def _train(run_dir: Path, total: int, config: LTL2ActionConfig = TOY, **kwargs):
-    env = make_task_env("ltlx/Toy-v0", config.ppo.num_envs)
-    return train_ltl2action(env, config, propositions=TOY_PROPS, total_steps=total, seed=0, run_dir=run_dir, **kwargs)
+def _train(run_dir: Path, total: int, config: LTL2ActionConfig = TOY, *, updates_per_chunk: int = 10, **kwargs):
+    env = make_vector_env("ltlx/Toy-v0", config.ppo.num_envs, autoreset_mode=AutoresetMode.DISABLED)
+    return train_ltl2action(env, config, propositions=TOY_PROPS, total_steps=total, seed=0, run_dir=run_dir,
+                            checkpoint_every=updates_per_chunk * config.ppo.rollout_size, **kwargs)  # fmt: skip
 
 
 SUCCESS_LEVEL = 0.8
@@ -59,7 +62,7 @@ def test_learns_until_tasks_on_the_toy_grid(tmp_path: Path):
     untrained = _train(tmp_path / "untrained", 1)  # one update: essentially the initial policy
     before = run_tasks(load_task_policy(tmp_path / "untrained"), "ltlx/Toy-v0", toy_tasks(48, 7))
     result = _train(tmp_path / "run", 60_000)
-    df = pd.read_csv(result.metrics_path)
+    df = pd.read_csv(result.run_dir / "metrics.csv")
     assert df["step"].iloc[0] == 0 and df["step"].iloc[-1] == result.steps >= 60_000
     assert df["train/success_rate"].iloc[-5:].mean() > df["train/success_rate"].iloc[1:6].mean()
     after = run_tasks(load_task_policy(tmp_path / "run"), "ltlx/Toy-v0", toy_tasks(48, 7))
@@ -72,17 +75,17 @@ class _Killed(Exception):
 
 
 def test_resume_after_a_kill_writes_the_same_metrics(tmp_path: Path):
-    cfg = replace(TOY, checkpoint_every=3)
+    cfg = TOY
     total = 6 * TOY_PPO.rollout_size  # two chunks of 3 updates
-    full = pd.read_csv(_train(tmp_path / "full", total, cfg).metrics_path)
+    full = pd.read_csv(_train(tmp_path / "full", total, cfg, updates_per_chunk=3).run_dir / "metrics.csv")
 
-    def kill(step: int, row: object) -> None:
+    def kill(step: int, status: object) -> None:
         if step >= 5 * TOY_PPO.rollout_size:  # inside the second chunk: rows 4-5 are written again
             raise _Killed
 
     with pytest.raises(_Killed):
-        _train(tmp_path / "killed", total, cfg, progress_fn=kill)
-    resumed = pd.read_csv(_train(tmp_path / "killed", total, cfg, resume=True).metrics_path)
+        _train(tmp_path / "killed", total, cfg, updates_per_chunk=3, progress=kill)
+    resumed = pd.read_csv(_train(tmp_path / "killed", total, cfg, updates_per_chunk=3, resume=True).run_dir / "metrics.csv")
     keep = [c for c in full.columns if not c.startswith("time/")]
     pd.testing.assert_frame_equal(full[keep], resumed[keep])
     assert len(full) == 7 and not full.iloc[1:][keep].isna().any().any()

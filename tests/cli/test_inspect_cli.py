@@ -59,3 +59,18 @@ def test_inspect_errors(run_dir: Path, capsys: pytest.CaptureFixture[str], argv:
 def test_inspect_needs_a_run_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["inspect", "F a", "--run", str(tmp_path)]) == 2
     assert "is not a run folder" in capsys.readouterr().err
+
+
+def test_inspect_json_and_uncut_piped_tables(run_dir: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import json
+
+    monkeypatch.delenv("COLUMNS", raising=False)  # a pipe of unknown width: nothing may be cut
+    assert main(["inspect", "!c U (a & (!c U b))", "--run", str(run_dir)]) == 0
+    text = capsys.readouterr().out
+    assert "…" not in text and "max V_seek" in text
+    assert main(["inspect", "!c U (a & (!c U b))", "--run", str(run_dir), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["plan"]["nodes"] == [0, 2, 3] and report["step"] > 0
+    assert any(e["status"] == "violation" for e in report["edges"])
+    assert any(e["status"].startswith("pruned: condition a & b & !c never observed") for e in report["edges"])
+    assert {"goal", "plausible", "novelty"} <= set(report["goals"][0])

@@ -210,7 +210,7 @@ def test_zones_package_never_imports_spot_or_higher_layers():
 
 
 _RENDER_SCRIPT = """
-import math, sys, numpy as np, gymnasium as gym, ltlx.envs
+import math, sys, numpy as np, gymnasium as gym, ltlx.envs.registry
 env = gym.make("ltlx/Zones-v0", render_mode="rgb_array")
 zones = {"J": [[-1.9, 1.9], [1.9, 1.9]], "R": [[1.0, -1.0], [1.9, -1.9]], "W": [[0.0, 1.9], [0.0, -1.9]], "Y": [[-1.9, 0.9], [1.9, 0.9]]}
 env.reset(options={"robot_pos": [-1.0, -1.0], "robot_yaw": 0.0, "zones": zones})

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import pickle
 import subprocess
 import sys
 from pathlib import Path
@@ -12,8 +11,8 @@ import pandas as pd
 import pytest
 import torch
 
-from ltlx.train.checkpoint import load_checkpoint, save_checkpoint
-from ltlx.train.lowlevel import CHECKPOINT_NAME, METRICS_NAME
+from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint, save_checkpoint
+from ltlx.train.lowlevel import METRICS_NAME
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -79,6 +78,32 @@ class _Payload:
 def test_loading_refuses_a_checkpoint_that_would_execute_code(tmp_path: Path) -> None:
     path = tmp_path / "evil.pt"
     with path.open("wb") as f:
-        torch.save({"format": "ltlx.lowlevel/1", "x": _Payload()}, f)
-    with pytest.raises(pickle.UnpicklingError):
+        torch.save({"format": "ltlx.run/2", "x": _Payload()}, f)
+    with pytest.raises(CheckpointError, match="damaged or not an ltlx checkpoint") as err:
         load_checkpoint(path)
+    assert "weights_only" not in str(err.value)
+
+
+@pytest.mark.parametrize("content", [b"", b"\x00garbage" * 10, b"PK\x03\x04 truncated zip"])
+def test_damaged_or_foreign_files_are_named_as_such(tmp_path: Path, content: bytes) -> None:
+    path = tmp_path / CHECKPOINT_NAME
+    path.write_bytes(content)
+    with pytest.raises(CheckpointError, match="damaged or not an ltlx checkpoint"):
+        load_checkpoint(path)
+
+
+def test_a_checkpoint_of_another_layout_is_refused_with_its_format(tmp_path: Path) -> None:
+    path = tmp_path / CHECKPOINT_NAME
+    torch.save({"format": "ltlx.lowlevel/1", "step": 3}, path)
+    with pytest.raises(CheckpointError, match="'ltlx.lowlevel/1'"):
+        load_checkpoint(path)
+    torch.save({"step": 3}, path)
+    with pytest.raises(CheckpointError, match="no ltlx format tag"):
+        load_checkpoint(path)
+
+
+def test_a_save_removes_temporary_files_a_killed_save_left(tmp_path: Path) -> None:
+    path = tmp_path / CHECKPOINT_NAME
+    (tmp_path / f"{CHECKPOINT_NAME}.abc123.tmp").write_bytes(b"half a checkpoint")
+    save_checkpoint(path, {"step": 1})
+    assert sorted(p.name for p in tmp_path.iterdir()) == [CHECKPOINT_NAME]

@@ -10,17 +10,17 @@ import pytest
 from gymnasium.vector import AutoresetMode
 from toy_runs import run_toy
 
+from ltlx.config.schema import AgentConfig
 from ltlx.train.lowlevel import LowLevelConfig
 
 RANDOM_POLICY_SUCCESS = 0.2  # the untrained policies' success on the same 100 eval pairs is 0.19
 
 
+@pytest.mark.slow  # 80-95 s each on the shared 2-core CPU; runs with `bash scripts/test.sh --slow`
 @pytest.mark.parametrize(("algo", "updates_per_step"), [("dqn", 1.0), ("sac", 0.5)])
 def test_learner_reaches_095_success_on_reach_with_maintain_goals(tmp_path: Path, algo: str, updates_per_step: float) -> None:
-    cfg = LowLevelConfig(
-        total_steps=15_000, seed=0, batch_size=128, learning_starts=500, updates_per_step=updates_per_step,
-        eval_every=7_500, eval_episodes=100, checkpoint_every=100_000, num_threads=1,
-    )
+    learner = AgentConfig(batch_size=128, learning_starts=500, updates_per_step=updates_per_step, num_threads=1)
+    cfg = LowLevelConfig(total_steps=15_000, seed=0, learner=learner, eval_every=7_500, eval_episodes=100, checkpoint_every=100_000)
     result, _ = run_toy(tmp_path, algo, cfg)
     df = pd.read_csv(result.metrics_path)
     assert list(df["step"]) == [0, 7_500, 15_000]
@@ -31,10 +31,8 @@ def test_learner_reaches_095_success_on_reach_with_maintain_goals(tmp_path: Path
 
 
 def test_same_seed_gives_identical_runs_on_cpu(tmp_path: Path) -> None:
-    cfg = LowLevelConfig(
-        total_steps=1_200, seed=5, batch_size=32, learning_starts=200, updates_per_step=0.5,
-        eval_every=600, eval_episodes=8, checkpoint_every=100_000, num_threads=1,
-    )
+    learner = AgentConfig(batch_size=32, learning_starts=200, updates_per_step=0.5, num_threads=1)
+    cfg = LowLevelConfig(total_steps=1_200, seed=5, learner=learner, eval_every=600, eval_episodes=8, checkpoint_every=100_000)
     a, buf_a = run_toy(tmp_path / "a", "sac", cfg)
     b, buf_b = run_toy(tmp_path / "b", "sac", cfg)
     da, db = pd.read_csv(a.metrics_path), pd.read_csv(b.metrics_path)
@@ -46,10 +44,8 @@ def test_same_seed_gives_identical_runs_on_cpu(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_collected_segments_never_cross_episode_or_goal_boundaries(tmp_path: Path, mode: AutoresetMode) -> None:
-    cfg = LowLevelConfig(
-        total_steps=600, seed=1, batch_size=32, learning_starts=10_000, eval_every=10_000, eval_episodes=4,
-        checkpoint_every=10_000, num_threads=1,
-    )
+    learner = AgentConfig(batch_size=32, learning_starts=10_000, num_threads=1)
+    cfg = LowLevelConfig(total_steps=600, seed=1, learner=learner, eval_every=10_000, eval_episodes=4, checkpoint_every=10_000)
     _, buffer = run_toy(tmp_path, "dqn", cfg, num_envs=3, mode=mode)
     d, n = buffer._data, len(buffer)
     assert n >= 600

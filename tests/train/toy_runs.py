@@ -24,8 +24,10 @@ from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
 from ltlx.buffers.config import ReplayConfig
 from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.config.schema import AgentConfig
 from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
-from ltlx.train.lowlevel import LowLevelConfig, ProgressFn, RunResult, train_lowlevel
+from ltlx.train.engine import ProgressFn
+from ltlx.train.lowlevel import LowLevelConfig, RunResult, train_lowlevel
 from ltlx.train.seeding import seed_everything
 
 LAYOUT = GoalLayout(("a", "b", "c"), GoalSpace.REACH_MAINTAIN_NEG)
@@ -81,15 +83,15 @@ def _main(argv: list[str]) -> None:
     run_dir, algo, total = argv[0], argv[1], int(argv[2])
     kill_at = int(argv[argv.index("--kill-at") + 1]) if "--kill-at" in argv else None
 
-    def progress(step: int, row: object) -> None:
+    def progress(step: int, status: object) -> None:
         if kill_at is not None and step >= kill_at:
             os.kill(os.getpid(), signal.SIGKILL)
 
-    cfg = LowLevelConfig(
-        total_steps=total, seed=3, batch_size=32, learning_starts=100, updates_per_step=0.25,
-        eval_every=300, eval_episodes=8, checkpoint_every=400, num_threads=1,
+    learner = AgentConfig(
+        batch_size=32, learning_starts=100, updates_per_step=0.25, num_threads=1,
         action_noise_beta=1.0 if algo == ZONES_RECIPE else None, action_noise_length=64,
-    )
+    )  # fmt: skip
+    cfg = LowLevelConfig(total_steps=total, seed=3, learner=learner, eval_every=300, eval_episodes=8, checkpoint_every=400)
     run_toy(run_dir, algo, cfg, resume="--resume" in argv, progress=progress)
 
 
