@@ -115,7 +115,8 @@ def parse_tree(text: str) -> Formula:
 # Spot's lexer loses track of the error location when `[]` (its alias of G) follows F, G or X inside
 # "trailing garbage" (`a b F [] 1`): the caret it then prints can be gigabytes long. `G ` is the
 # same operator with the same width, so columns in Spot's messages still match the user's text.
-_BOX = re.compile(r'"(?:[^"\\]|\\.)*"?|\[\]')
+# (`[]->` and `[]=>`, PSL's suffix implications, are not G and are left alone.)
+_BOX = re.compile(r'"(?:[^"\\]|\\.)*"?|\[\](?![-=]>)')  # `{r}[]-> f` is PSL, left to Spot
 
 
 def _spot_syntax(text: str) -> str:

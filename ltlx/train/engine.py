@@ -233,6 +233,45 @@ class UpdateSchedule:
         return count
 
 
+@dataclass
+class Outcomes:
+    """Goals, tasks or episodes that ended since the last row: how many, how many succeeded or violated."""
+
+    ended: int = 0
+    successes: int = 0
+    violations: int = 0
+
+    def add(self, *, success: bool, violation: bool = False) -> None:
+        self.ended += 1
+        self.successes += int(success)
+        self.violations += int(violation)
+
+    def success_rate(self) -> float:
+        return self.successes / self.ended if self.ended else float("nan")
+
+    def violation_rate(self) -> float:
+        return self.violations / self.ended if self.ended else float("nan")
+
+
+@dataclass
+class Throughput:
+    """Seconds a method spent collecting and learning: in all, and since its last row."""
+
+    elapsed_s: float = 0.0
+    steps_at_last_row: int = 0
+    time_since_row: float = 0.0
+
+    def add(self, seconds: float) -> None:
+        self.elapsed_s += seconds
+        self.time_since_row += seconds
+
+    def steps_per_s(self, step: int) -> float:
+        return (step - self.steps_at_last_row) / self.time_since_row if self.time_since_row > 0 else float("nan")
+
+    def row_written(self, step: int) -> None:
+        self.steps_at_last_row, self.time_since_row = step, 0.0
+
+
 class LossMeter:
     """Mean of each loss over the updates since the last row."""
 

@@ -57,7 +57,7 @@ from ltlx.explorer.recombination import mastered
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import GoalLayout, goal_reward
 from ltlx.train.csv_logs import CsvLogs
-from ltlx.train.engine import Cadence, LossMeter, ProgressFn, RunOutcome, UpdateSchedule, run
+from ltlx.train.engine import Cadence, LossMeter, Outcomes, ProgressFn, RunOutcome, UpdateSchedule, run
 from ltlx.train.lowlevel import Segment, autoreset_mode, chunk_seeds, exploration_noise, explore_kwargs, final_transition, run_updates
 from ltlx.train.seeding import configure_torch, seed_everything
 
@@ -136,20 +136,13 @@ def high_level_for(method: str) -> tuple[HighLevel | None, Callable[..., Any]]:
 
 
 @dataclass
-class _Counters:
-    """What the metrics rows count between rows; saved in checkpoints."""
+class _Clock:
+    """Where the explorer's time goes, and when it last refreshed and logged; saved in checkpoints."""
 
-    tasks: int = 0
-    accepted: int = 0
-    violated: int = 0
-    segments: int = 0
-    segment_successes: int = 0
     last_refresh_step: int = 0
     times: dict[str, float] = field(default_factory=lambda: {"env_s": 0.0, "learner_s": 0.0, "other_s": 0.0})
     steps_at_last_row: int = 0
     wall_at_last_row: float = 0.0
-    recent: list[int] = field(default_factory=list)
-    """Outcomes (1 accepted) of the last 100 pursued tasks, for the progress display."""
 
 
 class Exploration:
@@ -172,15 +165,16 @@ class Exploration:
         self.spec = self.agent.spec()
         self.schedule = UpdateSchedule(config.agent.updates_per_step, config.agent.learning_starts)
         self.losses = LossMeter(self.agent.loss_names)
-        self.counters = _Counters()
+        self.clock = _Clock()
+        self.tasks_ended, self.edges_ended = Outcomes(), Outcomes()
         self.recent: deque[int] = deque(maxlen=100)
+        """Outcomes (1 accepted) of the last 100 pursued tasks, for the progress display."""
         self.run_name, self.evaluator = run_name, evaluator
         self.wall_start = time.perf_counter()
 
     def bind(self, logs: CsvLogs) -> None:
         self.logs = logs
-        self.recent = deque(self.counters.recent, maxlen=100)
-        self.wall_start = time.perf_counter() - self.counters.wall_at_last_row
+        self.wall_start = time.perf_counter() - self.clock.wall_at_last_row
 
     # ---- collection ----------------------------------------------------------------------------------
 
@@ -202,7 +196,7 @@ class Exploration:
         self.goals[i] = self.layout.encode(self.tasks[i].goal)  # type: ignore[arg-type]
 
     def collect(self, step: int) -> int:
-        explorer, layout, c, rng = self.explorer, self.layout, self.counters, self.rng
+        explorer, layout, c, rng = self.explorer, self.layout, self.clock, self.rng
         n = self.env.num_envs
         tick = time.perf_counter()
         actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **explore_kwargs(self.noise))
@@ -236,15 +230,12 @@ class Exploration:
                 explorer.tracker.record_pursuit(pursued, seg_labels, self.seg_return[i])  # type: ignore[arg-type]
                 r, _ = goal_reward(seg_labels, np.broadcast_to(layout.encode(pursued), (len(seg_labels), layout.dim)), layout)  # type: ignore[arg-type]
                 nz = np.flatnonzero(r)
-                c.segments += 1
-                c.segment_successes += int(len(nz) > 0 and r[nz[0]] > 0)
+                self.edges_ended.add(success=bool(len(nz) > 0 and r[nz[0]] > 0))
                 self.segments[i], self.seg_return[i] = Segment(), 0.0
             if ended:
                 outcome = ps.event.value if ps.done else ("env_terminated" if terminated[i] else "time_limit")
                 explorer.end_task(task, i, outcome, step + stored)
-                c.tasks += 1
-                c.accepted += int(outcome == Event.ACCEPTED.value)
-                c.violated += int(outcome == Event.VIOLATED.value)
+                self.tasks_ended.add(success=outcome == Event.ACCEPTED.value, violation=outcome == Event.VIOLATED.value)
                 self.recent.append(int(outcome == Event.ACCEPTED.value))
                 if done[i] and self.mode is AutoresetMode.NEXT_STEP:
                     self.resetting[i] = True
@@ -262,13 +253,13 @@ class Exploration:
         tick = time.perf_counter()
         run_updates(self.agent, self.buffer, self.schedule, self.losses, step=step, collected=collected,
                     batch_size=self.config.agent.batch_size, rng=self.rng)  # fmt: skip
-        self.counters.times["learner_s"] += time.perf_counter() - tick
+        self.clock.times["learner_s"] += time.perf_counter() - tick
         # plausibility, recombination and edge values; LSPI refits on its own cadence
-        if step - self.counters.last_refresh_step >= self.xcfg.refresh_every:
+        if step - self.clock.last_refresh_step >= self.xcfg.refresh_every:
             if self.explorer.lspi_due(step):
                 self.explorer.fit_gvfs(step, self.buffer, self.rng)
             self.explorer.refresh(step)
-            self.counters.last_refresh_step = step
+            self.clock.last_refresh_step = step
 
     def end_chunk(self, step: int) -> None:
         for i in range(self.env.num_envs):
@@ -295,16 +286,16 @@ class Exploration:
 
     def _write_rows(self, step: int) -> None:
         self._flush_hypotheses()
-        explorer, xcfg, c = self.explorer, self.xcfg, self.counters
+        explorer, xcfg, c, tasks, edges = self.explorer, self.xcfg, self.clock, self.tasks_ended, self.edges_ended
         elapsed = time.perf_counter() - self.wall_start
         span = elapsed - c.wall_at_last_row
         row: dict[str, Any] = {
             "step": step,
-            "train/tasks": c.tasks,
-            "train/task_success_rate": c.accepted / c.tasks if c.tasks else math.nan,
-            "train/task_violation_rate": c.violated / c.tasks if c.tasks else math.nan,
-            "train/segments": c.segments,
-            "train/edge_success_rate": c.segment_successes / c.segments if c.segments else math.nan,
+            "train/tasks": tasks.ended,
+            "train/task_success_rate": tasks.success_rate(),
+            "train/task_violation_rate": tasks.violation_rate(),
+            "train/segments": edges.ended,
+            "train/edge_success_rate": edges.success_rate(),
             "explorer/tracked_goals": len(explorer.tracker),
             "explorer/plausible_goals": len(explorer.plausible_goals()),
             "explorer/mastered_goals": len(mastered(explorer.tracker, xcfg.tau_mastered, xcfg.min_attempts)),
@@ -336,7 +327,7 @@ class Exploration:
                 "reach_value": v.reach_value if v else math.nan, "gap": v.gap if v else math.nan,
             })  # fmt: skip
         c.steps_at_last_row, c.wall_at_last_row = step, elapsed
-        c.tasks = c.accepted = c.violated = c.segments = c.segment_successes = 0
+        self.tasks_ended, self.edges_ended = Outcomes(), Outcomes()
         self.losses.reset()
 
     def status(self) -> Mapping[str, Any]:
@@ -351,12 +342,14 @@ class Exploration:
 
     def state_dict(self) -> dict[str, Any]:
         self._flush_hypotheses()
-        self.counters.recent = list(self.recent)
         return {
             "agent": self.agent.state_dict(),
             "buffer": self.buffer.state_dict(),
             "explorer": self.explorer.state_dict(),
-            "method": {"counters": asdict(self.counters), "losses": self.losses.state_dict(), "updates_owed": self.schedule.owed},
+            "method": {
+                "clock": asdict(self.clock), "tasks_ended": asdict(self.tasks_ended), "edges_ended": asdict(self.edges_ended),
+                "recent": list(self.recent), "losses": self.losses.state_dict(), "updates_owed": self.schedule.owed,
+            },  # fmt: skip
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
@@ -364,7 +357,9 @@ class Exploration:
         self.buffer.load_state_dict(state["buffer"])
         self.explorer.load_state_dict(state["explorer"])
         method = state["method"]
-        self.counters = _Counters(**method["counters"])
+        self.clock = _Clock(**method["clock"])
+        self.tasks_ended, self.edges_ended = Outcomes(**method["tasks_ended"]), Outcomes(**method["edges_ended"])
+        self.recent = deque(method["recent"], maxlen=100)
         self.losses.load_state_dict(method["losses"])
         self.schedule.owed = float(method["updates_owed"])
 

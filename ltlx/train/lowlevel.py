@@ -36,7 +36,7 @@ from ltlx.config.schema import AgentConfig
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import GoalLayout
 from ltlx.train.csv_logs import CsvLogs
-from ltlx.train.engine import Cadence, LossMeter, ProgressFn, UpdateSchedule, run
+from ltlx.train.engine import Cadence, LossMeter, Outcomes, ProgressFn, Throughput, UpdateSchedule, run
 from ltlx.train.seeding import configure_torch
 
 METRICS_NAME = "metrics.csv"
@@ -247,18 +247,6 @@ class Segment:
 # ---- the method ------------------------------------------------------------------------------------
 
 
-@dataclass
-class _Counters:
-    """What the metrics rows count between rows; saved in checkpoints."""
-
-    segments: int = 0
-    successes: int = 0
-    violations: int = 0
-    elapsed_s: float = 0.0
-    steps_at_last_row: int = 0
-    time_since_row: float = 0.0
-
-
 class GoalPractice:
     """The engine method of `train_lowlevel`: pursue sampled goals, learn from replay with HER."""
 
@@ -284,7 +272,8 @@ class GoalPractice:
         self.rng = np.random.default_rng([config.seed, 1])
         self.schedule = UpdateSchedule(config.learner.updates_per_step, config.learner.learning_starts)
         self.losses = LossMeter(agent.loss_names)
-        self.counters = _Counters()
+        self.goals_ended = Outcomes()
+        self.throughput = Throughput()
         self.last_row: dict[str, float] = {}
         self._tick = 0.0
 
@@ -302,7 +291,7 @@ class GoalPractice:
 
     def collect(self, step: int) -> int:
         self._tick = time.perf_counter()
-        n, c, timeout = self.env.num_envs, self.counters, self.config.goal_timeout
+        n, timeout = self.env.num_envs, self.config.goal_timeout
         actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **explore_kwargs(self.noise))
         next_obs, _, terminated, truncated, info = self.env.step(actions)
         done = terminated | truncated
@@ -322,9 +311,7 @@ class GoalPractice:
             if goal_done[i] or done[i] or (timeout is not None and len(segment) >= timeout):
                 segment.store(self.buffer, self.goals[i], env_terminated=bool(terminated[i]))
                 self.segments[i] = Segment()
-                c.segments += 1
-                c.successes += int(reward[i] > 0)
-                c.violations += int(reward[i] < 0)
+                self.goals_ended.add(success=bool(reward[i] > 0), violation=bool(reward[i] < 0))
                 if done[i] and self.mode is AutoresetMode.NEXT_STEP:
                     self.resetting[i] = True
                 else:
@@ -338,28 +325,26 @@ class GoalPractice:
     def learn(self, step: int, collected: int) -> None:
         run_updates(self.agent, self.buffer, self.schedule, self.losses, step=step, collected=collected,
                     batch_size=self.config.learner.batch_size, rng=self.rng)  # fmt: skip
-        spent = time.perf_counter() - self._tick
-        self.counters.elapsed_s += spent
-        self.counters.time_since_row += spent
+        self.throughput.add(time.perf_counter() - self._tick)
 
     def report(self, step: int, *, log: bool, evaluate: bool) -> None:
         """One metrics row, with the fixed-pair evaluation in it: this method logs and evaluates on
         one cadence (`eval_every`)."""
-        c, cfg = self.counters, self.config
-        row: dict[str, float] = {"step": step, "train/segments": c.segments}
-        row["train/success_rate"] = c.successes / c.segments if c.segments else float("nan")
-        row["train/violation_rate"] = c.violations / c.segments if c.segments else float("nan")
+        goals, cfg = self.goals_ended, self.config
+        row: dict[str, float] = {"step": step, "train/segments": goals.ended}
+        row["train/success_rate"] = goals.success_rate()
+        row["train/violation_rate"] = goals.violation_rate()
         if self.eval_env is not None:
             row.update(evaluate_fixed_pairs(self, cfg))
         if self.on_evaluate is not None:
             self.on_evaluate(step, self.agent)
         row.update(self.losses.means())
-        row["time/train_s"] = c.elapsed_s
-        row["time/train_steps_per_s"] = (step - c.steps_at_last_row) / c.time_since_row if c.time_since_row > 0 else float("nan")
+        row["time/train_s"] = self.throughput.elapsed_s
+        row["time/train_steps_per_s"] = self.throughput.steps_per_s(step)
         self.logs.append(METRICS_NAME, row)
-        c.segments = c.successes = c.violations = 0
+        self.goals_ended = Outcomes()
         self.losses.reset()
-        c.steps_at_last_row, c.time_since_row = step, 0.0
+        self.throughput.row_written(step)
         self.last_row = row
 
     def end_chunk(self, step: int) -> None:
@@ -376,7 +361,10 @@ class GoalPractice:
     def state_dict(self) -> dict[str, Any]:
         state: dict[str, Any] = {
             "agent": self.agent.state_dict(),
-            "method": {"counters": asdict(self.counters), "losses": self.losses.state_dict(), "updates_owed": self.schedule.owed},
+            "method": {
+                "goals_ended": asdict(self.goals_ended), "throughput": asdict(self.throughput),
+                "losses": self.losses.state_dict(), "updates_owed": self.schedule.owed,
+            },  # fmt: skip
             "config": _plain(asdict(self.config)),
         }
         if self.config.save_buffer:
@@ -388,7 +376,7 @@ class GoalPractice:
         if "buffer" in state:
             self.buffer.load_state_dict(state["buffer"])
         method = state["method"]
-        self.counters = _Counters(**method["counters"])
+        self.goals_ended, self.throughput = Outcomes(**method["goals_ended"]), Throughput(**method["throughput"])
         self.losses.load_state_dict(method["losses"])
         self.schedule.owed = float(method["updates_owed"])
 

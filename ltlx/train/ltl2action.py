@@ -40,7 +40,7 @@ from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.ltl2action_progression import progress
 from ltlx.ltl.samplers import UntilSampler
 from ltlx.train.csv_logs import CsvLogs
-from ltlx.train.engine import Cadence, LossMeter, ProgressFn, RunOutcome, run
+from ltlx.train.engine import Cadence, LossMeter, Outcomes, ProgressFn, RunOutcome, Throughput, run
 from ltlx.train.seeding import configure_torch, seed_everything
 
 METRICS_NAME = "metrics.csv"
@@ -68,16 +68,11 @@ class _Tasks:
 
 
 @dataclass
-class _Counters:
-    updates: int = 0
-    episodes: int = 0
-    successes: int = 0
-    violations: int = 0
+class _Returns:
+    """Returns and lengths of the episodes that ended since the last row."""
+
     return_sum: float = 0.0
     length_sum: int = 0
-    elapsed_s: float = 0.0
-    steps_at_last_row: int = 0
-    time_since_row: float = 0.0
 
 
 class PpoOnTasks:
@@ -106,7 +101,8 @@ class PpoOnTasks:
         # RNG states (Python, NumPy, torch) through checkpoints.
         self.rng = np.random.default_rng()
         self.losses = LossMeter(self.agent.loss_names)
-        self.counters = _Counters()
+        self.updates = 0
+        self.episodes, self.returns, self.throughput = Outcomes(), _Returns(), Throughput()
         self.run_name, self.evaluator = run_name, evaluator
 
     @property
@@ -131,7 +127,7 @@ class PpoOnTasks:
     def collect(self, step: int) -> int:
         """One rollout of frames_per_proc steps per sub-env, then its PPO update."""
         tick = time.perf_counter()
-        n, t_max, obs_dim, c, tasks = self.ppo.num_envs, self.ppo.frames_per_proc, self.obs_dim, self.counters, self.tasks
+        n, t_max, obs_dim, tasks = self.ppo.num_envs, self.ppo.frames_per_proc, self.obs_dim, self.tasks
         buf_obs = np.zeros((t_max, n, obs_dim), dtype=np.float32)
         buf_actions: list[np.ndarray] = []
         buf_logp = np.zeros((t_max, n), dtype=np.float32)
@@ -159,11 +155,9 @@ class PpoOnTasks:
                 self.returns_so_far[i] += reward
                 ended[i] = reward != 0.0 or bool(terminated[i]) or bool(truncated[i])
                 if ended[i]:
-                    c.episodes += 1
-                    c.successes += int(reward > 0)
-                    c.violations += int(reward < 0)
-                    c.return_sum += self.returns_so_far[i]
-                    c.length_sum += int(tasks.lengths[i])
+                    self.episodes.add(success=reward > 0, violation=reward < 0)
+                    self.returns.return_sum += self.returns_so_far[i]
+                    self.returns.length_sum += int(tasks.lengths[i])
                     self.returns_so_far[i] = 0.0
             buf_dones[t] = ended
             if ended.any():
@@ -192,10 +186,8 @@ class PpoOnTasks:
             returns=ret.reshape(-1).to(dev),
         )
         self.losses.add(self.agent.update(rollout, self.batch_rng))
-        c.updates += 1
-        spent = time.perf_counter() - tick
-        c.elapsed_s += spent
-        c.time_since_row += spent
+        self.updates += 1
+        self.throughput.add(time.perf_counter() - tick)
         return size
 
     def learn(self, step: int, collected: int) -> None:
@@ -203,21 +195,19 @@ class PpoOnTasks:
 
     def report(self, step: int, *, log: bool, evaluate: bool) -> None:
         if log:
-            c = self.counters
-            eps = c.episodes
-            row: dict[str, float] = {"step": step, "updates": c.updates, "train/episodes": eps}
-            row["train/success_rate"] = c.successes / eps if eps else float("nan")
-            row["train/violation_rate"] = c.violations / eps if eps else float("nan")
-            row["train/mean_return"] = c.return_sum / eps if eps else float("nan")
-            row["train/mean_length"] = c.length_sum / eps if eps else float("nan")
+            eps, returns = self.episodes.ended, self.returns
+            row: dict[str, float] = {"step": step, "updates": self.updates, "train/episodes": eps}
+            row["train/success_rate"] = self.episodes.success_rate()
+            row["train/violation_rate"] = self.episodes.violation_rate()
+            row["train/mean_return"] = returns.return_sum / eps if eps else float("nan")
+            row["train/mean_length"] = returns.length_sum / eps if eps else float("nan")
             row.update(self.losses.means())
-            row["time/train_s"] = c.elapsed_s
-            row["time/train_steps_per_s"] = (step - c.steps_at_last_row) / c.time_since_row if c.time_since_row > 0 else float("nan")
+            row["time/train_s"] = self.throughput.elapsed_s
+            row["time/train_steps_per_s"] = self.throughput.steps_per_s(step)
             self.logs.append(METRICS_NAME, row)
-            c.episodes = c.successes = c.violations = c.length_sum = 0
-            c.return_sum = 0.0
+            self.episodes, self.returns = Outcomes(), _Returns()
             self.losses.reset()
-            c.steps_at_last_row, c.time_since_row = step, 0.0
+            self.throughput.row_written(step)
         if evaluate and self.evaluator is not None:
             self.evaluator(step, LTL2ActionTaskPolicy(self.agent, self.props, env_step=step, seed=self.seed, run=self.run_name))
 
@@ -228,7 +218,7 @@ class PpoOnTasks:
         pass
 
     def status(self) -> Mapping[str, Any]:
-        return {"updates": self.counters.updates}
+        return {"updates": self.updates}
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -237,13 +227,19 @@ class PpoOnTasks:
             "ppo_config": asdict(self.ppo),
             "config": {"sampler": self.config.sampler},
             "seed": self.seed,
-            "method": {"counters": asdict(self.counters), "losses": self.losses.state_dict()},
+            "method": {
+                "updates": self.updates, "episodes": asdict(self.episodes), "returns": asdict(self.returns),
+                "throughput": asdict(self.throughput), "losses": self.losses.state_dict(),
+            },  # fmt: skip
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         self.agent.load_state_dict(state["agent"])
-        self.counters = _Counters(**state["method"]["counters"])
-        self.losses.load_state_dict(state["method"]["losses"])
+        method = state["method"]
+        self.updates = int(method["updates"])
+        self.episodes, self.returns = Outcomes(**method["episodes"]), _Returns(**method["returns"])
+        self.throughput = Throughput(**method["throughput"])
+        self.losses.load_state_dict(method["losses"])
 
     def on_checkpoint(self, run_dir: Path, step: int) -> None:
         pass

@@ -73,7 +73,7 @@ def test_edge_value_falls_with_failed_pursuits_and_recovers_with_successes() -> 
         tracker.record_pursuit(REACH_B, failed, 0.0)  # the record is keyed by the start label
 
 
-def test_evidence_off_keeps_no_record_and_leaves_values_alone() -> None:
+def test_records_are_kept_only_when_enabled() -> None:
     tracker = GoalTracker(LAYOUT)
     tracker.record_pursuit(REACH_B, _labels("c,c"), 0.0)  # no start label needed
     assert tracker.evidence == {} and tracker.onsets.sum() == 0
@@ -117,7 +117,7 @@ def test_precondition_chains_end_with_the_target_and_respect_l_max() -> None:
         assert chain in ([0, 1, 2], [0, 1])
     assert draw_preconditions(lifts, utility, novelty, novel_max=1.0, l_max=2, rng=rng) in ([1, 2], [0, 1])
     # the preconditions' novelty budget: after one precondition worth 1.0 the chain stops
-    assert len(draw_preconditions(lifts, np.array([0, 0, 1.0]), np.ones(3), 1.0, 3, rng)) == 2  # type: ignore[arg-type]
+    assert len(draw_preconditions(lifts, np.array([0, 0, 1.0]), np.ones(3), 1.0, 3, rng) or []) == 2
     assert draw_preconditions(np.zeros((3, 3)), utility, novelty, 1.0, 3, rng) is None
 
 
