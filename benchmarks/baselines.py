@@ -1,4 +1,4 @@
-"""Benchmark: ltlx against the paper's baselines, in one engine, at one shared budget (issue 8).
+"""Benchmark: ltlx against the paper's baselines, in one engine, at one shared budget.
 
     python3 benchmarks/baselines.py zones    --steps 300000 --seeds 0 1 --jobs 2 --final-episodes 2
     python3 benchmarks/baselines.py minigrid --steps 300000 --seeds 0 1 --jobs 2 --preset symbolic --final-episodes 5
@@ -62,7 +62,7 @@ THREAD_KEYS: dict[str, tuple[str, ...]] = {
     # One torch thread per process: `--jobs` processes share the cores.
     "ltlx": ("agent.num_threads=1",),
     "protogoal": ("agent.num_threads=1",),
-    "gcrl-ltl": ("gcrl.num_threads=1",),
+    "gcrl-ltl": ("agent.num_threads=1",),
     "ltl2action": ("ltl2action.num_threads=1",),
 }
 

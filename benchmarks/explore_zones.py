@@ -1,4 +1,4 @@
-"""Benchmark: the explorer's training throughput on ZoneEnv and its hypothesis sampling rate (issue 6).
+"""Benchmark: the explorer's training throughput on ZoneEnv and its hypothesis sampling rate.
 
 1. Throughput: `ltlx train zones --preset quick` (or `--run RUN_DIR` of one already trained): env
    steps per second and the share of training time spent in the env, the learner (acting and

@@ -1,4 +1,4 @@
-"""Benchmark: goal-conditioned SAC + HER on ltlx/Zones-v0 with single-edge goals (issue 5).
+"""Benchmark: goal-conditioned SAC + HER on ltlx/Zones-v0 with single-edge goals.
 
 The defaults are ltlx's ZoneEnv recipe (README "Low-level learner"): pink exploration noise
 (β = 1), 10-step returns, no entropy term in the critic's target, a fixed α of 0.0003, 0.25

@@ -1,5 +1,5 @@
 """Steps per second of `ltlx/MiniGrid-TwoKeysTwoDoors-v0` next to MiniGrid's DoorKey-8x8, and the
-distribution of optimal solution lengths from the scripted solver (issue 4).
+distribution of optimal solution lengths from the scripted solver.
 
 Both envs run in the same process, through `gym.make`, with uniform-random actions over their
 `Discrete(7)` and a reset whenever an episode ends, so the ratio ltlx / DoorKey shows what the

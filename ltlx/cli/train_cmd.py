@@ -102,7 +102,7 @@ class _Progress:
 
 
 def train_command(
-    experiment: str = typer.Argument(None, help="Experiment name from experiments/*.yaml (zones, minigrid, toy); omit with --resume.", show_default=False),
+    experiment: str = typer.Argument(None, help="Experiment name from the registry (`ltlx experiments` lists them: zones, minigrid, toy, ...); omit with --resume.", show_default=False),
     seed: int | None = typer.Option(None, "--seed", help="Override the experiment's seed."),
     steps: int | None = typer.Option(None, "--steps", help="Override total env steps (with --resume: extend the run to this many)."),
     device: str | None = typer.Option(None, "--device", help="torch device: cpu, cuda or cuda:N."),

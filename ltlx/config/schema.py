@@ -1,7 +1,7 @@
 """The experiment registry's schema: frozen, keyword-only dataclasses with attribute docstrings.
 
-Cross-field checks live in __post_init__ and only raise. Later layers (agents, explorer) add their
-own sections here as they land; an unknown key in YAML is always an error.
+Cross-field checks live in __post_init__ and only raise. Each layer's own section (learner, replay,
+explorer, baselines) is a torch-free dataclass of that layer; an unknown key in YAML is always an error.
 """
 
 from __future__ import annotations

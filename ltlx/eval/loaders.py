@@ -100,14 +100,8 @@ def scripted_policy(method: str, env_name: str, env_kwargs: Mapping[str, Any] | 
 
 
 def _load_ltlx(run: Path, device: str) -> TaskPolicy:
-    try:
-        from ltlx.explorer.policy import load_task_policy
-    except ModuleNotFoundError as err:
-        if err.name is not None and err.name.startswith("ltlx.explorer"):
-            raise PolicyLoadError(
-                "method 'ltlx': the explorer's policy loader (ltlx.explorer.policy.load_task_policy) is not in this checkout"
-            ) from None
-        raise
+    from ltlx.explorer.policy import load_task_policy
+
     return load_task_policy(run, device)
 
 

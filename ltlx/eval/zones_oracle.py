@@ -41,6 +41,7 @@ import numpy as np
 
 from ltlx.envs.zones.params import ZoneParams
 from ltlx.explorer.pursuit import Event, Pursuit
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge
@@ -140,6 +141,7 @@ class ZoneOracle:
         self.margin = margin
         self.edge_step_budget = edge_step_budget
         self.propositions = params.propositions
+        self._labels = LabelCodec(self.propositions)
         self._pursuits: dict[int, Pursuit] = {}
         self._fresh: dict[int, bool] = {}
 
@@ -235,12 +237,9 @@ class ZoneOracle:
 
     # TaskPolicy ---------------------------------------------------------------------------------
 
-    def _names(self, label_row: np.ndarray) -> tuple[str, ...]:
-        return tuple(p for p, on in zip(self.propositions, label_row, strict=True) if on)
-
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: np.ndarray) -> None:
         pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget)
-        pursuit.reset(self._names(label_i), self._weigh(pursuit, self.zones(np.asarray(obs_i))))
+        pursuit.reset(self._labels.names(label_i), self._weigh(pursuit, self.zones(np.asarray(obs_i))))
         self._pursuits[i] = pursuit
         self._fresh[i] = True
 
@@ -252,7 +251,7 @@ class ZoneOracle:
             if self._fresh[i]:
                 self._fresh[i] = False  # reset() already read this state's label
             elif pursuit.plan is not None and pursuit.plan.steps:
-                step = pursuit.step(self._names(labels[i]), self._weigh(pursuit, zones))
+                step = pursuit.step(self._labels.names(labels[i]), self._weigh(pursuit, zones))
                 if step.event is Event.EDGE_DONE:
                     pursuit.replan(self._weigh(pursuit, zones))
             _, goal = pursuit.current

@@ -35,6 +35,7 @@ from ltlx.explorer.edge_values import Annotation, EdgeEvaluator
 from ltlx.explorer.goal_stats import GoalTracker, goal_text
 from ltlx.explorer.plausibility import Verdict
 from ltlx.ltl.formula import ap, to_spot
+from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.templates import TEMPLATES, Template
 from ltlx.taskgraph.compile import CompiledFormula, compile_formula
 from ltlx.taskgraph.goals import Goal, GoalLayout
@@ -196,7 +197,8 @@ class HypothesisSampler:
     def fallback(self, label: np.ndarray, rng: np.random.Generator, *, step: int, hyp_id: int) -> Hypothesis:
         """F(p) for a proposition p false in `label` (bool (P,)), drawn uniformly (any p if all hold)."""
         props = self.layout.propositions
-        free = [p for p, v in zip(props, np.asarray(label, dtype=bool), strict=True) if not v] or list(props)
+        true = LabelCodec(props).names(label)
+        free = [p for p in props if p not in true] or list(props)
         p = free[int(rng.integers(len(free)))]
         text = TEMPLATES["sequence-1"].fill([to_spot(ap(p))])
         compiled = self.compile(text)

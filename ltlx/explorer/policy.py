@@ -1,12 +1,16 @@
 """A trained explorer as a task policy for `ltlx eval`: plan on the formula's task graph, pursue edge goals.
 
-`LtlxTaskPolicy` follows the eval engine's TaskPolicy protocol (structurally; explorer may not
+`PursuitTaskPolicy` follows the eval engine's TaskPolicy protocol (structurally; explorer may not
 import eval): `reset(i, compiled, obs_i, label_i)` at the start of sub-env i's episode, then
 `act(obs, labels)` every step with the labels of the states the sub-envs are in now. Per sub-env
-it keeps a `Pursuit` whose edges are weighed, pruned and valued with the explorer's learned edge
-values (the same `EdgeEvaluator` as in training), and acts greedily with the low-level policy for
-the current edge goal. After the task ends (accepted, violated, or no plan) it keeps acting with
-the last goal; the evaluator decides when the episode stops.
+it keeps a `SubEnvPursuit` around a `Pursuit`, and acts greedily with the low-level policy for the
+current edge goal. After the task ends (accepted, violated, or no plan) it keeps acting with the
+last goal; the evaluator decides when the episode stops.
+
+How a method plans and when it picks a new goal vector is a `PursuitStyle`, composed in:
+`PlannedPursuit` (method ltlx, `LtlxTaskPolicy`) plans with Dijkstra over edges weighed, pruned and
+valued with the explorer's learned edge values (the same `EdgeEvaluator` as in training);
+Proto-goal RL's greedy edge-by-edge style lives in `ltlx.baselines.protogoal.policy`.
 
 `save_policy` / `load_task_policy` write and read `policy.pt` in a run folder: what the policy
 needs and nothing else (agent build spec and weights, the goal layout, the explorer's statistics,
@@ -16,8 +20,10 @@ GVFs and stored states, and the explorer settings), loadable with `torch.load(we
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 import torch
@@ -30,72 +36,128 @@ from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.files import atomic_path
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+from ltlx.taskgraph.plan import EdgeWeight
 
 POLICY_NAME = "policy.pt"
 POLICY_FORMAT = "ltlx.policy/1"
 
 
-class LtlxTaskPolicy:
-    """Plan-and-pursue over any formula's task graph with a trained explorer's values."""
+@dataclass
+class SubEnvPursuit:
+    """One sub-env's episode: its pursuit, the state it is in, and the goal vector the policy acts on."""
+
+    obs: np.ndarray
+    label: frozenset[str]
+    goal_vec: np.ndarray
+    """Kept across episodes: a task that ends at once keeps acting with the previous goal."""
+    tick: int = 0
+    """act() advances this episode: tells a caching edge weigher that the state has changed."""
+    fresh: bool = True
+    """reset() has read the current state already; the next act() must not advance on it."""
+    pursuit: Pursuit = field(init=False)
+    weigh: EdgeWeight = field(init=False)
+    """The edge weight the pursuit (re)plans with."""
+    last: PursuitStep = field(init=False)
+
+
+class PursuitStyle(Protocol):
+    """How one method pursues a sub-env's task graph."""
+
+    method: str
+
+    def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
+        """The sub-env's pursuit and the edge weight it plans with; both may read `env`'s state
+        whenever they plan, so they see the state the sub-env is in then."""
+        ...
+
+    def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
+        """Whether `step` (after `previous`; None at reset) sets the goal vector anew."""
+        ...
+
+
+class PlannedPursuit:
+    """Method ltlx: Dijkstra over the explorer's learned edge weights; the goal vector follows the
+    pursued (edge, goal)."""
 
     method = "ltlx"
 
+    def __init__(self, explorer: Explorer) -> None:
+        self.explorer = explorer
+
+    def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
+        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget)
+        return pursuit, self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
+
+    def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
+        return previous is None or step.goal != previous.goal or step.edge != previous.edge
+
+
+class PursuitTaskPolicy:
+    """Pursue any formula's task graph per sub-env in a `style`, acting with the explorer's agent."""
+
     def __init__(
-        self, explorer: Explorer, *, edge_step_budget: int | None = None, env_step: int = 0, seed: int = 0, run: str = ""
-    ) -> None:
+        self, explorer: Explorer, style: PursuitStyle, *, edge_step_budget: int | None = None, env_step: int = 0,
+        seed: int = 0, run: str = "",
+    ) -> None:  # fmt: skip
         self.env_step, self.seed, self.run = env_step, seed, run
         """Metadata of the eval protocol: env steps behind the weights, training seed, run folder name."""
         self.explorer = explorer
+        self.style = style
+        self.method = style.method
         self.agent = explorer.agent
         self.layout = explorer.layout
         self.edge_step_budget = edge_step_budget or explorer.config.edge_step_budget
-        self.pursuits: dict[int, Pursuit] = {}
-        self.last: dict[int, PursuitStep] = {}
-        self.goal_vec: dict[int, np.ndarray] = {}
-        self.fresh: dict[int, bool] = {}
-        self._obs: dict[int, np.ndarray] = {}
-        self._tick: dict[int, int] = {}
-        self._weigh: dict[int, Any] = {}
-        self._label: dict[int, frozenset[str]] = {}
+        self.envs: dict[int, SubEnvPursuit] = {}
+
+    @property
+    def last(self) -> Mapping[int, PursuitStep]:
+        """Each started sub-env's latest pursuit step."""
+        return {i: env.last for i, env in self.envs.items()}
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
-        pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget)
-        self.pursuits[i] = pursuit
-        self._obs[i], self._tick[i] = np.asarray(obs_i), 0
-        self._label[i] = self.explorer.labels.read(label_i)
-        weigh = self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, self._obs[i], self._label[i], self._tick[i]))
-        self._weigh[i] = weigh
-        self.last[i] = pursuit.reset(self._label[i], weigh)
-        self.fresh[i] = True
-        self._set_goal(i)
+        previous = self.envs.get(i)
+        goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
+        env = SubEnvPursuit(obs=np.asarray(obs_i), label=self.explorer.labels.read(label_i), goal_vec=goal_vec)
+        env.pursuit, env.weigh = self.style.start(compiled, env, self.edge_step_budget)
+        self.envs[i] = env
+        self._record(env, None, env.pursuit.reset(env.label, env.weigh))
 
-    def _set_goal(self, i: int) -> None:
-        goal = self.explorer.policy_goal(self.last[i].goal, self._label[i])
-        if goal is not None:
-            self.goal_vec[i] = self.layout.encode(goal)
-        elif i not in self.goal_vec:
-            self.goal_vec[i] = np.zeros(self.layout.dim, dtype=np.float32)
+    def _record(self, env: SubEnvPursuit, previous: PursuitStep | None, step: PursuitStep) -> None:
+        """Keep `step`; where the style says so, set the goal vector, strengthened at the state
+        the goal was picked in (no goal: keep acting with the one before)."""
+        env.last = step
+        if self.style.refresh(previous, step):
+            goal = self.explorer.policy_goal(step.goal, env.label)
+            if goal is not None:
+                env.goal_vec = self.layout.encode(goal)
 
     def current_goal(self, i: int) -> Goal | None:
-        return self.last[i].goal if i in self.last else None
+        return self.envs[i].last.goal if i in self.envs else None
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
         """Greedy low-level actions for every sub-env's current edge goal."""
         n = len(obs)
         for i in range(n):
-            if i not in self.pursuits:
+            env = self.envs.get(i)
+            if env is None:
                 continue
-            if self.fresh[i]:  # the reset state was already read in reset()
-                self.fresh[i] = False
-            elif not self.last[i].done:
-                self._obs[i], self._tick[i] = np.asarray(obs[i]), self._tick[i] + 1
-                self._label[i] = self.explorer.labels.read(labels[i])
-                previous = self.last[i]
-                self.last[i] = self.pursuits[i].step(self._label[i], self._weigh[i])
-                if self.last[i].goal != previous.goal or self.last[i].edge != previous.edge:
-                    self._set_goal(i)
-        goals = np.stack([self.goal_vec.get(i, np.zeros(self.layout.dim, dtype=np.float32)) for i in range(n)])
+            if env.fresh:
+                env.fresh = False
+            elif not env.last.done:
+                env.obs, env.tick, env.label = np.asarray(obs[i]), env.tick + 1, self.explorer.labels.read(labels[i])
+                self._record(env, env.last, env.pursuit.step(env.label, env.weigh))
+        zeros = np.zeros(self.layout.dim, dtype=np.float32)
+        goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
         return self.agent.act(obs, goals, explore=False, step=0)
+
+
+class LtlxTaskPolicy(PursuitTaskPolicy):
+    """Plan-and-pursue over any formula's task graph with a trained explorer's values: a
+    `PursuitTaskPolicy` in the `PlannedPursuit` style."""
+
+    def __init__(self, explorer: Explorer, **metadata: Any) -> None:
+        """`metadata`: `PursuitTaskPolicy`'s keywords (edge_step_budget, env_step, seed, run)."""
+        super().__init__(explorer, PlannedPursuit(explorer), **metadata)
 
 
 # ---- the policy file ------------------------------------------------------------------------------
@@ -145,11 +207,19 @@ def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cp
     return explorer, payload
 
 
-def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device = "cpu") -> LtlxTaskPolicy:
-    """The task policy of a trained run (its latest `policy.pt`)."""
+P = TypeVar("P", bound=PursuitTaskPolicy)
+
+
+def load_run_task_policy(run_dir: str | os.PathLike[str], policy: Callable[..., P], device: str | torch.device, *, kind: str) -> P:
+    """`policy(explorer, **metadata)` on the explorer of a run's latest `policy.pt`; `kind` ("an ltlx")
+    names the run in the error."""
     path = Path(run_dir) / POLICY_NAME
     if not path.is_file():
-        raise FileNotFoundError(f"{run_dir} has no {POLICY_NAME}: is it an ltlx training run that reached a checkpoint?")
+        raise FileNotFoundError(f"{run_dir} has no {POLICY_NAME}: is it {kind} training run that reached a checkpoint?")
     explorer, payload = load_explorer(path, device)
-    return LtlxTaskPolicy(explorer, env_step=int(payload["step"]), seed=int(payload.get("seed", 0)), run=Path(run_dir).name)
+    return policy(explorer, env_step=int(payload["step"]), seed=int(payload.get("seed", 0)), run=Path(run_dir).name)
 
+
+def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device = "cpu") -> LtlxTaskPolicy:
+    """The task policy of a trained run (its latest `policy.pt`)."""
+    return load_run_task_policy(run_dir, LtlxTaskPolicy, device, kind="an ltlx")

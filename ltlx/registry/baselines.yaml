@@ -1,4 +1,4 @@
-# ZoneEnv baselines run in ltlx's engine (issue 8; README "Baselines: LTL2Action and GCRL-LTL").
+# ZoneEnv baselines run in ltlx's engine (README "Baselines: LTL2Action and GCRL-LTL").
 # Same env, seed, budget, evaluation suite and CSV schema as `zones`, so `ltlx plot` overlays them.
 # The learner of gcrl-ltl is the shared `agent:` section; LTL2Action's PPO is its own `ltl2action:` section.
 experiments:

@@ -1,4 +1,4 @@
-# Proto-goal RL (Bagaria & Schaul 2023) in ltlx's engine (issue 8; README "Baselines: Proto-goal RL").
+# Proto-goal RL (Bagaria & Schaul 2023) in ltlx's engine (README "Baselines: Proto-goal RL").
 # `method: protogoal` = the ltlx explorer's goal manager (tracking, novelty, R(g), LSPI plausibility,
 # recombination) and low-level learner, with a bandit high level: one plausible goal per pursuit,
 # drawn ∝ R(g) + novel(g); no LTL during training. Evaluated on the same suites as the explorer by

@@ -36,7 +36,7 @@ def task_graph_to_json(g: TaskGraph) -> dict[str, Any]:
 
 
 def compiled_to_json(c: CompiledFormula) -> dict[str, Any]:
-    """The `ltlx compile --format json` object (shape fixed by issue #2; node ids = state numbers)."""
+    """The `ltlx compile --format json` object (a stable shape that scripts read; node ids = state numbers)."""
     return {
         "formula": c.formula,
         "normalized": c.normalized,

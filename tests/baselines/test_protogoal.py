@@ -128,7 +128,7 @@ def test_eval_policy_pursues_the_highest_value_edge_and_repicks() -> None:
         strengthened = [ex.policy_goal(g, label) for g in goals]
         return np.array([max(crafted[p] if v else 0.0 for p, v in g.reach) for g in strengthened if g is not None])
 
-    policy.values = values  # type: ignore[method-assign]
+    policy.style.values = values  # type: ignore[attr-defined]
     env = gym.make("ltlx/Toy-v0")
     o, _ = env.reset(seed=0)
     env.close()
@@ -176,7 +176,7 @@ def _crafted_policy(budget: int) -> ProtoGoalTaskPolicy:
     def values(obs: np.ndarray, goals: list[Goal], label: frozenset[str]) -> np.ndarray:
         return np.array([max(crafted[p] if v else 0.0 for p, v in g.reach) for g in goals])
 
-    policy.values = values  # type: ignore[method-assign]
+    policy.style.values = values  # type: ignore[attr-defined]
     return policy
 
 

@@ -74,7 +74,7 @@ def _run_dir(results: Path, method: str) -> Path:
     [
         (["eval", "--tasks", "nope", "--method", "oracle"], "unknown task suite 'nope'"),
         (["eval", "--method", "oracle"], "--tasks SUITE is required"),
-        (["eval", "--tasks", "avoidance", "--method", "oracle"], "toy grid only"),
+        (["eval", "--tasks", "minigrid-unlock", "--method", "oracle"], "solves the toy grid and ZoneEnv"),
         (["eval", "--tasks", "toy"], "'toy-eval' or 'toy-ltl2action' or 'toy-protogoal' under results/runs"),
         (["eval", "--tasks", "chain"], "no experiment evaluates on suite 'chain'"),
         (["eval", "--tasks", "toy", "--run", "."], "is not a run folder"),

@@ -7,7 +7,6 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from ltlx.cli import train_cmd
 from ltlx.cli.app import main
 
 pytestmark = pytest.mark.spot
@@ -26,8 +25,8 @@ def test_ltl2action_trains_evaluates_and_resumes(tmp_path: Path, capsys: pytest.
     curve = pd.read_csv(run / "eval" / "toy.csv")
     end = int(metrics["step"].iloc[-1])
     assert curve.groupby("env_step").size().to_dict() == {0: 20, end: 20} and set(curve["method"]) == {"ltl2action"}
-    # the summary logged in metrics.csv is the one of the CSV rows
-    assert metrics["eval/success_rate"].iloc[0] == pytest.approx(curve[curve["env_step"] == 0]["success"].mean())
+    # as for every method, the evaluation lives in RUN/eval/ only; metrics.csv holds the training side
+    assert not [c for c in metrics.columns if c.startswith("eval/")] and metrics["updates"].iloc[-1] == len(metrics) - 1
 
     assert main(["train", "--resume", str(run), "--steps", "1600", "-q"]) == 0 and _last_line(capsys) == run
     curve = pd.read_csv(run / "eval" / "toy.csv")
@@ -36,7 +35,7 @@ def test_ltl2action_trains_evaluates_and_resumes(tmp_path: Path, capsys: pytest.
 
 
 def test_gcrl_trains_and_is_evaluated_on_ltl_tasks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["train", "toy-gcrl", "--steps", "600", "--set", "gcrl.learning_starts=200", "--results", str(tmp_path), "-q"]) == 0
+    assert main(["train", "toy-gcrl", "--steps", "600", "--set", "agent.learning_starts=200", "--results", str(tmp_path), "-q"]) == 0
     run = _last_line(capsys)
     assert run.name.startswith("toy-continuous__gcrl-ltl__seed0__") and (run / "gcrl.json").is_file()
     # the learning curve on the LTL suite, written during training from the live networks
@@ -49,18 +48,6 @@ def test_gcrl_trains_and_is_evaluated_on_ltl_tasks(tmp_path: Path, capsys: pytes
     last = curve[curve["env_step"] == 600].set_index("episode").loc[rows["episode"]]
     cols = ["task", "success", "violation", "steps"]
     assert (last[cols].to_numpy() == rows[cols].to_numpy()).all()
-
-
-def test_untrainable_method_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
-    (tmp_path / "exp.yaml").write_text(
-        "experiments:\n  pg:\n    description: d\n    method: protogoal\n    env: {name: toy}\n    total_steps: 10\n"
-    )
-    monkeypatch.setenv("LTLX_EXPERIMENTS", str(tmp_path))
-    # every method is trainable now; take one away to exercise the error
-    monkeypatch.setattr(train_cmd, "TRAINABLE", tuple(m for m in train_cmd.TRAINABLE if m != "protogoal"))
-    assert main(["train", "pg", "--results", str(tmp_path), "-q"]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "cannot train yet" in err
 
 
 def test_protogoal_trains_through_the_explorer_loop_evaluates_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -20,7 +20,8 @@ with this rule, per sub-env:
    last goal, and eval decides when the episode stops.
 
 Rules 1–4 are a `Pursuit` (the LTL explorer's controller) with `greedy_edge_planner` as its
-planner and exclusions that last one node visit (`exclusions="node"`).
+planner and exclusions that last one node visit (`exclusions="node"`): the `GreedyEdgePursuit`
+style of the explorer's `PursuitTaskPolicy`.
 
 `load_task_policy(run_dir, device)` reads the run's `policy.pt` (the same file format as the
 LTL explorer's: agent, goal layout, explorer statistics and settings).
@@ -30,9 +31,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -40,12 +39,12 @@ import torch
 
 from ltlx.explorer.agent_values import goal_values
 from ltlx.explorer.explorer import Explorer
-from ltlx.explorer.policy import POLICY_NAME, load_explorer
+from ltlx.explorer.policy import PursuitTaskPolicy, SubEnvPursuit, load_run_task_policy
 from ltlx.explorer.pursuit import Event, Planner, Pursuit, PursuitStep
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge, TaskGraph
-from ltlx.taskgraph.plan import EdgeWeight, Plan, PlanStep
+from ltlx.taskgraph.plan import EdgeWeight, Plan, PlanStep, unit_weight
 
 Choice = tuple[int, int, Goal]
 """(src, dst, edge goal) of the task graph."""
@@ -78,90 +77,38 @@ def greedy_edge_planner(values: Callable[[list[Goal]], np.ndarray]) -> Planner:
     return plan
 
 
-@dataclass
-class SubEnvPursuit:
-    """One sub-env's episode: its pursuit, the state it is in, and the goal vector the policy acts on."""
-
-    pursuit: Pursuit
-    obs: np.ndarray
-    label: frozenset[str]
-    goal_vec: np.ndarray
-    """Kept across episodes: a task that ends at once keeps acting with the previous goal."""
-    last: PursuitStep = field(init=False)
-    fresh: bool = True
-    """reset() has read the current state already; the next act() must not advance on it."""
-
-
-class ProtoGoalTaskPolicy:
-    """Greedy edge-by-edge pursuit of any formula's task graph with a single-goal policy."""
+class GreedyEdgePursuit:
+    """Method protogoal: rules 1–4 as a `PursuitStyle`. Every fresh pick (any step but CONTINUE
+    with a goal) sets the goal vector, strengthened at the state it was picked in."""
 
     method = "protogoal"
 
-    def __init__(
-        self, explorer: Explorer, *, edge_step_budget: int | None = None, env_step: int = 0, seed: int = 0, run: str = ""
-    ) -> None:
-        self.env_step, self.seed, self.run = env_step, seed, run
+    def __init__(self, explorer: Explorer) -> None:
         self.explorer = explorer
-        self.agent = explorer.agent
-        self.layout = explorer.layout
-        self.edge_step_budget = edge_step_budget or explorer.config.edge_step_budget
-        self.envs: dict[int, SubEnvPursuit] = {}
-
-    @property
-    def last(self) -> Mapping[int, PursuitStep]:
-        """Each started sub-env's latest pursuit step."""
-        return {i: env.last for i, env in self.envs.items()}
 
     def values(self, obs: np.ndarray, goals: list[Goal], label: frozenset[str]) -> np.ndarray:
         """V(s, g) of the low-level critic for each goal, strengthened at `label` as in training."""
         pursued = [self.explorer.policy_goal(g, label) for g in goals]
-        vecs = self.layout.encode_many(g for g in pursued if g is not None)
-        return goal_values(self.agent, np.repeat(np.asarray(obs)[None], len(goals), axis=0), vecs)
+        vecs = self.explorer.layout.encode_many(g for g in pursued if g is not None)
+        return goal_values(self.explorer.agent, np.repeat(np.asarray(obs)[None], len(goals), axis=0), vecs)
 
-    def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
-        previous = self.envs.get(i)
-        goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
-        label = self.explorer.labels.read(label_i)
-        # The planner scores goals at the state `env` is in when it (re)plans; `env` is bound below.
+    def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
         planner = greedy_edge_planner(lambda goals: self.values(env.obs, goals, env.label))
-        pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget, planner=planner, exclusions="node")
-        env = SubEnvPursuit(pursuit=pursuit, obs=np.asarray(obs_i), label=label, goal_vec=goal_vec)
-        self.envs[i] = env
-        self._record(env, pursuit.reset(label))
+        return Pursuit(compiled, edge_step_budget=edge_step_budget, planner=planner, exclusions="node"), unit_weight
 
-    def _record(self, env: SubEnvPursuit, step: PursuitStep) -> None:
-        """Keep `step`; a fresh pick (anything but CONTINUE with a goal) sets the goal vector,
-        strengthened at the state where it was picked."""
-        env.last = step
-        if step.goal is not None and step.event is not Event.CONTINUE:
-            goal = self.explorer.policy_goal(step.goal, env.label)
-            assert goal is not None
-            env.goal_vec = self.layout.encode(goal)
+    def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
+        return step.event is not Event.CONTINUE
 
-    def current_goal(self, i: int) -> Goal | None:
-        return self.envs[i].last.goal if i in self.envs else None
 
-    def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
-        """Greedy low-level actions for every sub-env's current edge goal."""
-        n = len(obs)
-        for i in range(n):
-            env = self.envs.get(i)
-            if env is None:
-                continue
-            if env.fresh:
-                env.fresh = False
-            elif not env.last.done:
-                env.obs, env.label = np.asarray(obs[i]), self.explorer.labels.read(labels[i])
-                self._record(env, env.pursuit.step(env.label))
-        zeros = np.zeros(self.layout.dim, dtype=np.float32)
-        goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
-        return self.agent.act(obs, goals, explore=False, step=0)
+class ProtoGoalTaskPolicy(PursuitTaskPolicy):
+    """Greedy edge-by-edge pursuit of any formula's task graph with a single-goal policy: a
+    `PursuitTaskPolicy` in the `GreedyEdgePursuit` style."""
+
+    def __init__(self, explorer: Explorer, **metadata: Any) -> None:
+        """`metadata`: `PursuitTaskPolicy`'s keywords (edge_step_budget, env_step, seed, run)."""
+        super().__init__(explorer, GreedyEdgePursuit(explorer), **metadata)
 
 
 def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device = "cpu") -> ProtoGoalTaskPolicy:
     """The greedy task policy of a trained `protogoal` run (its latest `policy.pt`)."""
-    path = Path(run_dir) / POLICY_NAME
-    if not path.is_file():
-        raise FileNotFoundError(f"{run_dir} has no {POLICY_NAME}: is it a protogoal training run that reached a checkpoint?")
-    explorer, payload = load_explorer(path, device)
-    return ProtoGoalTaskPolicy(explorer, env_step=int(payload["step"]), seed=int(payload.get("seed", 0)), run=Path(run_dir).name)
+    return load_run_task_policy(run_dir, ProtoGoalTaskPolicy, device, kind="a protogoal")
