@@ -1,11 +1,14 @@
-"""`build_learner(learner.spec(), device)`: a saved learner rebuilt from its spec (fresh weights;
-load them with `load_state_dict`). The spec's format is in `ltlx.agents.spec`."""
+"""Where learners come from: `make_learner` builds a fresh one for an env's spaces as the `agent:`
+settings say; `build_learner(learner.spec(), device)` rebuilds a saved one from its spec (fresh
+weights; load them with `load_state_dict`; the spec's format is in `ltlx.agents.spec`). Adding a
+learner means adding it here, beside its module and its settings in `ltlx.agents.config`."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
+import gymnasium as gym
 import torch
 
 from ltlx.agents.config import DQNConfig, SACConfig
@@ -26,3 +29,34 @@ def build_learner(spec: dict[str, Any], device: str | torch.device = "cpu") -> L
         dqn = DQNConfig(**fields_with_tuples(spec["config"]))
         return make_dqn(obs_shape, goal_dim, int(spec["num_actions"]), dqn, device=device)
     raise ValueError(f"unknown learner {spec['algo']!r} (known: sac, dqn)")
+
+
+class LearnerMismatch(ValueError):
+    """The settings ask for a learner that cannot act in the env (e.g. SAC on discrete actions)."""
+
+
+def resolve_algo(algo: str, action_space: gym.Space[Any]) -> str:
+    """`auto` picks SAC for continuous (Box) actions and Double DQN for discrete ones."""
+    if algo != "auto":
+        return algo
+    return "sac" if isinstance(action_space, gym.spaces.Box) else "dqn"
+
+
+def make_learner(
+    algo: str, observation_space: gym.Space[Any], action_space: gym.Space[Any], goal_dim: int, *, sac: SACConfig, dqn: DQNConfig,
+    device: str | torch.device = "cpu", obs_scale: Any = None, env_name: str = "the env",
+) -> Learner:
+    """A fresh goal-conditioned learner for an env's spaces (`obs_scale`: SAC's per-feature input scale)."""
+    algo = resolve_algo(algo, action_space)
+    obs_shape = tuple(observation_space.shape or ())
+    if algo == "sac":
+        if not isinstance(action_space, gym.spaces.Box):
+            raise LearnerMismatch(f"agent.algo sac needs a Box action space; {env_name} has {action_space}")
+        return make_sac(math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale)
+    if algo == "dqn":
+        if not isinstance(action_space, gym.spaces.Discrete):
+            raise LearnerMismatch(f"agent.algo dqn needs a Discrete action space; {env_name} has {action_space}")
+        if dqn.encoder == "cnn" and len(obs_shape) != 3:
+            raise LearnerMismatch(f"agent.dqn.encoder 'cnn' needs H × W × C observations, got shape {obs_shape}; use flat")
+        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device)
+    raise LearnerMismatch(f"unknown learner {algo!r} (known: auto, sac, dqn)")

@@ -42,10 +42,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from ltlx.agents.config import DQNConfig
-from ltlx.agents.dqn import make_dqn
+from ltlx.agents.build import LearnerMismatch, make_learner
 from ltlx.agents.protocol import Learner
-from ltlx.agents.sac import make_sac
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.config.schema import ExperimentConfig
 from ltlx.envs.catalog import ENVS
@@ -91,28 +89,19 @@ def build_components(config: ExperimentConfig) -> Components:
     layout = GoalLayout(ENVS[config.env.name].propositions, config.task_graph.goal_space)
     obs_space, act_space = env.single_observation_space, env.single_action_space
     obs_shape = tuple(obs_space.shape or ())
-    algo = config.agent.algo
-    if algo == "auto":
-        algo = "sac" if isinstance(act_space, gym.spaces.Box) else "dqn"
-    agent: Learner
-    if algo == "sac":
-        if not isinstance(act_space, gym.spaces.Box):
-            raise ConfigMismatch(f"agent.algo sac needs a Box action space; {config.env.name} has {act_space}")
+    obs_scale = ENVS[config.env.name].observation_scale(int(np.prod(obs_shape))) if isinstance(act_space, gym.spaces.Box) else None
+    try:
+        agent = make_learner(config.agent.algo, obs_space, act_space, layout.dim, sac=config.agent.sac, dqn=config.agent.dqn,
+                             device=config.device, obs_scale=obs_scale, env_name=config.env.name)  # fmt: skip
+    except LearnerMismatch as err:
+        raise ConfigMismatch(str(err)) from None
+    if isinstance(act_space, gym.spaces.Box):
         action_dim = int(np.prod(act_space.shape))
-        obs_dim = int(np.prod(obs_shape))
-        obs_scale = ENVS[config.env.name].observation_scale(obs_dim)
-        agent = make_sac(obs_dim, layout.dim, action_dim, config.agent.sac, device=config.device, obs_scale=obs_scale)
         actions, action_shape, action_dtype = ActionSpec(box_dim=action_dim), (action_dim,), np.float32
     else:
-        if not isinstance(act_space, gym.spaces.Discrete):
-            raise ConfigMismatch(f"agent.algo dqn needs a Discrete action space; {config.env.name} has {act_space}")
-        dqn_cfg: DQNConfig = config.agent.dqn
-        if dqn_cfg.encoder == "cnn" and len(obs_shape) != 3:
-            raise ConfigMismatch(f"agent.dqn.encoder 'cnn' needs H × W × C observations, got shape {obs_shape}; use flat")
-        agent = make_dqn(obs_shape, layout.dim, int(act_space.n), dqn_cfg, device=config.device)
-        actions, action_shape, action_dtype = ActionSpec(num_actions=int(act_space.n)), (), np.int64
         if config.agent.action_noise_beta is not None:
             raise ConfigMismatch(f"agent.action_noise_beta is for continuous actions; {config.env.name} has {act_space}")
+        actions, action_shape, action_dtype = ActionSpec(num_actions=int(act_space.n)), (), np.int64
     buffer = SegmentReplayBuffer(
         obs_shape=obs_shape, obs_dtype=obs_space.dtype, action_shape=action_shape, action_dtype=action_dtype,
         layout=layout, reward_fn=functools.partial(goal_reward, layout=layout), config=config.agent.replay,
