@@ -50,6 +50,8 @@ def resolve_config(
     extra += [f"seed={seed}"] if seed is not None else []
     extra += [f"total_steps={steps}"] if steps is not None else []
     extra += [f"device={json.dumps(device)}"] if device is not None else []
+    from ltlx.cli.compiling import check_run_config
+
     try:
         registry = load_registry()
         base = registry.experiment(experiment)
@@ -57,6 +59,8 @@ def resolve_config(
         config = registry.experiment(experiment, preset_sets + extra)
     except ConfigError as err:
         raise CliError(str(err)) from None
+    # the suite's formulas, the env's kwargs and the device, before a run folder exists
+    check_run_config(config, registry.suites, str(registry.sources[f"experiments/{experiment}"]))
     return config
 
 
@@ -121,6 +125,7 @@ def train_command(
     explorer methods, goals.csv and hypotheses.csv), eval/SUITE.csv, checkpoint.pt and the
     evaluation policy into the run folder; prints its path last.
     """
+    from ltlx.cli.compiling import check_device
     from ltlx.cli.progress import progress_reporter
     from ltlx.train.checkpoint import CHECKPOINT_NAME  # torch and the envs load only when training
 
@@ -131,6 +136,7 @@ def train_command(
             config = load_run_config(resume)
         except ConfigError as err:
             raise CliError(str(err)) from None
+        check_device(config.device)
         if steps is not None:
             if steps < config.total_steps:
                 raise CliError(f"--steps {steps} is fewer than the run's {config.total_steps}")

@@ -210,7 +210,9 @@ def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cp
 P = TypeVar("P", bound=PursuitTaskPolicy)
 
 
-def load_run_task_policy(run_dir: str | os.PathLike[str], policy: Callable[..., P], device: str | torch.device, *, kind: str) -> P:
+def load_run_task_policy(
+    run_dir: str | os.PathLike[str], policy: Callable[..., P], device: str | torch.device, *, kind: str
+) -> P:
     """`policy(explorer, **metadata)` on the explorer of a run's latest `policy.pt`; `kind` ("an ltlx")
     names the run in the error."""
     path = Path(run_dir) / POLICY_NAME

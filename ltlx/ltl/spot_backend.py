@@ -9,6 +9,7 @@ never interpreted as "the task is done" (that is derived semantically in `ltlx.a
 
 from __future__ import annotations
 
+import atexit
 import functools
 import os
 import re
@@ -198,49 +199,123 @@ def _to_tree(f: spot.formula) -> Formula:
 
 
 def check_budget(text: str, budget: TranslationBudget = TranslationBudget()) -> int:
-    """Parse, classify and translate `text` in a forked child held to `budget`; return its states.
+    """Parse, classify and translate `text` in a child process held to `budget`; return its states.
 
     Spot runs C++ that no Python signal can interrupt, and a failed allocation inside it aborts the
     process; a child can be killed at the deadline and capped with RLIMIT_AS without harm to the
-    caller. Forking costs a few milliseconds (`BENCHMARKS.md`), so only user-supplied formulas
-    (the CLI, task suites) come through here; the explorer's own hypotheses are small by
-    construction. Raises TranslationBudgetError, or the parse errors of `parse`.
+    caller. One child serves a whole batch (`_BudgetWorker`): forking per formula cost about 18 ms,
+    many times the translation of a typical formula. Only user-supplied formulas (the CLI, task
+    suites) come through here; the explorer's own hypotheses are small by construction. Raises
+    TranslationBudgetError, or the parse errors of `parse`.
     """
-    f = _parse(text)[1]
-    read_fd, write_fd = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # pragma: no cover - the child; coverage cannot follow it
-        code = 1
-        try:
-            os.close(read_fd)
-            _, hard = resource.getrlimit(resource.RLIMIT_AS)
-            limit = _address_space() + budget.memory_mb * 2**20
-            resource.setrlimit(resource.RLIMIT_AS, (limit if hard == resource.RLIM_INFINITY else min(limit, hard), hard))
-            if not f.is_syntactic_guarantee():
-                spot.mp_class(f, "v")
-            os.write(write_fd, str(_translator().run(f).num_states()).encode())
-            code = 0
-        except MemoryError:
-            code = 3
-        finally:
-            os._exit(code)
-    os.close(write_fd)
-    try:
-        ready, _, _ = select.select([read_fd], [], [], budget.seconds)
-        if not ready:
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
-            raise TranslationBudgetError(f"translating {text!r} took longer than the {budget.seconds:g} s budget")
-        output = os.read(read_fd, 64)
-        _, status = os.waitpid(pid, 0)
-    finally:
-        os.close(read_fd)
-    if not output or os.waitstatus_to_exitcode(status) != 0:
-        raise TranslationBudgetError(f"translating {text!r} needed more than the {budget.memory_mb:,} MB memory budget")
-    states = int(output)
+    _parse(text)  # syntax and shape errors are the caller's, raised here in-process
+    worker = _WORKERS.get(budget)
+    if worker is None:
+        worker = _WORKERS[budget] = _BudgetWorker(budget)
+    states = worker.states(text)
     if states > budget.max_states:
         raise TranslationBudgetError(f"{text!r} translates to {states:,} automaton states; the budget is {budget.max_states:,}")
     return states
+
+
+class _BudgetWorker:
+    """A forked child that translates formulas one at a time under RLIMIT_AS; the parent waits for
+    each with the time budget and kills (and later replaces) a child that overruns or dies."""
+
+    _MEMORY = -1
+
+    def __init__(self, budget: TranslationBudget) -> None:
+        self.budget = budget
+        self.pid: int | None = None
+        self.to_child = self.from_child = -1
+
+    def _start(self) -> None:
+        down_r, down_w = os.pipe()
+        up_r, up_w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - the child; coverage cannot follow it
+            try:
+                os.close(down_w)
+                os.close(up_r)
+                _, hard = resource.getrlimit(resource.RLIMIT_AS)
+                limit = _address_space() + self.budget.memory_mb * 2**20
+                resource.setrlimit(resource.RLIMIT_AS, (limit if hard == resource.RLIM_INFINITY else min(limit, hard), hard))
+                _serve(down_r, up_w)
+            finally:
+                os._exit(0)
+        os.close(down_r)
+        os.close(up_w)
+        self.pid, self.to_child, self.from_child = pid, down_w, up_r
+
+    def _stop(self) -> None:
+        if self.pid is None:
+            return
+        try:
+            os.kill(self.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        os.waitpid(self.pid, 0)
+        os.close(self.to_child)
+        os.close(self.from_child)
+        self.pid = None
+
+    def states(self, text: str) -> int:
+        if self.pid is None:
+            self._start()
+        data = text.encode()
+        try:
+            os.write(self.to_child, len(data).to_bytes(4, "little") + data)
+        except BrokenPipeError:
+            self._stop()
+            raise TranslationBudgetError(f"translating {text!r} needed more than the {self.budget.memory_mb:,} MB memory budget") from None
+        ready, _, _ = select.select([self.from_child], [], [], self.budget.seconds)
+        if not ready:
+            self._stop()
+            raise TranslationBudgetError(f"translating {text!r} took longer than the {self.budget.seconds:g} s budget")
+        reply = _read_exactly(self.from_child, 8)
+        value = int.from_bytes(reply, "little", signed=True) if len(reply) == 8 else self._MEMORY
+        if value == self._MEMORY:
+            self._stop()  # a child that ran out of memory is not trusted with the next formula
+            raise TranslationBudgetError(f"translating {text!r} needed more than the {self.budget.memory_mb:,} MB memory budget")
+        return value
+
+
+def _serve(down: int, up: int) -> None:  # pragma: no cover - runs in the budget child
+    """The budget child's loop: length-prefixed formula texts in, state counts (or -1) out."""
+    while True:
+        header = _read_exactly(down, 4)
+        if len(header) < 4:
+            return
+        text = _read_exactly(down, int.from_bytes(header, "little")).decode()
+        try:
+            f = _parse(text)[1]
+            if not f.is_syntactic_guarantee():
+                spot.mp_class(f, "v")
+            states = int(_translator().run(f).num_states())
+        except MemoryError:
+            states = _BudgetWorker._MEMORY
+        os.write(up, states.to_bytes(8, "little", signed=True))
+
+
+def _read_exactly(fd: int, n: int) -> bytes:
+    chunks, got = [], 0
+    while got < n:
+        chunk = os.read(fd, n - got)
+        if not chunk:
+            break
+        chunks.append(chunk)
+        got += len(chunk)
+    return b"".join(chunks)
+
+
+_WORKERS: dict[TranslationBudget, _BudgetWorker] = {}
+"""One budget child per budget in use, started on the first formula that needs it."""
+
+
+@atexit.register
+def _stop_workers() -> None:
+    for worker in _WORKERS.values():
+        worker._stop()
 
 
 def _address_space() -> int:

@@ -1,0 +1,78 @@
+"""The explorer's task policy in its two pursuit styles: when each sets the goal vector it acts on."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
+from ltlx.agents.config import DQNConfig
+from ltlx.agents.dqn import make_dqn
+from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy
+from ltlx.explorer.config import ExplorerConfig
+from ltlx.explorer.explorer import ActionSpec, Explorer
+from ltlx.explorer.policy import LtlxTaskPolicy, PursuitTaskPolicy, SubEnvPursuit
+from ltlx.explorer.pursuit import Event
+from ltlx.taskgraph.compile import compile_formula
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+
+pytestmark = pytest.mark.spot
+PROPS = ("a", "b", "c")
+LAYOUT = GoalLayout(PROPS, GoalSpace.FULL)
+FORMULA = "F (b & !c)"  # node 0 --reach(b & !c)--> accepting
+
+
+def _label(*true: str) -> np.ndarray:
+    return np.array([p in true for p in PROPS])
+
+
+def _policy(kind: type[PursuitTaskPolicy]) -> PursuitTaskPolicy:
+    """`kind` on an explorer that has seen b reached from the empty label, so the edge is plausible."""
+    env = gym.make("ltlx/Toy-v0")
+    shape = env.observation_space.shape
+    env.close()
+    assert shape is not None
+    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    ex = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    rows = np.stack([_label(), _label("b"), _label("c"), _label()])
+    ex.observe(np.zeros((3, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    ex.refresh(0)
+    return kind(ex, edge_step_budget=1)
+
+
+def _strengthened(policy: PursuitTaskPolicy, *true: str) -> np.ndarray:
+    goal = policy.explorer.policy_goal(Goal.of(reach={"b": True, "c": False}), frozenset(true))
+    assert goal is not None
+    return policy.layout.encode(goal)
+
+
+@pytest.mark.parametrize(("kind", "method"), [(LtlxTaskPolicy, "ltlx"), (ProtoGoalTaskPolicy, "protogoal")])
+def test_a_timed_out_edge_picked_again_keeps_or_restrengthens_the_goal(kind: type[PursuitTaskPolicy], method: str) -> None:
+    policy = _policy(kind)
+    assert policy.method == method
+    compiled = compile_formula(FORMULA, GoalSpace.FULL, propositions=PROPS)
+    obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
+    policy.reset(0, compiled, obs[0], _label())
+    env = policy.envs[0]
+    assert isinstance(env, SubEnvPursuit) and policy.last[0].event is Event.STARTED
+    at_reset = _strengthened(policy)  # !c holds at the start: reach(b), maintain(!c)
+    np.testing.assert_array_equal(env.goal_vec, at_reset)
+    policy.act(obs, _label()[None])  # the reset state was read already
+    assert env.tick == 0
+    policy.act(obs, _label("c")[None])  # budget 1: timed out, and (after the one retry) the same edge goal again
+    step = policy.last[0]
+    assert step.event is Event.TIMEOUT and step.edge == (0, 1) and env.tick == 1
+    if method == "ltlx":  # same (edge, goal): the goal vector stays as picked
+        np.testing.assert_array_equal(env.goal_vec, at_reset)
+    else:  # every fresh pick is strengthened where it is made: c holds now, so reach(b & !c)
+        np.testing.assert_array_equal(env.goal_vec, _strengthened(policy, "c"))
+        assert not np.array_equal(env.goal_vec, at_reset)
+    # the task has ended; a new episode that is accepted at once acts on with the goal it had
+    kept = env.goal_vec.copy()
+    policy.act(obs, _label("c")[None])
+    assert policy.last[0].event is Event.NO_PLAN and policy.current_goal(0) is None
+    policy.reset(0, compiled, obs[0], _label("b"))
+    assert policy.last[0].event is Event.ACCEPTED
+    np.testing.assert_array_equal(policy.envs[0].goal_vec, kept)
+    assert policy.act(obs, _label("b")[None]).shape == (1,)
