@@ -8,8 +8,8 @@ Nothing is downloaded: the wheel is built with `--no-build-isolation` and instal
 `--no-deps`; the fresh venv sees the dependencies of the interpreter running this script through a
 `.pth` line naming its site-packages (so ltlx itself comes from the wheel, not from the checkout).
 Checks: exit codes; no `…` (a cut cell) in piped output; `--format json` parses; `run.json` has
-the version and `git: null`; a non-terminal `ltlx eval` prints a plain progress line at least every
-30 s and no terminal control characters.
+the version and `git: null`; a non-terminal `ltlx eval` and `ltlx train` print a plain progress
+line at least every 30 s and no terminal control characters; `ltlx … | head -1` exits 0 quietly.
 """
 
 from __future__ import annotations
@@ -68,8 +68,14 @@ class Checks:
         self.check(f"{name} is JSON", isinstance(data, dict))
         return data
 
-    def progress_gaps(self, *args: str) -> None:
-        """Run `ltlx eval ...` with stderr a pipe, timing each line as it arrives."""
+    def closed_pipe(self, *args: str) -> None:
+        """`ltlx ARGS | head -1`: the reader leaves after one line; ltlx must end quietly with 0."""
+        shell = f"{self.bin / 'ltlx'} {' '.join(args)} | head -1; exit ${{PIPESTATUS[0]}}"
+        out = subprocess.run(["bash", "-c", shell], cwd=self.cwd, env=self.env, capture_output=True, text=True)
+        self.check(f"ltlx {' '.join(args)} | head -1 exits 0 quietly", out.returncode == 0 and not out.stderr.strip(), out.stderr[-400:])
+
+    def progress_gaps(self, *args: str, marker: str = " episodes/s ") -> None:
+        """Run `ltlx ARGS` with stderr a pipe, timing each progress line (holding `marker`) as it arrives."""
         proc = subprocess.Popen([str(self.bin / "ltlx"), *args], cwd=self.cwd, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         assert proc.stderr is not None
         start, stamps, lines = time.monotonic(), [], []
@@ -77,11 +83,11 @@ class Checks:
             stamps.append(time.monotonic())
             lines.append(line)
         proc.wait()
-        progress = [t for t, line in zip(stamps, lines, strict=True) if " episodes/s " in line]
+        progress = [t for t, line in zip(stamps, lines, strict=True) if marker in line]
         marks = [start, *progress, time.monotonic()]
         gap = max(b - a for a, b in zip(marks, marks[1:], strict=False))
         self.check(f"ltlx {' '.join(args)} exits 0", proc.returncode == 0, "".join(lines[-5:]))
-        self.check("progress lines in a non-terminal eval", len(progress) >= 2, "".join(lines[:5]))
+        self.check(f"progress lines in a non-terminal {args[0]}", len(progress) >= 2, "".join(lines[:5]))
         self.check(f"a progress line at least every {MAX_PROGRESS_GAP_S:.0f} s (longest gap {gap:.1f} s)", gap <= MAX_PROGRESS_GAP_S)
         self.check("no terminal control characters in the log", not any("\x1b" in line or "\r" in line for line in lines))
 
@@ -109,6 +115,9 @@ def run_checks(bin_dir: Path, cwd: Path) -> int:
     c.json_of("ltlx inspect --format json", c.ltlx("inspect", "!c U (a & (!c U b))", "--run", str(run), "--format", "json").stdout)
     c.ltlx("experiments", "nope", expect=2)
     c.progress_gaps("eval", "--tasks", "toy", "--method", "random", "--episodes", "150", "--out", "progress.csv")
+    c.progress_gaps("train", "toy", "--steps", "8000", marker=" steps/s ")
+    c.closed_pipe("experiments")
+    c.closed_pipe("compile", "'!c U (a & (!c U b))'")
     print(f"{c.failures} failure(s)")
     return 1 if c.failures else 0
 

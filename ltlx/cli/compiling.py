@@ -100,9 +100,12 @@ def check_run_config(config: ExperimentConfig, suites: Mapping[str, TaskSuite], 
         check_env_kwargs(config.env, f"{source}: experiments.{config.name}")
     except ConfigError as err:
         raise CliError(str(err)) from None
-    if config.eval_suite is not None and config.eval_suite in suites:
+    for name in config.eval_suites:
+        if name not in suites:
+            continue
         try:
-            compile_suite(suites[config.eval_suite], config.task_graph.goal_space)
+            compile_suite(suites[name], config.task_graph.goal_space)
         except SuiteCompileError as err:
-            raise CliError(f"{source}: experiments.{config.name}.eval_suite: {err}") from None
+            key = "eval_suite" if name == config.eval_suite else "extra_eval_suites"
+            raise CliError(f"{source}: experiments.{config.name}.{key}: {err}") from None
     check_device(config.device)

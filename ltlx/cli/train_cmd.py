@@ -65,26 +65,29 @@ def resolve_config(
 
 
 def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
-    """The learning-curve hook: every evaluation appends `config.eval_episodes` episodes of the
-    experiment's suite to RUN/eval/<suite>.csv (flushed per row); evaluations already complete in
-    the file (a resumed run) are skipped, so rows are never duplicated."""
-    if config.eval_suite is None:
+    """The learning-curve hook: every evaluation appends `config.eval_episodes` episodes of each of
+    the experiment's suites to RUN/eval/<suite>.csv (flushed per row); evaluations already complete
+    in a file (a resumed run) are skipped, so rows are never duplicated."""
+    if not config.eval_suites:
         return None
     from ltlx.envs.vector import make_vector_env
     from ltlx.eval.evaluate import evaluate_suite
     from ltlx.eval.results_csv import EvalCsvWriter, curve_csv_path
 
-    suite = load_registry().suite(config.eval_suite)
-    writer = EvalCsvWriter(curve_csv_path(run_dir, suite.name))
-    env = make_vector_env(suite.env, min(config.env.num_envs, config.eval_episodes), config.env.kwargs)
+    registry = load_registry()
+    suites = [registry.suite(name) for name in config.eval_suites]
+    writers = {suite.name: EvalCsvWriter(curve_csv_path(run_dir, suite.name)) for suite in suites}
+    env = make_vector_env(suites[0].env, min(config.env.num_envs, config.eval_episodes), config.env.kwargs)
 
     def evaluate(env_step: int, policy: Any) -> None:
-        if writer.complete(policy.run, suite.name, env_step, config.eval_episodes):
-            return
-        evaluate_suite(
-            policy, suite, episodes=config.eval_episodes, seed=config.seed, goal_space=config.task_graph.goal_space,
-            env_kwargs=config.env.kwargs, env=env, on_row=writer.append,
-        )  # fmt: skip
+        for suite in suites:
+            writer = writers[suite.name]
+            if writer.complete(policy.run, suite.name, env_step, config.eval_episodes):
+                continue
+            evaluate_suite(
+                policy, suite, episodes=config.eval_episodes, seed=config.seed, goal_space=config.task_graph.goal_space,
+                env_kwargs=config.env.kwargs, env=env, on_row=writer.append,
+            )  # fmt: skip
 
     return evaluate
 

@@ -124,12 +124,13 @@ def load_registry(root: Path | None = None) -> Registry:
 
 
 def _check_eval_suite(exp: ExperimentConfig, suites: Mapping[str, TaskSuite], where: str) -> None:
-    suite = suites.get(exp.eval_suite) if exp.eval_suite else None
-    where = f"{where}.eval_suite"
-    if exp.eval_suite and suite is None:
-        raise ConfigError(f"{where}: unknown task suite {exp.eval_suite!r} (known: {', '.join(sorted(suites)) or 'none'})")
-    if suite is not None and suite.env != exp.env.name:
-        raise ConfigError(f"{where}: suite {suite.name!r} is for env {suite.env!r}, the experiment runs {exp.env.name!r}")
+    for k, name in enumerate(exp.eval_suites):
+        key = f"{where}.eval_suite" if k == 0 else f"{where}.extra_eval_suites"
+        suite = suites.get(name)
+        if suite is None:
+            raise ConfigError(f"{key}: unknown task suite {name!r} (known: {', '.join(sorted(suites)) or 'none'})")
+        if suite.env != exp.env.name:
+            raise ConfigError(f"{key}: suite {suite.name!r} is for env {suite.env!r}, the experiment runs {exp.env.name!r}")
 
 
 def check_env_kwargs(env: EnvConfig, where: str) -> None:

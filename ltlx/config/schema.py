@@ -141,7 +141,10 @@ class ExperimentConfig:
     total_steps: int
     """Environment steps of training (summed over sub-environments)."""
     eval_suite: str | None = None
-    """Task suite (a `suites:` entry) evaluated during and after training."""
+    """Task suite (a `suites:` entry) evaluated during and after training; the run's main learning curve."""
+    extra_eval_suites: tuple[str, ...] = ()
+    """More suites of the same env, evaluated at the same points into RUN/eval/SUITE.csv each (e.g.
+    longer or unseen formula shapes beside the main suite)."""
     eval_every: int = 50_000
     """Environment steps between evaluations."""
     eval_episodes: int = 20
@@ -176,6 +179,15 @@ class ExperimentConfig:
         if not DEVICE_PATTERN.fullmatch(self.device):
             raise ConfigError(f"device: expected cpu, cuda or cuda:N (N a GPU index), got {self.device!r}")
         self._check_sections()
+        if self.extra_eval_suites and self.eval_suite is None:
+            raise ConfigError("extra_eval_suites: needs an eval_suite (the main learning curve) first")
+        if len(set(self.eval_suites)) != len(self.eval_suites):
+            raise ConfigError(f"extra_eval_suites: a suite is named twice in {list(self.eval_suites)}")
+
+    @property
+    def eval_suites(self) -> tuple[str, ...]:
+        """Every suite evaluated during training, the main one first."""
+        return () if self.eval_suite is None else (self.eval_suite, *self.extra_eval_suites)
 
     def _check_sections(self) -> None:
         used = METHOD_SECTIONS[self.method]

@@ -1,7 +1,7 @@
 # ZoneEnv experiments (paper §4.1). Run with `ltlx train EXPERIMENT`; inspect with `ltlx experiments EXPERIMENT`.
 experiments:
-  zones:
-    description: "ltlx explorer on ZoneEnv; evaluated on the avoidance suite (Figure 3)."
+  zones: &zones
+    description: "ltlx explorer on ZoneEnv; evaluated on the avoidance suite (Figure 3), and on longer (chain) and unseen (generalization) formula shapes."
     method: ltlx
     env: {name: zones, num_envs: 16}
     task_graph:
@@ -12,6 +12,7 @@ experiments:
     seed: 0
     total_steps: 1000000
     eval_suite: avoidance
+    extra_eval_suites: [chain, generalization]
     eval_every: 50000
     checkpoint_every: 50000
     agent:
@@ -31,6 +32,7 @@ experiments:
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.
       quick:
+        extra_eval_suites: []
         total_steps: 40000
         checkpoint_every: 20000
         eval_every: 20000
@@ -40,3 +42,11 @@ experiments:
         explorer.log_every: 5000
         explorer.lspi.every: 10000
         explorer.lspi.warmup: 4000
+  # DeepLTL's variant of ZoneEnv (blue, green, magenta, yellow zones), evaluated with DeepLTL's
+  # finite-horizon test formulas; DeepLTL's published figures are in published/deepltl_zones.csv.
+  zones-deepltl:
+    <<: *zones
+    description: "ltlx explorer on DeepLTL's ZoneEnv variant; evaluated on DeepLTL's finite-horizon formulas (deepltl-finite)."
+    env: {name: zones-deepltl, num_envs: 16}
+    eval_suite: deepltl-finite
+    extra_eval_suites: []

@@ -216,7 +216,7 @@ class Exploration:
             if ended or task.goal != pursued or ps.event in _SWITCH:
                 seg_labels = np.stack(self.segments[i].labels)
                 self.segments[i].store(self.buffer, layout.encode(pursued), env_terminated=bool(terminated[i]))  # type: ignore[arg-type]
-                explorer.tracker.record_pursuit(pursued, seg_labels, self.seg_return[i])  # type: ignore[arg-type]
+                explorer.tracker.record_pursuit(pursued, seg_labels, self.seg_return[i], start=self.segments[i].start_label)  # type: ignore[arg-type]
                 r, _ = goal_reward(seg_labels, np.broadcast_to(layout.encode(pursued), (len(seg_labels), layout.dim)), layout)  # type: ignore[arg-type]
                 nz = np.flatnonzero(r)
                 self.edges_ended.add(success=bool(len(nz) > 0 and r[nz[0]] > 0))

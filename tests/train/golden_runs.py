@@ -44,7 +44,7 @@ RUNS: dict[str, list[str]] = {
         "zones", "--seed", "3", "--steps", "5000", "--set", "checkpoint_every=2500", "--set", "eval_every=2500",
         "--set", "eval_episodes=2", "--set", "env.num_envs=4", "--set", "agent.learning_starts=1000",
         "--set", "explorer.lspi.warmup=1000", "--set", "explorer.lspi.every=2000", "--set", "explorer.refresh_every=1000",
-        "--set", "explorer.log_every=1000",
+        "--set", "explorer.log_every=1000", "--set", "extra_eval_suites=[]",
     ],
 }  # fmt: skip
 """Golden run name -> `ltlx train` arguments."""

@@ -1,0 +1,208 @@
+"""Diagnostic ladder for MiniGrid two keys / two doors: which rung of the method fails?
+
+    (a) oracle high level: the low-level learner alone (Double DQN + HER with the `minigrid`
+        experiment's settings, symbolic observations) pursuing the optimal subgoal order as its
+        goals: pick up the red key, unlock the red door, drop the key, pick up the green key,
+        unlock the green door. Does the learner manage each step?
+    (b) the ltlx explorer and (c) Proto-goal RL: their run folders (`ltlx train minigrid
+        --preset symbolic`, `ltlx train minigrid-protogoal --preset symbolic`), read back.
+
+Rung (a) is trained here, on the run engine (`ltlx.train.lowlevel.train_lowlevel`); every
+`--eval-every` steps it runs greedy episodes on fixed layouts, choosing each next subgoal from the
+state's label as the oracle would, and writes per-subgoal success (how often a subgoal that was
+set got reached) and task success to OUT/oracle_seed{K}.csv. For (b) and (c) the same table comes
+from the run's goals.csv (the pursuits of each subgoal's goal during training, per log row) and its
+eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run name>.csv.
+
+    python3 benchmarks/minigrid_ladder.py oracle --steps 300000 --seed 0 --out results/minigrid_ladder
+    python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import functools
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ltlx.agents.build import make_learner
+from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.config.registry import load_registry
+from ltlx.envs.catalog import ENVS
+from ltlx.envs.vector import make_vector_env
+from ltlx.ltl.labels import LabelCodec
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
+from ltlx.train.lowlevel import LowLevelConfig, train_lowlevel
+from ltlx.train.seeding import seed_everything
+
+PROPS = ENVS["minigrid"].propositions
+SUBGOALS: tuple[tuple[str, Goal], ...] = (
+    ("pick up red key", Goal.of(reach={"holding_red_key": True})),
+    ("unlock red door", Goal.of(reach={"red_door_unlocked": True})),
+    ("drop red key", Goal.of(reach={"holding_red_key": False})),
+    ("pick up green key", Goal.of(reach={"holding_green_key": True})),
+    ("unlock green door", Goal.of(reach={"green_door_unlocked": True})),
+)
+COLUMNS = ("rung", "seed", "env_step", "subgoal", "attempts", "successes", "success_rate")
+
+
+def next_subgoal(names: frozenset[str]) -> int:
+    """The index in SUBGOALS of what the optimal solver does next from a state with label `names`."""
+    if "red_door_unlocked" not in names:
+        return 1 if "holding_red_key" in names else 0
+    if "holding_red_key" in names:
+        return 2
+    return 4 if "holding_green_key" in names else 3
+
+
+class OracleSubgoals:
+    """A `GoalSampler`: the next subgoal of the optimal order, read from each sub-env's label."""
+
+    def __init__(self, layout: GoalLayout) -> None:
+        self.codec = LabelCodec(layout.propositions)
+
+    def sample(self, env_ids: np.ndarray, obs: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> list[Goal]:
+        return [SUBGOALS[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
+
+
+def ladder_episodes(agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int) -> tuple[np.ndarray, np.ndarray, float]:
+    """Greedy episodes on layouts seed .. seed + episodes - 1 with the oracle's subgoals:
+    (attempts per subgoal, successes per subgoal, task success rate)."""
+    env = make_vector_env("minigrid", num_envs, {"observation": "symbolic"})
+    codec = LabelCodec(layout.propositions)
+    attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
+    solved = 0
+    for start in range(0, episodes, num_envs):
+        n = min(num_envs, episodes - start)
+        obs, info = env.reset(seed=[seed + start + k for k in range(num_envs)])
+        current = [next_subgoal(codec.names(row)) for row in codec.matrix(info["label"], num_envs)]
+        for i in range(n):
+            attempts[current[i]] += 1
+        active = np.arange(num_envs) < n
+        while active.any():
+            goals = layout.encode_many(SUBGOALS[k][1] for k in current)
+            obs, _, terminated, truncated, info = env.step(agent.act(obs, goals, explore=False, step=0))  # type: ignore[attr-defined]
+            labels = codec.matrix(info["label"], num_envs)
+            for i in np.flatnonzero(active):
+                reward, _ = goal_reward(labels[i : i + 1], goals[i : i + 1], layout)
+                if terminated[i]:  # the env ends the episode when the whole task holds
+                    successes[current[i]] += 1
+                    solved += 1
+                    active[i] = False
+                elif truncated[i]:
+                    active[i] = False
+                elif reward[0] > 0:
+                    successes[current[i]] += 1
+                    current[i] = next_subgoal(codec.names(labels[i]))
+                    attempts[current[i]] += 1
+    env.close()
+    return attempts, successes, solved / episodes
+
+
+def write_rows(path: Path, rows: Sequence[dict[str, object]]) -> None:
+    new = not path.exists()
+    with path.open("a", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        if new:
+            writer.writeheader()
+        writer.writerows(rows)
+
+
+def train_oracle_rung(args: argparse.Namespace) -> None:
+    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat"])
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    seed_everything(args.seed)
+    env = make_vector_env("minigrid", config.env.num_envs, {"observation": "symbolic"})
+    agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
+                         sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
+    buffer = SegmentReplayBuffer(
+        obs_shape=tuple(env.single_observation_space.shape), obs_dtype=env.single_observation_space.dtype, action_shape=(),
+        action_dtype=np.int64, layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
+        config=config.agent.replay, gamma=config.agent.dqn.gamma,
+    )  # fmt: skip
+    low = LowLevelConfig(
+        total_steps=args.steps, seed=args.seed, learner=config.agent, goal_timeout=config.explorer.edge_step_budget,
+        eval_every=args.eval_every, eval_episodes=8, checkpoint_every=args.eval_every,
+    )  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)
+    table = args.out / f"oracle_seed{args.seed}.csv"
+    done = set()
+    if table.exists():
+        with table.open(newline="") as f:
+            done = {int(r["env_step"]) for r in csv.DictReader(f)}
+
+    def on_evaluate(step: int, learner: object) -> None:
+        if step in done:
+            return
+        attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8)
+        rows = [
+            {"rung": "oracle", "seed": args.seed, "env_step": step, "subgoal": name, "attempts": int(a), "successes": int(s),
+             "success_rate": s / a if a else float("nan")}
+            for (name, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)
+        ]  # fmt: skip
+        rows.append({"rung": "oracle", "seed": args.seed, "env_step": step, "subgoal": "task", "attempts": args.episodes,
+                     "successes": round(task * args.episodes), "success_rate": task})  # fmt: skip
+        write_rows(table, rows)
+        print(f"step {step:>8}: task {task:.2f}  " + "  ".join(f"{n} {s}/{a}" for (n, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)), flush=True)
+
+    train_lowlevel(
+        env, agent, buffer, OracleSubgoals(layout), low, run_dir=args.out / f"oracle_seed{args.seed}_run", resume=True,
+        on_evaluate=on_evaluate,
+    )  # fmt: skip
+
+
+def read_run(run: Path, out: Path) -> None:
+    """Per-subgoal pursuit success of an explorer run (goals.csv) and its task success (eval CSV)."""
+    import pandas as pd
+
+    goals = pd.read_csv(run / "goals.csv")
+    method = "protogoal" if "__protogoal__" in run.name else "ltlx"
+    rows: list[dict[str, object]] = []
+    texts = {name: str(goal) for name, goal in SUBGOALS}
+    previous = {name: 0 for name in texts}
+    for step, at_step in goals.groupby("step"):
+        by_goal = at_step.set_index("goal")
+        for name, text in texts.items():
+            pursuits = int(by_goal.loc[text, "pursuits"]) if text in by_goal.index else 0
+            rate = float(by_goal.loc[text, "success_rate"]) if text in by_goal.index else float("nan")
+            rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": name,
+                         "attempts": pursuits - previous[name], "successes": "", "success_rate": rate})  # fmt: skip
+            previous[name] = pursuits
+    curve = pd.read_csv(run / "eval" / "minigrid-unlock.csv")
+    for step, at_step in curve.groupby("env_step"):
+        rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": "task", "attempts": len(at_step),
+                     "successes": int(at_step["success"].sum()), "success_rate": float(at_step["success"].mean())})  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{run.name}.csv"
+    path.unlink(missing_ok=True)
+    write_rows(path, rows)
+    print(path)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="rung", required=True)
+    oracle = sub.add_parser("oracle", help="train and evaluate rung (a): the learner with the oracle's subgoals")
+    oracle.add_argument("--steps", type=int, default=300_000)
+    oracle.add_argument("--seed", type=int, default=0)
+    oracle.add_argument("--eval-every", type=int, default=25_000)
+    oracle.add_argument("--episodes", type=int, default=40, help="greedy ladder episodes per evaluation")
+    oracle.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
+    runs.add_argument("--runs", type=Path, nargs="+", required=True)
+    runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    args = parser.parse_args(argv)
+    if args.rung == "oracle":
+        train_oracle_rung(args)
+    else:
+        for run in args.runs:
+            read_run(run, args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
