@@ -15,6 +15,7 @@ from the run's goals.csv (the pursuits of each subgoal's goal during training, p
 eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run name>.csv.
 
     python3 benchmarks/minigrid_ladder.py oracle --steps 300000 --seed 0 --out results/minigrid_ladder
+    python3 benchmarks/minigrid_ladder.py oracle --variant onehot --set agent.dqn.encoder=onehot ...
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
 """
 
@@ -113,7 +114,7 @@ def write_rows(path: Path, rows: Sequence[dict[str, object]]) -> None:
 
 
 def train_oracle_rung(args: argparse.Namespace) -> None:
-    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat"])
+    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *args.set])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     seed_everything(args.seed)
     env = make_vector_env("minigrid", config.env.num_envs, {"observation": "symbolic"})
@@ -129,7 +130,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         eval_every=args.eval_every, eval_episodes=8, checkpoint_every=args.eval_every,
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    table = args.out / f"oracle_seed{args.seed}.csv"
+    name = f"oracle{'-' + args.variant if args.variant else ''}_seed{args.seed}"
+    table = args.out / f"{name}.csv"
     done = set()
     if table.exists():
         with table.open(newline="") as f:
@@ -140,17 +142,17 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
             return
         attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8)
         rows = [
-            {"rung": "oracle", "seed": args.seed, "env_step": step, "subgoal": name, "attempts": int(a), "successes": int(s),
+            {"rung": name.rsplit("_seed", 1)[0], "seed": args.seed, "env_step": step, "subgoal": name, "attempts": int(a), "successes": int(s),
              "success_rate": s / a if a else float("nan")}
             for (name, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)
         ]  # fmt: skip
-        rows.append({"rung": "oracle", "seed": args.seed, "env_step": step, "subgoal": "task", "attempts": args.episodes,
+        rows.append({"rung": name.rsplit("_seed", 1)[0], "seed": args.seed, "env_step": step, "subgoal": "task", "attempts": args.episodes,
                      "successes": round(task * args.episodes), "success_rate": task})  # fmt: skip
         write_rows(table, rows)
         print(f"step {step:>8}: task {task:.2f}  " + "  ".join(f"{n} {s}/{a}" for (n, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)), flush=True)
 
     train_lowlevel(
-        env, agent, buffer, OracleSubgoals(layout), low, run_dir=args.out / f"oracle_seed{args.seed}_run", resume=True,
+        env, agent, buffer, OracleSubgoals(layout), low, run_dir=args.out / f"{name}_run", resume=True,
         on_evaluate=on_evaluate,
     )  # fmt: skip
 
@@ -192,6 +194,8 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--eval-every", type=int, default=25_000)
     oracle.add_argument("--episodes", type=int, default=40, help="greedy ladder episodes per evaluation")
     oracle.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    oracle.add_argument("--set", action="append", default=[], help="override of the `minigrid` experiment, e.g. agent.replay.n_step=5")
+    oracle.add_argument("--variant", default="", help="name of the variant (the output is OUT/oracle-VARIANT_seedK.csv)")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

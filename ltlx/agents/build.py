@@ -13,6 +13,7 @@ import torch
 
 from ltlx.agents.config import DQNConfig, SACConfig
 from ltlx.agents.dqn import make_dqn
+from ltlx.agents.networks import categories_of
 from ltlx.agents.protocol import Learner
 from ltlx.agents.sac import make_sac
 from ltlx.agents.spec import fields_with_tuples
@@ -27,7 +28,8 @@ def build_learner(spec: dict[str, Any], device: str | torch.device = "cpu") -> L
         return make_sac(math.prod(obs_shape), goal_dim, int(spec["action_dim"]), sac, device=device)
     if spec["algo"] == "dqn":
         dqn = DQNConfig(**fields_with_tuples(spec["config"]))
-        return make_dqn(obs_shape, goal_dim, int(spec["num_actions"]), dqn, device=device)
+        categories = tuple(int(c) for c in spec["categories"]) if "categories" in spec else None
+        return make_dqn(obs_shape, goal_dim, int(spec["num_actions"]), dqn, device=device, categories=categories)
     raise ValueError(f"unknown learner {spec['algo']!r} (known: sac, dqn)")
 
 
@@ -58,5 +60,11 @@ def make_learner(
             raise LearnerMismatch(f"agent.algo dqn needs a Discrete action space; {env_name} has {action_space}")
         if dqn.encoder == "cnn" and len(obs_shape) != 3:
             raise LearnerMismatch(f"agent.dqn.encoder 'cnn' needs H × W × C observations, got shape {obs_shape}; use flat")
-        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device)
+        categories = None
+        if dqn.encoder == "onehot":
+            try:
+                categories = categories_of(getattr(observation_space, "high", None))
+            except ValueError as err:
+                raise LearnerMismatch(f"agent.dqn.encoder 'onehot': {env_name}'s observations do not fit ({err}); use flat") from None
+        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories)
     raise LearnerMismatch(f"unknown learner {algo!r} (known: auto, sac, dqn)")

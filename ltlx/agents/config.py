@@ -60,11 +60,13 @@ class DQNConfig:
     hidden: tuple[int, ...] = (256, 256)
     """Hidden widths of the Q head (after the observation encoder)."""
     encoder: str = "flat"
-    """Observation encoder: "flat" (symbolic vectors) or "cnn" (uint8 RGB images, H × W × 3)."""
+    """Observation encoder: "flat" (symbolic vectors), "onehot" (small-integer grids such as MiniGrid's
+    symbolic view, each feature one-hot up to its observation-space bound) or "cnn" (uint8 RGB
+    images, H × W × 3)."""
 
     def __post_init__(self) -> None:
-        if self.encoder not in ("flat", "cnn"):
-            raise ValueError(f"encoder must be 'flat' or 'cnn', got {self.encoder!r}")
+        if self.encoder not in ("flat", "onehot", "cnn"):
+            raise ValueError(f"encoder must be 'flat', 'onehot' or 'cnn', got {self.encoder!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
             raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
         if self.eps_decay_steps <= 0 or self.target_update_interval <= 0:

@@ -7,6 +7,7 @@ target is clipped to `value_bounds` to keep early bootstrapping from drifting ou
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -15,7 +16,7 @@ import torch
 from torch import nn
 
 from ltlx.agents.config import DQNConfig
-from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork
+from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -60,6 +61,8 @@ class DQNAgent:
     config: DQNConfig
     num_actions: int
     obs_shape: tuple[int, ...]
+    categories: tuple[int, ...] | None
+    """Per-feature cardinalities of the one-hot encoder (None for the other encoders)."""
     """The observation shape the encoder was built for (kept for `spec`)."""
     device: torch.device
     num_updates: int = 0
@@ -127,8 +130,11 @@ class DQNAgent:
 
     def spec(self) -> dict[str, Any]:
         goal_dim = int(self.q_net.head[0].in_features) - int(self.q_net.encoder.out_dim)
-        return {"algo": "dqn", "obs_shape": list(self.obs_shape), "goal_dim": goal_dim,
+        spec = {"algo": "dqn", "obs_shape": list(self.obs_shape), "goal_dim": goal_dim,
                 "num_actions": int(self.num_actions), "config": plain_fields(self.config)}  # fmt: skip
+        if self.categories is not None:
+            spec["categories"] = list(self.categories)
+        return spec
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -146,11 +152,20 @@ class DQNAgent:
 
 
 def make_dqn(
-    obs_shape: tuple[int, ...], goal_dim: int, num_actions: int, config: DQNConfig, device: torch.device | str = "cpu"
+    obs_shape: tuple[int, ...], goal_dim: int, num_actions: int, config: DQNConfig, device: torch.device | str = "cpu",
+    categories: tuple[int, ...] | None = None,
 ) -> DQNAgent:
-    """Build the Q-network (MLP or CNN encoder per `config.encoder`), its target and optimiser."""
+    """Build the Q-network (MLP, one-hot or CNN encoder per `config.encoder`), its target and optimiser.
+    `categories`: the one-hot encoder's per-feature cardinalities (`networks.categories_of`)."""
     dev = torch.device(device)
-    encoder: nn.Module = CNNEncoder(obs_shape) if config.encoder == "cnn" else FlatEncoder(obs_shape)
+    encoder: nn.Module
+    if config.encoder == "onehot":
+        if categories is None or len(categories) != math.prod(obs_shape):
+            raise ValueError(f"encoder 'onehot' needs one cardinality per observation feature ({math.prod(obs_shape)})")
+        encoder = OneHotEncoder(categories)
+    else:
+        categories = None
+        encoder = CNNEncoder(obs_shape) if config.encoder == "cnn" else FlatEncoder(obs_shape)
     q_net = GoalQNetwork(encoder, goal_dim, num_actions, config.hidden).to(dev)
     q_target = copy.deepcopy(q_net).requires_grad_(False)
     return DQNAgent(
@@ -160,5 +175,6 @@ def make_dqn(
         config=config,
         num_actions=num_actions,
         obs_shape=tuple(obs_shape),
+        categories=None if categories is None else tuple(categories),
         device=dev,
     )

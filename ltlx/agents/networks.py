@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 from torch import nn
@@ -43,6 +44,38 @@ class FlatEncoder(nn.Module):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return obs.float().flatten(1) * self.scale
+
+
+class OneHotEncoder(nn.Module):
+    """Categorical observations (small non-negative integers, e.g. MiniGrid's symbolic grid of object,
+    colour and state indices): each feature becomes a one-hot vector of its own cardinality.
+
+    An MLP reading raw indices has to carve object types out of one number (key 5 sits between door 4
+    and ball 6); one-hot inputs make each (cell, object) a separate feature. Cardinalities come from
+    the observation space's per-feature upper bounds (`categories_of`)."""
+
+    def __init__(self, cardinalities: Sequence[int]) -> None:
+        super().__init__()
+        sizes = torch.as_tensor(list(cardinalities), dtype=torch.long)
+        if sizes.ndim != 1 or (sizes < 1).any():
+            raise ValueError("one-hot cardinalities must be positive integers, one per feature")
+        self.register_buffer("offsets", torch.cumsum(sizes, 0) - sizes)
+        self.out_dim = int(sizes.sum())
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        index = obs.long().flatten(1) + self.offsets
+        out = torch.zeros(index.shape[0], self.out_dim, device=obs.device)
+        return out.scatter_(1, index, 1.0)
+
+
+def categories_of(high: Any, max_cardinality: int = 64) -> tuple[int, ...]:
+    """Per-feature cardinalities (upper bound + 1, flattened) of an integer observation space."""
+    import numpy as np
+
+    flat = np.asarray(high, dtype=np.float64).reshape(-1)  # float: uint8 bounds must not wrap at 255 + 1
+    if flat.size == 0 or not np.all(np.isfinite(flat)) or flat.max() + 1 > max_cardinality or (flat < 0).any():
+        raise ValueError(f"one-hot inputs need integer features with at most {max_cardinality} values each")
+    return tuple(int(v) + 1 for v in flat)
 
 
 class CNNEncoder(nn.Module):

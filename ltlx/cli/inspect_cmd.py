@@ -12,7 +12,7 @@ from pathlib import Path
 
 import typer
 
-from ltlx.cli.compiling import compile_or_explain
+from ltlx.cli.compiling import check_device, compile_or_explain
 from ltlx.cli.errors import CliError
 from ltlx.cli.output import OutputFormat, console, print_json, table
 from ltlx.config.run_dir import load_run_config
@@ -36,11 +36,12 @@ def inspect_command(
 ) -> None:
     """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
     from ltlx.explorer.goal_stats import sub_condition
-    from ltlx.explorer.policy import POLICY_NAME, load_explorer
+    from ltlx.explorer.policy import POLICY_NAME, RunFileError, load_explorer
     from ltlx.explorer.recombination import mastered
 
     if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
         raise CliError(f"--out {out}: unsupported file type; use one of {', '.join(OUT_SUFFIXES)}")
+    check_device(device)
     try:
         config = load_run_config(run)
     except ConfigError as err:
@@ -49,7 +50,17 @@ def inspect_command(
         raise CliError(f"{run} has no {POLICY_NAME} yet (it is written at the first checkpoint)")
     env = ENVS[config.env.name]
     compiled = compile_or_explain(formula, config.task_graph.goal_space, env)
-    explorer, payload = load_explorer(run / POLICY_NAME, device)
+    try:
+        explorer, payload = load_explorer(run / POLICY_NAME, device)
+    except RunFileError as err:
+        raise CliError(str(err)) from None
+    trained_on = (explorer.layout.propositions, explorer.layout.space)
+    if trained_on != (env.propositions, config.task_graph.goal_space):
+        raise CliError(
+            f"{run / POLICY_NAME} holds an explorer for propositions {', '.join(trained_on[0])} and goal space {trained_on[1].value}, "
+            f"but the run is for env {env.name!r} ({', '.join(env.propositions)}) with goal space {config.task_graph.goal_space.value}: "
+            "is the file from another run?"
+        )
     ann = explorer.evaluator.annotate(compiled)
     graph = compiled.task_graph
     out_console = console()

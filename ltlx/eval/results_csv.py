@@ -11,11 +11,18 @@ Columns, in this order (the schema every eval file has):
 - `success`, `violation`: 1 or 0; `steps`: env steps T of the episode; `discounted_return`:
   R · γ^(T−1) (see `ltlx.eval.stats.discounted_return`).
 
+Every complete line of a file is checked against the schema when it is read or appended to:
+UTF-8, the header, all columns, `seed` and `layout_seed` integers in [0, 2**32) (as the registry
+allows), `env_step`, `episode` and `steps` integers in [0, 2**63), `success`/`violation` 0 or 1,
+`discounted_return` a number in [-1, 1]. The first problem is an `EvalCsvError` naming the file,
+line and column.
+
 `EvalCsvWriter` appends: each row is written, flushed and fsynced before the next one, so a killed
-process loses at most the row it was writing. On opening an existing file, a last line without its
-newline (a row cut off by a crash) is removed, every other line is checked to have all columns,
-and rows already present are remembered: appending a row whose key (run, suite, env_step,
-episode) is present is a no-op, so a resumed training run does not duplicate its evaluations.
+process loses at most the row it was writing. On opening an existing file that passes the check, a
+last line without its newline (a row cut off by a crash) is removed and the rows already present
+are remembered: appending a row whose key (run, suite, env_step, episode) is present is a no-op,
+so a resumed training run does not duplicate its evaluations. A file that fails the check is left
+exactly as it is.
 """
 
 from __future__ import annotations
@@ -23,12 +30,16 @@ from __future__ import annotations
 import csv
 import importlib.util
 import io
+import math
 import os
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import astuple, dataclass, fields
 from pathlib import Path
 from types import TracebackType
 from typing import Any
+
+from ltlx.config.schema import SEED_LIMIT
 
 __all__ = [
     "COLUMNS",
@@ -94,26 +105,82 @@ def _header_line() -> str:
     return ",".join(COLUMNS) + "\n"
 
 
+# What each checked column may hold; the other columns are free text.
+_INT_LIMITS = {"seed": SEED_LIMIT, "layout_seed": SEED_LIMIT, "env_step": 2**63, "episode": 2**63, "steps": 2**63}
+_LIMIT_TEXT = {SEED_LIMIT: "2**32", 2**63: "2**63"}
+_FLAGS = ("success", "violation")
+_CHECKED = tuple((j, c) for j, c in enumerate(COLUMNS) if c in _INT_LIMITS or c in _FLAGS or c == "discounted_return")
+_DIGITS = re.compile(r"[0-9]{1,19}")  # 19 digits hold every int64; longer strings never reach int()
+# A plain decimal number, as `repr(float)` writes it and pandas parses it: no spaces, `_`, `nan`,
+# or non-ASCII digits, which Python's float() would accept but the reader's parser would not.
+_DECIMAL = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
+
+
+def _cell_problem(column: str, value: str) -> str | None:
+    """What the schema expects instead of `value` in `column`, or None if it allows it."""
+    if column in _INT_LIMITS:
+        limit = _INT_LIMITS[column]
+        if _DIGITS.fullmatch(value) is None or int(value) >= limit:
+            return f"expected an integer in [0, {_LIMIT_TEXT[limit]})"
+    elif column in _FLAGS:
+        if value not in ("0", "1"):
+            return "expected 0 or 1"
+    elif column == "discounted_return":
+        number = float(value) if _DECIMAL.fullmatch(value) else math.nan
+        if not -1.0 <= number <= 1.0:  # R ∈ {1, 0, −1} times γ^k ≤ 1; NaN fails this too
+            return "expected a number in [-1, 1]"
+    return None
+
+
+def _header_error(path: Path, first_line: str) -> EvalCsvError:
+    return EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {first_line[:80]!r}, expected {','.join(COLUMNS)!r})")
+
+
+def _checked_rows(path: Path, data: bytes) -> list[list[str]]:
+    """The rows of `data` (complete lines of an eval CSV, header first), each checked against the
+    schema; EvalCsvError naming the file, line and column of the first problem."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise EvalCsvError(f"{path}:{line}: not UTF-8 text (byte {data[err.start]:#04x} at offset {err.start})") from None
+    if not text:
+        return []
+    nul = text.find("\x00")
+    if nul >= 0:  # what a crash can leave in place of lost blocks; never in a row ltlx wrote
+        raise EvalCsvError(f"{path}:{text.count(chr(10), 0, nul) + 1}: not CSV text (a NUL byte)")
+    if text.splitlines()[0] != ",".join(COLUMNS):
+        raise _header_error(path, text.splitlines()[0])
+    reader = csv.reader(io.StringIO(text))
+    rows = []
+    try:
+        next(reader)
+        for row in reader:
+            if len(row) != len(COLUMNS):
+                raise EvalCsvError(f"{path}:{reader.line_num}: expected {len(COLUMNS)} columns, got {len(row)}")
+            for j, column in _CHECKED:
+                problem = _cell_problem(column, row[j])
+                if problem is not None:
+                    shown = row[j] if len(row[j]) <= 40 else row[j][:40] + "..."
+                    raise EvalCsvError(f"{path}:{reader.line_num}: column {column!r} is {shown!r}; {problem}")
+            rows.append(row)
+    except csv.Error as err:  # an unterminated quote, a field over csv's size limit
+        raise EvalCsvError(f"{path}:{reader.line_num}: not CSV ({err})") from None
+    return rows
+
+
 def _repair(path: Path) -> list[list[str]]:
-    """Drop a cut-off last line, check the header and every row; return the rows (as strings)."""
+    """Check the complete lines, then drop a cut-off last line; return the rows (as strings)."""
     with open(path, "rb+") as fh:
         data = fh.read()
-        if data and not data.endswith(b"\n"):
-            cut = data.rfind(b"\n") + 1  # 0 if even the header was cut off
+        cut = data.rfind(b"\n") + 1 if data and not data.endswith(b"\n") else len(data)
+        if cut == 0 and data and not _header_line().encode().startswith(data):
+            raise _header_error(path, data.decode("utf-8", errors="backslashreplace").splitlines()[0])
+        rows = _checked_rows(path, data[:cut])
+        if cut < len(data):  # only now: a file that is not an eval CSV must not lose a byte
             fh.truncate(cut)
             fh.flush()
             os.fsync(fh.fileno())
-            data = data[:cut]
-    if not data:
-        return []
-    text = data.decode("utf-8")
-    lines = text.splitlines()
-    if lines[0] != ",".join(COLUMNS):
-        raise EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {lines[0][:80]!r}, expected {','.join(COLUMNS)!r})")
-    rows = list(csv.reader(io.StringIO(text)))[1:]
-    for i, row in enumerate(rows, start=2):
-        if len(row) != len(COLUMNS):
-            raise EvalCsvError(f"{path}:{i}: expected {len(COLUMNS)} columns, got {len(row)}")
     return rows
 
 
@@ -188,7 +255,8 @@ _DTYPES: dict[str, Any] = {
 def read_eval_csv(path: str | os.PathLike[str]) -> Any:
     """An evaluation CSV as a pandas DataFrame with the schema's dtypes (success/violation as bool).
 
-    A cut-off last line (a crash while writing) is ignored; the file itself is not modified.
+    A cut-off last line (a crash while writing) is ignored; the file itself is not modified. Every
+    other line must pass the schema check (module docstring), or EvalCsvError.
     """
     import pandas as pd
 
@@ -196,12 +264,11 @@ def read_eval_csv(path: str | os.PathLike[str]) -> Any:
     data = path.read_bytes()
     if data and not data.endswith(b"\n"):
         data = data[: data.rfind(b"\n") + 1]
-    text = data.decode("utf-8")
-    if not text or text.splitlines()[0] != ",".join(COLUMNS):
-        first = text.splitlines()[0][:80] if text else ""
-        raise EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {first!r}, expected {','.join(COLUMNS)!r})")
+    if not data:
+        raise _header_error(path, "")
+    _checked_rows(path, data)
     try:
-        df = pd.read_csv(io.StringIO(text), dtype=_DTYPES, keep_default_na=False)
+        df = pd.read_csv(io.StringIO(data.decode("utf-8")), dtype=_DTYPES, keep_default_na=False)
     except ValueError as err:
         raise EvalCsvError(f"{path}: malformed evaluation CSV ({str(err).splitlines()[0]})") from None
     df["success"] = df["success"].astype(bool)

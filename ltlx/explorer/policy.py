@@ -19,8 +19,10 @@ GVFs and stored states, and the explorer settings), loadable with `torch.load(we
 
 from __future__ import annotations
 
+import operator
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
@@ -190,20 +192,63 @@ def save_policy(
         torch.save(payload, tmp)
 
 
+class RunFileError(ValueError):
+    """A policy or checkpoint file of a run folder is damaged, foreign or of another format; the
+    message is one line naming the file."""
+
+
+def read_run_file(path: str | os.PathLike[str], map_location: str | torch.device, *, expected: str) -> dict[str, Any]:
+    """The payload of a run folder's torch file whose format tag is `expected`.
+
+    `weights_only=True` refuses pickled code, so torch's advice on a refused file (retry with
+    `weights_only=False`) is never passed on; `map_location` puts tensors saved on another device
+    (a GPU) onto the one asked for.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} {'is not a file' if path.exists() else 'does not exist'}")
+    try:
+        payload = torch.load(path, map_location=map_location, weights_only=True)
+    except Exception as err:  # torch raises many types for damaged files; the file is what is wrong
+        if isinstance(err, OSError) and err.filename is not None:  # unreadable path: the error names it
+            raise
+        raise RunFileError(f"{path} is damaged or not an ltlx file (torch cannot read it as one)") from None
+    found = payload.get("format") if isinstance(payload, dict) else None
+    if found != expected:
+        what = f"format {found!r}" if isinstance(found, str) else "no ltlx format tag"
+        raise RunFileError(f"{path} is not an {expected} file ({what})")
+    return payload
+
+
+@contextmanager
+def rebuilding(path: str | os.PathLike[str], what: str) -> Iterator[None]:
+    """Around code that rebuilds objects from a file's payload: a missing entry, or a value of the
+    wrong type or shape, means the file is not `what` (damaged inside, or written by other code)."""
+    try:
+        yield
+    except KeyError as err:
+        raise RunFileError(f"{path} is not {what} (it has no {err.args[0]!r} entry)") from None
+    except (TypeError, ValueError, IndexError, AttributeError, RuntimeError) as err:
+        detail = (str(err).splitlines() or [""])[0][:200]
+        raise RunFileError(f"{path} is not {what} ({type(err).__name__}: {detail})") from None
+
+
 def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cpu") -> tuple[Explorer, dict[str, Any]]:
-    """The explorer saved in a policy file (with its agent), and the raw payload."""
-    payload = torch.load(Path(path), map_location=device, weights_only=True)
-    if not isinstance(payload, dict) or payload.get("format") != POLICY_FORMAT:
-        raise ValueError(f"{path} is not an {POLICY_FORMAT} file")
-    agent = build_learner(payload["spec"], device)
-    agent.load_state_dict(payload["agent"])
-    layout = GoalLayout(tuple(payload["layout"]["propositions"]), GoalSpace(payload["layout"]["space"]))
-    actions = ActionSpec(**payload["actions"])
-    explorer = Explorer(
-        config=explorer_config_from_plain(payload["explorer_config"]), layout=layout,
-        templates=tuple(payload["templates"]), agent=agent, actions=actions,
-    )  # fmt: skip
-    explorer.load_state_dict(payload["explorer"])
+    """The explorer saved in a policy file (with its agent), and the raw payload; RunFileError
+    if the file is not a complete policy file."""
+    payload = read_run_file(path, device, expected=POLICY_FORMAT)
+    with rebuilding(path, f"an {POLICY_FORMAT} file"):
+        operator.index(payload["step"])  # the task policies take step and seed as integers
+        operator.index(payload.get("seed", 0))
+        agent = build_learner(payload["spec"], device)
+        agent.load_state_dict(payload["agent"])
+        layout = GoalLayout(tuple(payload["layout"]["propositions"]), GoalSpace(payload["layout"]["space"]))
+        actions = ActionSpec(**payload["actions"])
+        explorer = Explorer(
+            config=explorer_config_from_plain(payload["explorer_config"]), layout=layout,
+            templates=tuple(payload["templates"]), agent=agent, actions=actions,
+        )  # fmt: skip
+        explorer.load_state_dict(payload["explorer"])
     return explorer, payload
 
 

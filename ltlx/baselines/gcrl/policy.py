@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +37,7 @@ from ltlx.agents.protocol import Learner
 from ltlx.agents.sac import make_sac
 from ltlx.baselines.gcrl.avoidance import blend, candidate_actions, threat
 from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.explorer.policy import read_run_file, rebuilding
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
@@ -43,6 +45,8 @@ from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 from ltlx.taskgraph.model import TaskEdge
 
 CHECKPOINT_NAME = "checkpoint.pt"
+# The run engine's checkpoint layout, ltlx.train.checkpoint.FORMAT (train is a layer above this one).
+CHECKPOINT_FORMAT = "ltlx.run/2"
 META_NAME = "gcrl.json"
 
 
@@ -181,22 +185,33 @@ def write_metadata(
 
 
 def load_task_policy(run_dir: str | Path, device: str | torch.device = "cpu") -> GCRLTaskPolicy:
-    """The test-time policy of a trained `gcrl-ltl` run (its latest checkpoint)."""
+    """The test-time policy of a trained `gcrl-ltl` run (its latest checkpoint); RunFileError if
+    its metadata or its checkpoint is damaged or not this run's."""
     run_dir = Path(run_dir)
-    meta = json.loads((run_dir / META_NAME).read_text())
-    sac_fields = dict(meta["sac"])
-    sac_fields["hidden"] = tuple(sac_fields["hidden"])
-    sac = SACConfig(**sac_fields)
-    config = GCRLConfig(
-        value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
-        min_value=meta["min_value"], edge_step_budget=meta["edge_step_budget"],
-    )  # fmt: skip
-    layout = reach_layout(meta["propositions"])
-    agent = make_sac(meta["obs_dim"], layout.dim, len(meta["action_low"]), sac, device=device)
-    ckpt = torch.load(run_dir / CHECKPOINT_NAME, map_location=device, weights_only=True)
-    agent.load_state_dict(ckpt["agent"])
-    critic = ValueCritic(agent, layout, len(meta["action_low"]))
-    return GCRLTaskPolicy(
-        critic, config, action_low=np.array(meta["action_low"]), action_high=np.array(meta["action_high"]),
-        env_step=int(ckpt["loop"]["step"]), seed=int(meta["seed"]), run=run_dir.name,
-    )  # fmt: skip
+    meta_path, ckpt_path = run_dir / META_NAME, run_dir / CHECKPOINT_NAME
+    if not meta_path.is_file():
+        raise FileNotFoundError(f"{meta_path} does not exist: is {run_dir} a gcrl-ltl run that reached a checkpoint?")
+    with rebuilding(meta_path, "a gcrl-ltl metadata file (JSON)"):
+        meta = json.loads(meta_path.read_bytes(), parse_constant=_finite_only)
+        sac_fields = dict(meta["sac"])
+        sac_fields["hidden"] = tuple(sac_fields["hidden"])
+        sac = SACConfig(**sac_fields)
+        config = GCRLConfig(
+            value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
+            min_value=meta["min_value"], edge_step_budget=meta["edge_step_budget"],
+        )  # fmt: skip
+        layout = reach_layout(meta["propositions"])
+        action_low, action_high = np.array(meta["action_low"], dtype=float), np.array(meta["action_high"], dtype=float)
+        seed = operator.index(meta["seed"])
+        agent = make_sac(meta["obs_dim"], layout.dim, len(action_low), sac, device=device)
+    ckpt = read_run_file(ckpt_path, device, expected=CHECKPOINT_FORMAT)
+    with rebuilding(ckpt_path, f"an {CHECKPOINT_FORMAT} checkpoint matching {meta_path}"):
+        agent.load_state_dict(ckpt["agent"])
+        env_step = operator.index(ckpt["loop"]["step"])
+    critic = ValueCritic(agent, layout, len(action_low))
+    return GCRLTaskPolicy(critic, config, action_low=action_low, action_high=action_high, env_step=env_step, seed=seed, run=run_dir.name)
+
+
+def _finite_only(constant: str) -> float:
+    """JSON's NaN and Infinity extensions: never written by `write_metadata`, and no threshold or weight."""
+    raise ValueError(f"{constant} is not a finite number")

@@ -9,6 +9,7 @@ policy (deterministic, as LTL2Action's evaluator does).
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,7 @@ import torch
 
 from ltlx.baselines.ltl2action.config import PPOConfig
 from ltlx.baselines.ltl2action.ppo import LTL2ActionAgent
+from ltlx.explorer.policy import read_run_file, rebuilding
 from ltlx.ltl.formula import Formula
 from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.ltl2action_progression import progress, to_ltl2action
@@ -25,6 +27,8 @@ from ltlx.ltl.spot_backend import parse_tree
 from ltlx.taskgraph.compile import CompiledFormula
 
 CHECKPOINT_NAME = "checkpoint.pt"
+# The run engine's checkpoint layout, ltlx.train.checkpoint.FORMAT (train is a layer above this one).
+CHECKPOINT_FORMAT = "ltlx.run/2"
 
 
 def formula_of(compiled: CompiledFormula) -> Formula:
@@ -77,14 +81,18 @@ def agent_metadata(agent: LTL2ActionAgent, obs_dim: int, action_dim: int, discre
 
 
 def load_task_policy(run_dir: str | Path, device: str | torch.device = "cpu") -> LTL2ActionTaskPolicy:
-    """The policy of a trained `ltl2action` run (its latest checkpoint)."""
+    """The policy of a trained `ltl2action` run (its latest checkpoint); RunFileError if the
+    checkpoint is damaged or not an ltl2action run's."""
     run_dir = Path(run_dir)
-    ckpt = torch.load(run_dir / CHECKPOINT_NAME, map_location=device, weights_only=True)
-    meta = ckpt["meta"]
-    agent = LTL2ActionAgent(
-        meta["obs_dim"], meta["propositions"], action_dim=meta["action_dim"], discrete=meta["discrete"],
-        config=PPOConfig(**ckpt["ppo_config"]), device=device,
-    )  # fmt: skip
-    agent.load_state_dict(ckpt["agent"])
+    path = run_dir / CHECKPOINT_NAME
+    ckpt = read_run_file(path, device, expected=CHECKPOINT_FORMAT)
+    with rebuilding(path, f"an {CHECKPOINT_FORMAT} checkpoint of an ltl2action run"):
+        meta = ckpt["meta"]
+        agent = LTL2ActionAgent(
+            meta["obs_dim"], meta["propositions"], action_dim=meta["action_dim"], discrete=meta["discrete"],
+            config=PPOConfig(**ckpt["ppo_config"]), device=device,
+        )  # fmt: skip
+        agent.load_state_dict(ckpt["agent"])
+        env_step, seed = operator.index(ckpt["loop"]["step"]), operator.index(ckpt["seed"])
     agent.model.eval()
-    return LTL2ActionTaskPolicy(agent, meta["propositions"], env_step=int(ckpt["loop"]["step"]), seed=int(ckpt["seed"]), run=run_dir.name)
+    return LTL2ActionTaskPolicy(agent, meta["propositions"], env_step=env_step, seed=seed, run=run_dir.name)

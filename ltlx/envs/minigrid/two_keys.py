@@ -8,6 +8,7 @@ from typing import Any, SupportsFloat
 import numpy as np
 from gymnasium import spaces
 from minigrid.core.grid import Grid
+from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX, STATE_TO_IDX
 from minigrid.core.mission import MissionSpace
 from minigrid.core.world_object import Door, Key
 from minigrid.minigrid_env import MiniGridEnv
@@ -31,6 +32,10 @@ DEFAULT_MAX_STEPS = 250
 
 VIEW_SIZE = 7
 """Side of the agent's egocentric view, in cells (MiniGrid's default)."""
+
+
+SYMBOLIC_HIGH = (max(OBJECT_TO_IDX.values()), max(COLOR_TO_IDX.values()), max(STATE_TO_IDX.values()))
+"""Upper bounds of the symbolic view's three channels: object, colour and door-state indices."""
 
 
 class Observation(str, enum.Enum):
@@ -152,7 +157,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             side = VIEW_SIZE * obs_tile_size
             self.observation_space = spaces.Box(0, 255, (side, side, 3), np.uint8)
         else:
-            self.observation_space = spaces.Box(0, 255, (VIEW_SIZE, VIEW_SIZE, 3), np.uint8)
+            # Object, colour and state indices as MiniGrid encodes them; the tight bounds tell a
+            # learner how many values each channel takes (e.g. for one-hot inputs).
+            high = np.broadcast_to(np.array(SYMBOLIC_HIGH, dtype=np.uint8), (VIEW_SIZE, VIEW_SIZE, 3))
+            self.observation_space = spaces.Box(np.zeros_like(high), high.copy(), (VIEW_SIZE, VIEW_SIZE, 3), np.uint8)
 
     @staticmethod
     def _gen_mission() -> str:
