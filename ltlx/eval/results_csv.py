@@ -148,7 +148,8 @@ def _checked_rows(path: Path, data: bytes) -> list[list[str]]:
         return []
     nul = text.find("\x00")
     if nul >= 0:  # what a crash can leave in place of lost blocks; never in a row ltlx wrote
-        raise EvalCsvError(f"{path}:{text.count(chr(10), 0, nul) + 1}: not CSV text (a NUL byte)")
+        line = text.count("\n", 0, nul) + 1
+        raise EvalCsvError(f"{path}:{line}: not CSV text (a NUL byte)")
     if text.splitlines()[0] != ",".join(COLUMNS):
         raise _header_error(path, text.splitlines()[0])
     reader = csv.reader(io.StringIO(text))
@@ -164,7 +165,7 @@ def _checked_rows(path: Path, data: bytes) -> list[list[str]]:
                     shown = row[j] if len(row[j]) <= 40 else row[j][:40] + "..."
                     raise EvalCsvError(f"{path}:{reader.line_num}: column {column!r} is {shown!r}; {problem}")
             rows.append(row)
-    except csv.Error as err:  # an unterminated quote, a field over csv's size limit
+    except csv.Error as err:  # e.g. a field over csv's size limit
         raise EvalCsvError(f"{path}:{reader.line_num}: not CSV ({err})") from None
     return rows
 

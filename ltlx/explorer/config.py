@@ -155,6 +155,11 @@ class ExplorerConfig:
     """Memoise compiled hypotheses (ltlx.taskgraph.compile's cache)."""
     edge_step_budget: int = 200
     """Env steps an edge may take before the pursuit replans without it."""
+    eval_retries: int | None = 1
+    """Evaluation only: how often per episode the task policy may clear its timed-out edges and try
+    them again once they leave nothing to plan; null: as often as needed, so a trained agent keeps
+    pursuing while the episode lasts and gives up (no_plan) only where the task graph has no way on.
+    Training keeps one retry, so that a stuck hypothesis gives way to the next one."""
     refresh_every: int = 2_000
     """Env steps between refreshes of plausibility, recombination and the cached edge values."""
     # --- logging ---
@@ -162,6 +167,8 @@ class ExplorerConfig:
     """Env steps between rows of metrics.csv and goals.csv."""
 
     def __post_init__(self) -> None:
+        if self.eval_retries is not None and self.eval_retries < 0:
+            raise ValueError(f"eval_retries: must be >= 0 or null, got {self.eval_retries}")
         for name, allowed in (
             ("count_mode", COUNT_MODES),
             ("controllable_rule", CONTROLLABLE_RULES),

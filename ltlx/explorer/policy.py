@@ -87,7 +87,7 @@ class PlannedPursuit:
         self.explorer = explorer
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
-        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget)
+        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
         return pursuit, self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
 
     def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:

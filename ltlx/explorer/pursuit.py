@@ -78,13 +78,19 @@ class Pursuit:
         edge_step_budget: int = 200,
         planner: Planner = shortest_path,
         exclusions: Literal["episode", "node"] = "episode",
+        max_retries: int | None = 1,
     ) -> None:
-        """`exclusions`: how long a timed-out (edge, goal) stays excluded, with its one retry: the
-        rest of the episode, or until the automaton moves to another node."""
+        """`exclusions`: how long a timed-out (edge, goal) stays excluded: the rest of the episode,
+        or until the automaton moves to another node. `max_retries`: how often, within that scope,
+        the exclusions may be cleared when they leave nothing to plan (None: as often as needed,
+        so the pursuit ends with NO_PLAN only where the task graph itself has no way on)."""
         if edge_step_budget < 1:
             raise ValueError("edge_step_budget must be >= 1")
         if exclusions not in ("episode", "node"):
             raise ValueError(f"exclusions must be 'episode' or 'node', got {exclusions!r}")
+        if max_retries is not None and max_retries < 0:
+            raise ValueError(f"max_retries must be >= 0 or None, got {max_retries}")
+        self.max_retries = max_retries
         self.compiled = compiled
         self.edge_step_budget = edge_step_budget
         self.planner = planner
@@ -95,7 +101,7 @@ class Pursuit:
         self.steps_on_edge = 0
         self.replans = 0
         self._excluded: set[tuple[int, int, Goal]] = set()
-        self._retried = False
+        self._retries = 0
 
     @property
     def current(self) -> tuple[TaskEdge | None, Goal | None]:
@@ -108,7 +114,7 @@ class Pursuit:
         """Start an episode: read the first state's label, then plan."""
         self.node = self.compiled.automaton.initial
         self._excluded.clear()
-        self._retried = False
+        self._retries = 0
         self.replans = 0
         self.node = self.compiled.automaton.step(self.node, label)
         ended = self._ended()
@@ -134,7 +140,7 @@ class Pursuit:
             return self._pursuing(Event.CONTINUE)
         if self.exclusions == "node":
             self._excluded.clear()
-            self._retried = False
+            self._retries = 0
         if self.node == planned.dst:
             self.position += 1
             self.steps_on_edge = 0
@@ -178,9 +184,9 @@ class Pursuit:
             return math.inf if (edge.src, edge.dst, goal) in self._excluded else weigh(edge, goal)
 
         plan = self.planner(self.compiled.task_graph, self.node, weight)
-        if plan is None and self._excluded and not self._retried:
+        if plan is None and self._excluded and (self.max_retries is None or self._retries < self.max_retries):
             self._excluded.clear()
-            self._retried = True
+            self._retries += 1
             plan = self.planner(self.compiled.task_graph, self.node, weigh)
         self.position = 0
         self.steps_on_edge = 0

@@ -58,6 +58,24 @@ def test_step_budget_excludes_the_edge_then_retries() -> None:
     assert [p.step(set()).event for _ in range(3)][-1] is Event.NO_PLAN
 
 
+@pytest.mark.parametrize("max_retries", [0, 2, 5])
+def test_max_retries_is_how_often_an_exhausted_node_is_tried_again(max_retries: int) -> None:
+    p = Pursuit(compile_formula("!a U b"), edge_step_budget=3, max_retries=max_retries)
+    p.reset(set())
+    events = [p.step(set()).event for _ in range(3 * (max_retries + 1))]
+    assert events.count(Event.TIMEOUT) == max_retries and events[-1] is Event.NO_PLAN
+
+
+def test_unlimited_retries_never_give_up_while_a_way_on_exists() -> None:
+    p = Pursuit(compile_formula("!a U b"), edge_step_budget=3, max_retries=None)
+    p.reset(set())
+    events = [p.step(set()).event for _ in range(300)]
+    assert Event.NO_PLAN not in events and events.count(Event.TIMEOUT) == 100
+    assert p.step({"b"}).event is Event.ACCEPTED
+    # Pruned edges are no way on: with nothing plannable at all it still ends at once.
+    assert Pursuit(compile_formula("!a U b"), max_retries=None).reset(set(), lambda e, g: math.inf).event is Event.NO_PLAN
+
+
 def test_no_plan_when_every_edge_is_pruned() -> None:
     p = Pursuit(compile_formula("!a U b"))
     assert p.reset(set(), lambda e, g: math.inf).event is Event.NO_PLAN

@@ -1,0 +1,157 @@
+"""Where long tasks stall: every edge a trained policy pursues, how long it took and how it ended.
+
+Runs `ltlx eval`'s protocol (`ltlx.eval.evaluate.evaluate_suite`) with the run's task policy
+wrapped in `EdgeTrace`, which watches the policy's pursuit after every step and writes one row per
+edge attempt: the task, the planned edge and its goal, the steps spent on it, and what ended it —
+`edge_done` (the automaton moved along the plan), `off_plan`, `timeout` (the edge's step budget ran
+out and the pursuit replanned without it), `accepted` / `violated` / `no_plan` (the task ended), or
+`episode_end` (the env's time limit struck while the edge was being pursued). A summary per suite
+follows: success, the mean steps of edges that were done, the share of failed episodes that ended
+on each cause, and timeouts per episode.
+
+    python3 benchmarks/edge_trace.py RUN --suite chain --episodes 48 --out results/edge_trace/chain.csv
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import sys
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ltlx.config.registry import load_registry
+from ltlx.eval.evaluate import evaluate_suite
+from ltlx.eval.loaders import load_run_policy
+from ltlx.explorer.pursuit import Event
+
+COLUMNS = ("suite", "task", "episode", "attempt", "edge", "goal", "steps", "ended_by")
+"""`task` is the formula; `episode` numbers the traced episodes in the order they started."""
+
+
+@dataclass
+class _Attempt:
+    task: str
+    episode: int
+    attempt: int
+    edge: str
+    goal: str
+    steps: int = 0
+
+
+class EdgeTrace:
+    """A TaskPolicy that forwards to `policy` and records its edge attempts (see the module docstring)."""
+
+    def __init__(self, policy: Any) -> None:
+        self.policy = policy
+        self.method, self.run, self.seed, self.env_step = policy.method, policy.run, policy.seed, policy.env_step
+        self.formulas: dict[int, str] = {}
+        self.rows: list[dict[str, Any]] = []
+        self.open: dict[int, _Attempt] = {}
+        self.episodes: dict[int, int] = {}
+        self.started = 0
+
+    def _close(self, i: int, ended_by: str) -> None:
+        attempt = self.open.pop(i, None)
+        if attempt is not None:
+            self.rows.append({"suite": "", "task": attempt.task, "episode": attempt.episode, "attempt": attempt.attempt,
+                              "edge": attempt.edge, "goal": attempt.goal, "steps": attempt.steps, "ended_by": ended_by})  # fmt: skip
+
+    def _open(self, i: int, attempt: int) -> None:
+        step = self.policy.last[i]
+        if step.done:
+            return
+        edge = "-" if step.edge is None else f"{step.edge[0]}->{step.edge[1]}"
+        self.open[i] = _Attempt(self.formulas[i], self.episodes[i], attempt, edge, str(step.goal))
+
+    def reset(self, i: int, compiled: Any, obs_i: np.ndarray, label_i: Any) -> None:
+        self._close(i, "episode_end")
+        self.policy.reset(i, compiled, obs_i, label_i)
+        self.formulas[i] = compiled.formula
+        self.episodes[i] = self.started
+        self.started += 1
+        self._open(i, 0)
+
+    def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        actions = self.policy.act(obs, labels)
+        for i in list(self.open):
+            attempt = self.open[i]
+            attempt.steps += 1
+            step = self.policy.last[i]
+            if step.done:
+                self._close(i, step.event.value)
+            elif step.event not in (Event.CONTINUE, Event.STARTED):
+                self._close(i, step.event.value)
+                self._open(i, attempt.attempt + 1)
+        return actions
+
+    def finish(self) -> None:
+        for i in list(self.open):
+            self._close(i, "episode_end")
+
+
+def trace(run: Path, suite_name: str, episodes: int, num_envs: int, eval_retries: str | None) -> tuple[list[dict[str, Any]], list[Any]]:
+    policy, config = load_run_policy(run)
+    if eval_retries is not None:  # the pursuit rule is a test-time choice: try it on the same weights
+        explorer = policy.explorer
+        explorer.config = dataclasses.replace(explorer.config, eval_retries=None if eval_retries == "none" else int(eval_retries))
+    suite = load_registry().suite(suite_name)
+    traced = EdgeTrace(policy)
+    rows = evaluate_suite(traced, suite, episodes=episodes, seed=config.seed, num_envs=num_envs,
+                          goal_space=config.task_graph.goal_space, env_kwargs=config.env.kwargs)  # fmt: skip
+    traced.finish()
+    for row in traced.rows:
+        row["suite"] = suite_name
+    return traced.rows, rows
+
+
+def summary(suite: str, attempts: list[dict[str, Any]], episodes: list[Any]) -> str:
+    success = np.mean([e.success for e in episodes])
+    last: dict[int, str] = {}
+    for a in attempts:
+        last[a["episode"]] = a["ended_by"]
+    failed = {e for e, cause in last.items() if cause not in ("accepted", "violated")}
+    done = [a["steps"] for a in attempts if a["ended_by"] == "edge_done"]
+    timeouts = Counter(a["episode"] for a in attempts if a["ended_by"] == "timeout")
+    stalled = [a["steps"] for a in attempts if a["episode"] in failed and a["ended_by"] == "episode_end"]
+    lines = [
+        f"{suite}: success {success:.2f} over {len(episodes)} episodes; traced {len(last)}, of which {len(failed)} ended neither accepted nor violated",
+        f"  edges done: {len(done)}, mean {np.mean(done) if done else float('nan'):.0f} steps (median {np.median(done) if done else float('nan'):.0f})",
+        "  failed episodes end on: " + ", ".join(f"{k} {v}" for k, v in Counter(last[e] for e in failed).most_common()),
+        f"  steps on the edge the time limit struck: mean {np.mean(stalled) if stalled else float('nan'):.0f}",
+        f"  edge timeouts per episode: mean {np.mean([timeouts.get(e, 0) for e in last]):.2f}; "
+        f"in failed episodes {np.mean([timeouts.get(e, 0) for e in failed]) if failed else float('nan'):.2f}",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path)
+    parser.add_argument("--suite", action="append", required=True, help="suite(s) to trace (repeatable)")
+    parser.add_argument("--episodes", type=int, default=48)
+    parser.add_argument("--num-envs", type=int, default=8)
+    parser.add_argument("--out", type=Path, required=True, help="CSV of edge attempts (one file for all suites)")
+    parser.add_argument("--eval-retries", default=None, help="override explorer.eval_retries of the run (an int, or none)")
+    args = parser.parse_args(argv)
+    all_rows: list[dict[str, Any]] = []
+    for suite in args.suite:
+        attempts, episodes = trace(args.run, suite, args.episodes, args.num_envs, args.eval_retries)
+        all_rows += attempts
+        print(summary(suite, attempts, episodes), flush=True)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    with args.out.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(all_rows)
+    print(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
