@@ -141,15 +141,16 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         if step in done:
             return
         attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8)
+        rung = name.rsplit("_seed", 1)[0]
         rows = [
-            {"rung": name.rsplit("_seed", 1)[0], "seed": args.seed, "env_step": step, "subgoal": name, "attempts": int(a), "successes": int(s),
+            {"rung": rung, "seed": args.seed, "env_step": step, "subgoal": subgoal, "attempts": int(a), "successes": int(s),
              "success_rate": s / a if a else float("nan")}
-            for (name, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)
+            for (subgoal, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)
         ]  # fmt: skip
-        rows.append({"rung": name.rsplit("_seed", 1)[0], "seed": args.seed, "env_step": step, "subgoal": "task", "attempts": args.episodes,
+        rows.append({"rung": rung, "seed": args.seed, "env_step": step, "subgoal": "task", "attempts": args.episodes,
                      "successes": round(task * args.episodes), "success_rate": task})  # fmt: skip
         write_rows(table, rows)
-        print(f"step {step:>8}: task {task:.2f}  " + "  ".join(f"{n} {s}/{a}" for (n, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)), flush=True)
+        print(f"step {step:>8}: task {task:.2f}  " + "  ".join(f"{g} {s}/{a}" for (g, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)), flush=True)
 
     train_lowlevel(
         env, agent, buffer, OracleSubgoals(layout), low, run_dir=args.out / f"{name}_run", resume=True,

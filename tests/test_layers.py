@@ -15,7 +15,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "ltlx"
 # layers below it, yet it stays light: it imports only each layer's torch-free `config.py` (and
 # plain-data modules such as envs/catalog.py), which tests/config/test_import_cost.py checks.
 RANK = {
-    "types": 0, "files": 0,
+    "types": 0, "files": 0, "run_files": 0,
     "ltl": 1, "automaton": 2, "taskgraph": 3, "envs": 4,
     "buffers": 5, "agents": 6, "explorer": 7, "baselines": 8, "config": 9,
     "train": 10, "eval": 10, "plots": 11, "cli": 12,

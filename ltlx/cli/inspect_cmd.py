@@ -36,7 +36,8 @@ def inspect_command(
 ) -> None:
     """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
     from ltlx.explorer.goal_stats import sub_condition
-    from ltlx.explorer.policy import POLICY_NAME, RunFileError, load_explorer
+    from ltlx.explorer.policy import POLICY_NAME, load_explorer
+    from ltlx.run_files import RunFileError
     from ltlx.explorer.recombination import mastered
 
     if out is not None and out.suffix.lower() not in OUT_SUFFIXES:

@@ -143,6 +143,7 @@ def train_command(
         if steps is not None:
             if steps < config.total_steps:
                 raise CliError(f"--steps {steps} is fewer than the run's {config.total_steps}")
+            _check_resumable(resume)  # before the run's config is rewritten
             config = dataclasses.replace(config, total_steps=steps)
             write_text_atomic(resume / CONFIG_NAME, yaml.safe_dump(to_plain(config), sort_keys=False))
         run_dir = resume
@@ -167,8 +168,20 @@ def train_command(
     print(run_dir)
 
 
+def _check_resumable(run_dir: Path) -> None:
+    """The run's checkpoint, if it has one, loads: a damaged one is reported before anything changes."""
+    from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint
+
+    if (run_dir / CHECKPOINT_NAME).exists():
+        try:
+            load_checkpoint(run_dir / CHECKPOINT_NAME)
+        except CheckpointError as err:
+            raise CliError(str(err)) from None
+
+
 def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any) -> None:
     """The engine behind `ltlx train`, with its user-facing failures as one-line errors."""
+    from ltlx.eval.results_csv import EvalCsvError
     from ltlx.train.checkpoint import CheckpointError
     from ltlx.train.csv_logs import ResumeError
     from ltlx.train.explore import ConfigMismatch
@@ -177,5 +190,5 @@ def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any)
 
     try:
         train(config, run_dir, resume=resume, evaluator=suite_evaluator(config, run_dir), progress=progress)
-    except (ConfigMismatch, ResumeError, RunLocked, CheckpointError) as err:
+    except (ConfigMismatch, ResumeError, RunLocked, CheckpointError, EvalCsvError) as err:
         raise CliError(str(err)) from None

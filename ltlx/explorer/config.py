@@ -160,6 +160,11 @@ class ExplorerConfig:
     them again once they leave nothing to plan; null: as often as needed, so a trained agent keeps
     pursuing while the episode lasts and gives up (no_plan) only where the task graph has no way on.
     Training keeps one retry, so that a stuck hypothesis gives way to the next one."""
+    eval_epsilon: float = 0.0
+    """Evaluation only, discrete actions: act uniformly at random with this probability instead of
+    greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's
+    egocentric view) can loop between two states for the rest of an episode; a little randomness
+    breaks such loops. Continuous-action policies always act with their mean."""
     refresh_every: int = 2_000
     """Env steps between refreshes of plausibility, recombination and the cached edge values."""
     # --- logging ---
@@ -167,6 +172,8 @@ class ExplorerConfig:
     """Env steps between rows of metrics.csv and goals.csv."""
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.eval_epsilon <= 1.0:
+            raise ValueError(f"eval_epsilon: must be in [0, 1], got {self.eval_epsilon}")
         if self.eval_retries is not None and self.eval_retries < 0:
             raise ValueError(f"eval_retries: must be >= 0 or null, got {self.eval_retries}")
         for name, allowed in (

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import operator
 import os
+import zlib
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -36,6 +37,7 @@ from ltlx.explorer.config import ExplorerConfig, LspiConfig, RecombinationConfig
 from ltlx.explorer.explorer import ActionSpec, Explorer
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.files import atomic_path
+from ltlx.run_files import RunFileError, read_run_file, rebuilding
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 from ltlx.taskgraph.plan import EdgeWeight
@@ -60,6 +62,9 @@ class SubEnvPursuit:
     weigh: EdgeWeight = field(init=False)
     """The edge weight the pursuit (re)plans with."""
     last: PursuitStep = field(init=False)
+    rng: np.random.Generator | None = None
+    """This episode's own draws of evaluation ε (seeded from the episode's first state, so the
+    result does not depend on which other episodes share the vector env)."""
 
 
 class PursuitStyle(Protocol):
@@ -110,6 +115,11 @@ class PursuitTaskPolicy:
         self.layout = explorer.layout
         self.edge_step_budget = edge_step_budget or explorer.config.edge_step_budget
         self.envs: dict[int, SubEnvPursuit] = {}
+        self.eval_seed = seed
+
+    def seed_eval(self, seed: int) -> None:
+        """The seed of evaluation ε's draws (eval calls it once per evaluation)."""
+        self.eval_seed = seed
 
     @property
     def last(self) -> Mapping[int, PursuitStep]:
@@ -120,6 +130,9 @@ class PursuitTaskPolicy:
         previous = self.envs.get(i)
         goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
         env = SubEnvPursuit(obs=np.asarray(obs_i), label=self.explorer.labels.read(label_i), goal_vec=goal_vec)
+        if self.explorer.config.eval_epsilon > 0 and self.explorer.actions.num_actions is not None:
+            first = zlib.crc32(np.ascontiguousarray(obs_i).tobytes()) ^ zlib.crc32(compiled.formula.encode())
+            env.rng = np.random.default_rng([self.eval_seed, first])
         env.pursuit, env.weigh = self.style.start(compiled, env, self.edge_step_budget)
         self.envs[i] = env
         self._record(env, None, env.pursuit.reset(env.label, env.weigh))
@@ -137,7 +150,8 @@ class PursuitTaskPolicy:
         return self.envs[i].last.goal if i in self.envs else None
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
-        """Greedy low-level actions for every sub-env's current edge goal."""
+        """Greedy low-level actions for every sub-env's current edge goal (with `eval_epsilon`, a
+        uniformly random discrete action instead, as often)."""
         n = len(obs)
         for i in range(n):
             env = self.envs.get(i)
@@ -150,7 +164,12 @@ class PursuitTaskPolicy:
                 self._record(env, env.last, env.pursuit.step(env.label, env.weigh))
         zeros = np.zeros(self.layout.dim, dtype=np.float32)
         goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
-        return self.agent.act(obs, goals, explore=False, step=0)
+        actions = self.agent.act(obs, goals, explore=False, step=0)
+        epsilon, num_actions = self.explorer.config.eval_epsilon, self.explorer.actions.num_actions
+        for i, env in self.envs.items():
+            if env.rng is not None and i < n and env.rng.random() < epsilon:
+                actions[i] = env.rng.integers(num_actions)
+        return actions
 
 
 class LtlxTaskPolicy(PursuitTaskPolicy):
@@ -190,47 +209,6 @@ def save_policy(
     }
     with atomic_path(path) as tmp:
         torch.save(payload, tmp)
-
-
-class RunFileError(ValueError):
-    """A policy or checkpoint file of a run folder is damaged, foreign or of another format; the
-    message is one line naming the file."""
-
-
-def read_run_file(path: str | os.PathLike[str], map_location: str | torch.device, *, expected: str) -> dict[str, Any]:
-    """The payload of a run folder's torch file whose format tag is `expected`.
-
-    `weights_only=True` refuses pickled code, so torch's advice on a refused file (retry with
-    `weights_only=False`) is never passed on; `map_location` puts tensors saved on another device
-    (a GPU) onto the one asked for.
-    """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} {'is not a file' if path.exists() else 'does not exist'}")
-    try:
-        payload = torch.load(path, map_location=map_location, weights_only=True)
-    except Exception as err:  # torch raises many types for damaged files; the file is what is wrong
-        if isinstance(err, OSError) and err.filename is not None:  # unreadable path: the error names it
-            raise
-        raise RunFileError(f"{path} is damaged or not an ltlx file (torch cannot read it as one)") from None
-    found = payload.get("format") if isinstance(payload, dict) else None
-    if found != expected:
-        what = f"format {found!r}" if isinstance(found, str) else "no ltlx format tag"
-        raise RunFileError(f"{path} is not an {expected} file ({what})")
-    return payload
-
-
-@contextmanager
-def rebuilding(path: str | os.PathLike[str], what: str) -> Iterator[None]:
-    """Around code that rebuilds objects from a file's payload: a missing entry, or a value of the
-    wrong type or shape, means the file is not `what` (damaged inside, or written by other code)."""
-    try:
-        yield
-    except KeyError as err:
-        raise RunFileError(f"{path} is not {what} (it has no {err.args[0]!r} entry)") from None
-    except (TypeError, ValueError, IndexError, AttributeError, RuntimeError) as err:
-        detail = (str(err).splitlines() or [""])[0][:200]
-        raise RunFileError(f"{path} is not {what} ({type(err).__name__}: {detail})") from None
 
 
 def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cpu") -> tuple[Explorer, dict[str, Any]]:

@@ -19,12 +19,13 @@ from typing import Any
 
 import torch
 
-FORMAT = "ltlx.run/2"
-"""The layout of the run engine's checkpoints: the method's entries, `rng` and `loop`."""
+from ltlx.run_files import RUN_CHECKPOINT_FORMAT, RunFileError, read_run_file
+
+FORMAT = RUN_CHECKPOINT_FORMAT
 CHECKPOINT_NAME = "checkpoint.pt"
 
 
-class CheckpointError(ValueError):
+class CheckpointError(RunFileError):
     """A file is not a loadable ltlx checkpoint."""
 
 
@@ -49,15 +50,9 @@ def save_checkpoint(path: str | Path, payload: Mapping[str, Any]) -> None:
 
 def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu", *, expected: str = FORMAT) -> dict[str, Any]:
     """Load a checkpoint written by `save_checkpoint`; CheckpointError if it is not one."""
-    path = Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"{path} does not exist")
     try:
-        payload = torch.load(path, map_location=map_location, weights_only=True)
-    except Exception:  # torch raises many types for damaged files; none of its advice applies here
-        raise CheckpointError(f"{path} is damaged or not an ltlx checkpoint (it could not be read as one)") from None
-    found = payload.get("format") if isinstance(payload, dict) else None
-    if found != expected:
-        what = f"format {found!r}" if isinstance(found, str) else "no ltlx format tag"
-        raise CheckpointError(f"{path} is not an {expected} checkpoint ({what})")
-    return payload
+        return read_run_file(path, map_location, expected=expected)
+    except FileNotFoundError as err:
+        raise CheckpointError(str(err)) from None
+    except RunFileError as err:
+        raise CheckpointError(str(err)) from None

@@ -79,7 +79,7 @@ def test_loading_refuses_a_checkpoint_that_would_execute_code(tmp_path: Path) ->
     path = tmp_path / "evil.pt"
     with path.open("wb") as f:
         torch.save({"format": "ltlx.run/2", "x": _Payload()}, f)
-    with pytest.raises(CheckpointError, match="damaged or not an ltlx checkpoint") as err:
+    with pytest.raises(CheckpointError, match="damaged or not an ltlx file") as err:
         load_checkpoint(path)
     assert "weights_only" not in str(err.value)
 
@@ -88,7 +88,7 @@ def test_loading_refuses_a_checkpoint_that_would_execute_code(tmp_path: Path) ->
 def test_damaged_or_foreign_files_are_named_as_such(tmp_path: Path, content: bytes) -> None:
     path = tmp_path / CHECKPOINT_NAME
     path.write_bytes(content)
-    with pytest.raises(CheckpointError, match="damaged or not an ltlx checkpoint"):
+    with pytest.raises(CheckpointError, match="damaged or not an ltlx file"):
         load_checkpoint(path)
 
 

@@ -37,7 +37,8 @@ from ltlx.agents.protocol import Learner
 from ltlx.agents.sac import make_sac
 from ltlx.baselines.gcrl.avoidance import blend, candidate_actions, threat
 from ltlx.baselines.gcrl.config import GCRLConfig
-from ltlx.explorer.policy import read_run_file, rebuilding
+from ltlx.run_files import RUN_CHECKPOINT_FORMAT as CHECKPOINT_FORMAT
+from ltlx.run_files import read_run_file, rebuilding
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
@@ -46,7 +47,6 @@ from ltlx.taskgraph.model import TaskEdge
 
 CHECKPOINT_NAME = "checkpoint.pt"
 # The run engine's checkpoint layout, ltlx.train.checkpoint.FORMAT (train is a layer above this one).
-CHECKPOINT_FORMAT = "ltlx.run/2"
 META_NAME = "gcrl.json"
 
 

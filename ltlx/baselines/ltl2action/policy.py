@@ -19,7 +19,8 @@ import torch
 
 from ltlx.baselines.ltl2action.config import PPOConfig
 from ltlx.baselines.ltl2action.ppo import LTL2ActionAgent
-from ltlx.explorer.policy import read_run_file, rebuilding
+from ltlx.run_files import RUN_CHECKPOINT_FORMAT as CHECKPOINT_FORMAT
+from ltlx.run_files import read_run_file, rebuilding
 from ltlx.ltl.formula import Formula
 from ltlx.ltl.labels import LabelCodec
 from ltlx.ltl.ltl2action_progression import progress, to_ltl2action
@@ -28,7 +29,6 @@ from ltlx.taskgraph.compile import CompiledFormula
 
 CHECKPOINT_NAME = "checkpoint.pt"
 # The run engine's checkpoint layout, ltlx.train.checkpoint.FORMAT (train is a layer above this one).
-CHECKPOINT_FORMAT = "ltlx.run/2"
 
 
 def formula_of(compiled: CompiledFormula) -> Formula:
