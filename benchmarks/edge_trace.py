@@ -10,6 +10,7 @@ follows: success, the mean steps of edges that were done, the share of failed ep
 on each cause, and timeouts per episode.
 
     python3 benchmarks/edge_trace.py RUN --suite chain --episodes 48 --out results/edge_trace/chain.csv
+    python3 benchmarks/edge_trace.py RUN --suite chain --set eval_retries=null --out ...   # a test-time rule, same weights
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from ltlx.config.registry import load_registry
 from ltlx.eval.evaluate import evaluate_suite
@@ -64,7 +66,9 @@ class EdgeTrace:
 
     def _open(self, i: int, attempt: int) -> None:
         step = self.policy.last[i]
-        if step.done:
+        if step.done:  # e.g. no plan at the start: every path needs an edge the policy prunes
+            self.rows.append({"suite": "", "task": self.formulas[i], "episode": self.episodes[i], "attempt": attempt,
+                              "edge": "-", "goal": "-", "steps": 0, "ended_by": step.event.value})  # fmt: skip
             return
         edge = "-" if step.edge is None else f"{step.edge[0]}->{step.edge[1]}"
         self.open[i] = _Attempt(self.formulas[i], self.episodes[i], attempt, edge, str(step.goal))
@@ -95,11 +99,13 @@ class EdgeTrace:
             self._close(i, "episode_end")
 
 
-def trace(run: Path, suite_name: str, episodes: int, num_envs: int, eval_retries: str | None) -> tuple[list[dict[str, Any]], list[Any]]:
+EVAL_RULES = ("eval_retries", "eval_epsilon")
+"""The explorer settings that only the evaluation policy reads: test-time choices, tried on the same weights."""
+
+
+def trace(run: Path, suite_name: str, episodes: int, num_envs: int, rules: dict[str, Any]) -> tuple[list[dict[str, Any]], list[Any]]:
     policy, config = load_run_policy(run)
-    if eval_retries is not None:  # the pursuit rule is a test-time choice: try it on the same weights
-        explorer = policy.explorer
-        explorer.config = dataclasses.replace(explorer.config, eval_retries=None if eval_retries == "none" else int(eval_retries))
+    policy.explorer.config = dataclasses.replace(policy.explorer.config, **rules)
     suite = load_registry().suite(suite_name)
     traced = EdgeTrace(policy)
     rows = evaluate_suite(traced, suite, episodes=episodes, seed=config.seed, num_envs=num_envs,
@@ -137,11 +143,18 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--episodes", type=int, default=48)
     parser.add_argument("--num-envs", type=int, default=8)
     parser.add_argument("--out", type=Path, required=True, help="CSV of edge attempts (one file for all suites)")
-    parser.add_argument("--eval-retries", default=None, help="override explorer.eval_retries of the run (an int, or none)")
+    parser.add_argument("--set", action="append", default=[], metavar="RULE=VALUE",
+                        help=f"override one of the run's evaluation rules ({', '.join(EVAL_RULES)}), e.g. eval_retries=null")
     args = parser.parse_args(argv)
+    rules: dict[str, Any] = {}
+    for item in args.set:
+        key, _, text = item.partition("=")
+        if key not in EVAL_RULES:
+            parser.error(f"--set {item!r}: not an evaluation rule ({', '.join(EVAL_RULES)})")
+        rules[key] = yaml.safe_load(text)
     all_rows: list[dict[str, Any]] = []
     for suite in args.suite:
-        attempts, episodes = trace(args.run, suite, args.episodes, args.num_envs, args.eval_retries)
+        attempts, episodes = trace(args.run, suite, args.episodes, args.num_envs, rules)
         all_rows += attempts
         print(summary(suite, attempts, episodes), flush=True)
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.agents.config import DQNConfig
@@ -76,3 +77,42 @@ def test_a_timed_out_edge_picked_again_keeps_or_restrengthens_the_goal(kind: typ
     assert policy.last[0].event is Event.ACCEPTED
     np.testing.assert_array_equal(policy.envs[0].goal_vec, kept)
     assert policy.act(obs, _label("b")[None]).shape == (1,)
+
+
+def _with(policy: PursuitTaskPolicy, **rules: object) -> PursuitTaskPolicy:
+    import dataclasses
+
+    torch.manual_seed(0)  # the same network for every policy of the test
+    policy.explorer.agent.load_state_dict(_policy_agent_state())
+    policy.explorer.config = dataclasses.replace(policy.explorer.config, **rules)
+    return policy
+
+
+def _actions(policy: PursuitTaskPolicy, obs: np.ndarray, steps: int) -> np.ndarray:
+    compiled = compile_formula(FORMULA, GoalSpace.FULL, propositions=PROPS)
+    for i in range(len(obs)):
+        policy.reset(i, compiled, obs[i], _label())
+    labels = np.stack([_label()] * len(obs))
+    return np.stack([policy.act(obs, labels) for _ in range(steps)])
+
+
+def _policy_agent_state() -> dict:
+    torch.manual_seed(0)
+    return _policy(LtlxTaskPolicy).agent.state_dict()
+
+
+def test_evaluation_epsilon_replaces_that_share_of_greedy_actions_reproducibly() -> None:
+    obs = np.random.default_rng(0).random((2, *_policy(LtlxTaskPolicy).agent.obs_shape)).astype(np.float32)  # type: ignore[attr-defined]
+    greedy = _actions(_with(_policy(LtlxTaskPolicy)), obs, 400)
+    assert (greedy == greedy[0]).all()  # a fixed state: the greedy action never changes
+    noisy = _actions(_with(_policy(LtlxTaskPolicy), eval_epsilon=0.5), obs, 400)
+    changed = (noisy != greedy).mean()
+    assert 0.3 < changed < 0.45  # 0.5 random, of which 3 in 4 differ from the greedy action
+    again = _actions(_with(_policy(LtlxTaskPolicy), eval_epsilon=0.5), obs, 400)
+    np.testing.assert_array_equal(noisy, again)
+    # A sub-env's draws are its own episode's: they do not depend on the other sub-envs.
+    alone = _actions(_with(_policy(LtlxTaskPolicy), eval_epsilon=0.5), obs[:1], 400)
+    np.testing.assert_array_equal(alone[:, 0], noisy[:, 0])
+    reseeded = _with(_policy(LtlxTaskPolicy), eval_epsilon=0.5)
+    reseeded.seed_eval(7)
+    assert (_actions(reseeded, obs, 400) != noisy).any()
