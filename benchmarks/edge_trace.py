@@ -117,21 +117,27 @@ def trace(run: Path, suite_name: str, episodes: int, num_envs: int, rules: dict[
 
 
 def summary(suite: str, attempts: list[dict[str, Any]], episodes: list[Any]) -> str:
-    success = np.mean([e.success for e in episodes])
+    # Traced episodes are numbered in the order they started, which is eval's episode order, less
+    # the episodes decided by their first state (no policy ever ran them: steps 0).
+    ran = sorted((e for e in episodes if e.steps > 0), key=lambda e: e.episode)
     last: dict[int, str] = {}
     for a in attempts:
         last[a["episode"]] = a["ended_by"]
-    failed = {e for e, cause in last.items() if cause not in ("accepted", "violated")}
+    if len(ran) != len(last):
+        raise RuntimeError(f"{suite}: traced {len(last)} episodes, eval ran {len(ran)}")
+    failed = [k for k, e in enumerate(ran) if not e.success and not e.violation]
     done = [a["steps"] for a in attempts if a["ended_by"] == "edge_done"]
     timeouts = Counter(a["episode"] for a in attempts if a["ended_by"] == "timeout")
-    stalled = [a["steps"] for a in attempts if a["episode"] in failed and a["ended_by"] == "episode_end"]
+    stalled = [a["steps"] for a in attempts if a["episode"] in set(failed) and a["ended_by"] == "episode_end"]
+    success = np.mean([e.success for e in episodes])
     lines = [
-        f"{suite}: success {success:.2f} over {len(episodes)} episodes; traced {len(last)}, of which {len(failed)} ended neither accepted nor violated",
+        f"{suite}: success {success:.2f}, violations {np.mean([e.violation for e in episodes]):.2f} over {len(episodes)} episodes; "
+        f"{len(failed)} failed without a violation",
         f"  edges done: {len(done)}, mean {np.mean(done) if done else float('nan'):.0f} steps (median {np.median(done) if done else float('nan'):.0f})",
-        "  failed episodes end on: " + ", ".join(f"{k} {v}" for k, v in Counter(last[e] for e in failed).most_common()),
-        f"  steps on the edge the time limit struck: mean {np.mean(stalled) if stalled else float('nan'):.0f}",
-        f"  edge timeouts per episode: mean {np.mean([timeouts.get(e, 0) for e in last]):.2f}; "
-        f"in failed episodes {np.mean([timeouts.get(e, 0) for e in failed]) if failed else float('nan'):.2f}",
+        "  failed episodes end on: " + (", ".join(f"{k} {v}" for k, v in Counter(last[k] for k in failed).most_common()) or "-"),
+        f"  steps already spent on the edge the time limit struck: mean {np.mean(stalled) if stalled else float('nan'):.0f}",
+        f"  edge timeouts per episode: mean {np.mean([timeouts.get(k, 0) for k in range(len(ran))]):.2f}; "
+        f"in failed episodes {np.mean([timeouts.get(k, 0) for k in failed]) if failed else float('nan'):.2f}",
     ]
     return "\n".join(lines)
 
@@ -143,6 +149,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--episodes", type=int, default=48)
     parser.add_argument("--num-envs", type=int, default=8)
     parser.add_argument("--out", type=Path, required=True, help="CSV of edge attempts (one file for all suites)")
+    parser.add_argument("--summary", type=Path, default=None, help="also write the printed summary to this file")
     parser.add_argument("--set", action="append", default=[], metavar="RULE=VALUE",
                         help=f"override one of the run's evaluation rules ({', '.join(EVAL_RULES)}), e.g. eval_retries=null")
     args = parser.parse_args(argv)
@@ -153,10 +160,15 @@ def main(argv: list[str]) -> int:
             parser.error(f"--set {item!r}: not an evaluation rule ({', '.join(EVAL_RULES)})")
         rules[key] = yaml.safe_load(text)
     all_rows: list[dict[str, Any]] = []
+    texts: list[str] = []
     for suite in args.suite:
         attempts, episodes = trace(args.run, suite, args.episodes, args.num_envs, rules)
         all_rows += attempts
-        print(summary(suite, attempts, episodes), flush=True)
+        texts.append(summary(suite, attempts, episodes))
+        print(texts[-1], flush=True)
+    if args.summary is not None:
+        args.summary.parent.mkdir(parents=True, exist_ok=True)
+        args.summary.write_text("\n".join(texts) + "\n")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with args.out.open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)
