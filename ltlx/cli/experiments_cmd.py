@@ -76,5 +76,6 @@ def experiments_command(
     if fmt is OutputFormat.json:
         print_json({"name": name, "source": source_label(source), "entry": to_plain(entry)})
         return
-    print(f"# {name} (from {source_label(source)}: {source})")
+    label = source_label(source)
+    print(f"# {name} (from {label}: {source})" if label != str(source) else f"# {name} (from {source})")
     print(yaml.safe_dump(to_plain(entry), sort_keys=False, allow_unicode=True), end="")
