@@ -103,7 +103,7 @@ def test_trained_agent_satisfies_held_out_avoidance_formulas(tmp_path: Path) -> 
 @pytest.mark.slow
 def test_continuous_explorer_with_the_zoneenv_recipe_resumes_exactly(tmp_path: Path) -> None:
     """Colored noise and n-step returns in the explorer's own loop (SAC on the continuous toy grid)."""
-    cfg = toy(*SHORT, "env.name=toy-continuous", "agent.action_noise_beta=1.0", "agent.action_noise_length=64",
+    cfg = toy(*SHORT, "env.name=toy-continuous", "eval_suite=toy-continuous", "agent.action_noise_beta=1.0", "agent.action_noise_length=64",
               "agent.replay.n_step=5", "agent.sac.backup_entropy=false", "agent.sac.hidden=[64, 64]", "agent.batch_size=64")  # fmt: skip
     train_explorer(cfg, run_dir=tmp_path / "straight")
     first = train_explorer(cfg, run_dir=tmp_path / "resumed", stop_after_chunks=1)
