@@ -70,10 +70,14 @@ class OracleSubgoals:
         return [SUBGOALS[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
 
 
-def ladder_episodes(agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int) -> tuple[np.ndarray, np.ndarray, float]:
-    """Greedy episodes on layouts seed .. seed + episodes - 1 with the oracle's subgoals:
+def ladder_episodes(
+    agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Episodes on layouts seed .. seed + episodes - 1 with the oracle's subgoals, acting greedily
+    (or uniformly at random with probability `epsilon`, from a generator seeded by `seed`):
     (attempts per subgoal, successes per subgoal, task success rate)."""
     env = make_vector_env("minigrid", num_envs, {"observation": "symbolic"})
+    rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
     solved = 0
@@ -86,7 +90,10 @@ def ladder_episodes(agent: object, layout: GoalLayout, *, episodes: int, seed: i
         active = np.arange(num_envs) < n
         while active.any():
             goals = layout.encode_many(SUBGOALS[k][1] for k in current)
-            obs, _, terminated, truncated, info = env.step(agent.act(obs, goals, explore=False, step=0))  # type: ignore[attr-defined]
+            actions = agent.act(obs, goals, explore=False, step=0)  # type: ignore[attr-defined]
+            random = rng.random(num_envs) < epsilon
+            actions[random] = rng.integers(env.single_action_space.n, size=int(random.sum()))
+            obs, _, terminated, truncated, info = env.step(actions)
             labels = codec.matrix(info["label"], num_envs)
             for i in np.flatnonzero(active):
                 reward, _ = goal_reward(labels[i : i + 1], goals[i : i + 1], layout)
@@ -140,7 +147,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     def on_evaluate(step: int, learner: object) -> None:
         if step in done:
             return
-        attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8)
+        attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
+                                                    epsilon=args.eval_epsilon)  # fmt: skip
         rung = name.rsplit("_seed", 1)[0]
         rows = [
             {"rung": rung, "seed": args.seed, "env_step": step, "subgoal": subgoal, "attempts": int(a), "successes": int(s),
@@ -197,6 +205,7 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
     oracle.add_argument("--set", action="append", default=[], help="override of the `minigrid` experiment, e.g. agent.replay.n_step=5")
     oracle.add_argument("--variant", default="", help="name of the variant (the output is OUT/oracle-VARIANT_seedK.csv)")
+    oracle.add_argument("--eval-epsilon", type=float, default=0.0, help="evaluation ε: a uniform action instead of the greedy one this often")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

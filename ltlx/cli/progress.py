@@ -42,10 +42,12 @@ def _duration(seconds: float) -> str:
     return "?" if not math.isfinite(seconds) else str(dt.timedelta(seconds=round(seconds)))
 
 
-def progress_line(label: str, done: int, total: int, elapsed: float, values: Mapping[str, Any], fields: Sequence[str], unit: str) -> str:
+def progress_line(
+    label: str, done: int, total: int, elapsed: float, values: Mapping[str, Any], fields: Sequence[str], unit: str, start: int = 0
+) -> str:
     """One plain progress line: label, done/total, rate, ETA, then the known fields in `fields` order."""
     share = f" ({done / total:.0%})" if total > 0 else ""
-    rate = done / elapsed if elapsed > 0 else math.nan
+    rate = (done - start) / elapsed if elapsed > 0 else math.nan  # a resumed run counts from where it resumed
     eta = (total - done) / rate if rate > 0 and math.isfinite(rate) else math.inf
     speed = f"- {unit}/s" if math.isnan(rate) else f"{rate:,.1f} {unit}/s"
     parts = [f"{label}: {done:,}/{total:,} {unit}{share}", speed, f"ETA {_duration(eta if done < total else 0.0)}"]
@@ -63,9 +65,11 @@ def progress_reporter(
     unit: str = "steps",
     interval: float = DEFAULT_INTERVAL_S,
     clock: Callable[[], float] = time.monotonic,
+    start: int = 0,
     transient: bool = False,
 ) -> Iterator[Report]:
     """Yield `report(done, values)`; `done` is the absolute count so far, `values` the latest extra fields.
+    `start`: the count already done when the command began (a resumed run), left out of the rate.
 
     The display is rich on a terminal console and plain lines otherwise (see the module docstring);
     `clock` is injectable so tests can drive the interval.
@@ -76,26 +80,26 @@ def progress_reporter(
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
         columns = (TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(), TextColumn("{task.fields[extra]}"))
-        start = clock()
+        started = clock()
         with Progress(*columns, console=out, transient=transient) as bar:
-            task = bar.add_task(label, total=total, extra="")
+            task = bar.add_task(label, total=total, completed=start, extra="")
 
             def report_rich(done: int, values: Mapping[str, Any] | None = None) -> None:
                 latest.update(values or {})
-                elapsed = clock() - start
-                rate = f"{done / elapsed:,.1f} {unit}/s" if elapsed > 0 else ""
+                elapsed = clock() - started
+                rate = f"{(done - start) / elapsed:,.1f} {unit}/s" if elapsed > 0 else ""
                 extra = "  ".join([rate] + [f"{n} {_value(latest[n])}" for n in fields if n in latest])
                 bar.update(task, completed=done, extra=extra)
 
             yield report_rich
         return
 
-    start = clock()
-    state = {"done": 0, "last": start, "shown": -1}
+    started = clock()
+    state = {"done": start, "last": started, "shown": -1}
 
     def emit() -> None:
         state["shown"] = state["done"]
-        line = progress_line(label, state["done"], total, clock() - start, latest, fields, unit)
+        line = progress_line(label, state["done"], total, clock() - started, latest, fields, unit, start)
         out.file.write(line + "\n")  # one write per line: a log never holds half a line
         out.file.flush()
 

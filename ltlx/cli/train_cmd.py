@@ -157,7 +157,8 @@ def train_command(
         if quiet:
             _train(config, run_dir, resume is not None, None)
         else:
-            with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields) as report:
+            with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields,
+                                   start=_steps_done(run_dir) if resume is not None else 0) as report:  # fmt: skip
                 _train(config, run_dir, resume is not None, _Progress(report))
     except BaseException:
         if resume is None and not (run_dir / CHECKPOINT_NAME).exists():
@@ -166,6 +167,17 @@ def train_command(
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
     print(run_dir)
+
+
+def _steps_done(run_dir: Path) -> int:
+    """The last step logged in the run's metrics.csv (0 if none): where a resumed run starts again,
+    near enough for the rate and ETA of its progress display."""
+    path = run_dir / "metrics.csv"
+    try:
+        lines = path.read_text(encoding="utf-8").strip().splitlines()
+        return int(float(lines[-1].split(",", 1)[0])) if len(lines) > 1 else 0
+    except (OSError, ValueError, UnicodeDecodeError):
+        return 0
 
 
 def _check_resumable(run_dir: Path) -> None:

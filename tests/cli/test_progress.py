@@ -56,3 +56,14 @@ def test_a_terminal_gets_the_rich_bar_with_the_fields() -> None:
         report(4, {"success": 0.75})
     text = buf.getvalue()
     assert "eval toy" in text and "4/4" in text and "success 0.75" in text and "2.0 steps/s" in text
+
+
+def test_a_resumed_run_counts_its_rate_from_where_it_resumed() -> None:
+    buf, clock = io.StringIO(), FakeClock()
+    with progress_reporter(1000, "train toy", console=Console(file=buf, force_terminal=False), interval=10.0, clock=clock, start=600) as report:
+        for step in range(601, 1001):
+            clock.t += 0.0625
+            report(step)
+    lines = buf.getvalue().splitlines()
+    assert lines[0] == "train toy: 600/1,000 steps (60%) | - steps/s | ETA ?"
+    assert lines[1] == "train toy: 760/1,000 steps (76%) | 16.0 steps/s | ETA 0:00:15"
