@@ -50,6 +50,7 @@ from typing import BinaryIO
 import pandas as pd
 
 from ltlx.config.registry import load_registry
+from ltlx.config.schema import METHOD_SECTIONS
 from ltlx.config.run_dir import RUN_INFO_NAME, load_run_config, runs_root
 from ltlx.eval.loaders import PolicyLoadError, scripted_policy
 
@@ -58,13 +59,10 @@ SUITES: dict[str, tuple[str, ...]] = {
     "minigrid": ("minigrid", "minigrid-protogoal"),
 }
 
-THREAD_KEYS: dict[str, tuple[str, ...]] = {
-    # One torch thread per process: `--jobs` processes share the cores.
-    "ltlx": ("agent.num_threads=1",),
-    "protogoal": ("agent.num_threads=1",),
-    "gcrl-ltl": ("agent.num_threads=1",),
-    "ltl2action": ("ltl2action.num_threads=1",),
-}
+def thread_key(method: str) -> str:
+    """One torch thread per process (`--jobs` processes share the cores), set in the section that
+    holds the method's learner."""
+    return "agent.num_threads=1" if "agent" in METHOD_SECTIONS[method] else f"{method}.num_threads=1"
 
 
 @dataclass
@@ -90,7 +88,7 @@ def existing_run(results: Path, experiment: str, seed: int) -> Path | None:
 
 
 def train_command(job: Job, steps: int, results: Path, extra: list[str]) -> list[str]:
-    sets = [arg for key in THREAD_KEYS[job.method] for arg in ("--set", key)]
+    sets = ["--set", thread_key(job.method)]
     if job.run is not None:
         return ["ltlx", "train", "--resume", str(job.run), "--steps", str(steps), "-q"]
     return ["ltlx", "train", job.experiment, "--seed", str(job.seed), "--steps", str(steps), "--results", str(results), "-q", *sets, *extra]
