@@ -221,7 +221,7 @@ def eval_command(
     num_envs: int = typer.Option(8, "--num-envs", min=1, help="Sub-environments stepped together."),
     max_steps: int | None = typer.Option(None, "--max-steps", min=1, help="Step cap per episode below the env's time limit."),
     device: str = typer.Option("cpu", "--device", help="torch device for trained policies."),
-    results: Path = typer.Option(Path("results"), "--results", help="Results folder that holds runs/."),
+    results: Path = typer.Option(Path("results"), "--results", envvar="LTLX_RESULTS", help="Results folder that holds runs/ ($LTLX_RESULTS if set)."),
     compare: bool = typer.Option(False, "--compare", help="Compare the runs/CSVs given as arguments instead of evaluating."),
     at: str | None = typer.Option(None, "--at", help="With --compare: comma-separated env-step budgets (default: the largest budget all trained methods reached)."),
     threshold: float = typer.Option(0.8, "--threshold", help="With --compare: success rate for the 'steps to reach' column."),

@@ -116,7 +116,7 @@ def train_command(
     overrides: list[str] = typer.Option([], "--set", help="Override a config key, e.g. --set explorer.tau_reachable=0.2 (re-validated)."),
     preset: str | None = typer.Option(None, "--preset", help="Apply a named override set of the experiment first, e.g. quick."),
     resume: Path | None = typer.Option(None, "--resume", help="Continue the killed or finished run in RUN_DIR from its last checkpoint."),
-    results: Path = typer.Option(Path("results"), "--results", help="Results folder; runs go to RESULTS/runs/EXPERIMENT/..."),
+    results: Path = typer.Option(Path("results"), "--results", envvar="LTLX_RESULTS", help="Results folder; runs go to RESULTS/runs/EXPERIMENT/... ($LTLX_RESULTS if set)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress display."),
 ) -> None:
     """Train an experiment: the LTL explorer (§3.2) or a baseline (protogoal, ltl2action, gcrl-ltl).

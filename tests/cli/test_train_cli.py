@@ -82,3 +82,10 @@ def test_every_preset_resolves_to_a_valid_config(experiment: str, preset: str) -
         assert full.env.kwargs["observation"] == "rgb" and cfg.total_steps == full.total_steps
     else:
         pytest.fail(f"preset {preset!r} has no check here")
+
+
+def test_ltlx_results_names_the_default_results_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("LTLX_RESULTS", str(tmp_path / "elsewhere"))
+    assert main(["train", "toy", "--steps", "200", "--set", "checkpoint_every=200", "--set", "eval_episodes=2", "-q", *TINY]) == 0
+    run = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    assert run.parent == tmp_path / "elsewhere" / "runs" / "toy"
