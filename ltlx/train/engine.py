@@ -147,7 +147,7 @@ def run(
     """Train `method` into `run_dir` on `cadence` (see the module docstring)."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    with RunLock(run_dir), _engine(method, cadence, run_dir, resume, map_location) as (state, logs):
+    with RunLock(run_dir), _restored(method, run_dir, resume, map_location) as (state, logs):
         started = time.perf_counter() - state.elapsed_s
 
         def checkpoint() -> None:
@@ -197,7 +197,7 @@ def run(
 
 
 @contextmanager
-def _engine(method: Method, cadence: Cadence, run_dir: Path, resume: bool, map_location: Any) -> Iterator[tuple[EngineState, CsvLogs]]:
+def _restored(method: Method, run_dir: Path, resume: bool, map_location: Any) -> Iterator[tuple[EngineState, CsvLogs]]:
     """Restore the method and the engine's state from the last checkpoint (when resuming), then
     open the CSV logs cut back to their rows at that checkpoint."""
     state = EngineState()
