@@ -99,13 +99,18 @@ class EdgeTrace:
             self._close(i, "episode_end")
 
 
-EVAL_RULES = ("eval_retries", "eval_epsilon")
-"""The explorer settings that only the evaluation policy reads: test-time choices, tried on the same weights."""
+EVAL_RULES = ("eval_retries", "eval_epsilon", "mastered_controllable")
+"""Explorer settings that can be tried on a trained run's weights: the evaluation policy's own rules,
+and `mastered_controllable`, which re-judges the run's goal statistics before evaluating."""
 
 
 def trace(run: Path, suite_name: str, episodes: int, num_envs: int, rules: dict[str, Any]) -> tuple[list[dict[str, Any]], list[Any]]:
     policy, config = load_run_policy(run)
-    policy.explorer.config = dataclasses.replace(policy.explorer.config, **rules)
+    explorer = policy.explorer
+    explorer.config = dataclasses.replace(explorer.config, **rules)
+    if "mastered_controllable" in rules:
+        explorer.rules = dataclasses.replace(explorer.rules, mastered_controllable=bool(rules["mastered_controllable"]))
+        explorer.refresh_verdicts_only()
     suite = load_registry().suite(suite_name)
     traced = EdgeTrace(policy)
     rows = evaluate_suite(traced, suite, episodes=episodes, seed=config.seed, num_envs=num_envs,

@@ -82,6 +82,10 @@ class ExplorerConfig:
     controllable_rule: str = "gap-above"
     """gap-above: controllable iff gap(g) > τ2 (the agent reaches g when seeking it clearly more
     often than it is forced into g when avoiding it); as-printed: the paper's text, gap(g) < τ2."""
+    mastered_controllable: bool = False
+    """A mastered goal (recent pursuit success above tau_mastered) is controllable whatever the GVF gap
+    says. The gap of an often-achieved goal hovers near tau_controllable and can flip below it,
+    pruning every edge that needs the goal while its pursuits succeed; false: the paper's rule."""
     passive_fraction: float = 0.5
     """Edge pruning only: a goal whose condition holds in at least this fraction of buffer states
     (e.g. reach(!J), maintain(!Y)) is satisfied without control, so controllability does not prune

@@ -117,7 +117,10 @@ class Explorer:
             precondition_window=cfg.precondition_window if cfg.precondition_rate > 0 else 0,
         )  # fmt: skip
         self.memory = StateMemory(layout.propositions, cfg.memory_per_label)
-        self.rules = PlausibilityRules(cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction)
+        self.rules = PlausibilityRules(
+            cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction,
+            mastered_controllable=cfg.mastered_controllable, tau_mastered=cfg.tau_mastered, min_attempts=cfg.min_attempts,
+        )  # fmt: skip
         self.evaluator = EdgeEvaluator(
             layout=layout,
             memory=self.memory,

@@ -95,11 +95,21 @@ class PlausibilityRules:
     tau_controllable: float
     controllable_rule: str = "gap-above"
     passive_fraction: float = 0.5
+    mastered_controllable: bool = False
+    """A goal whose condition is that of a mastered goal (recent pursuits succeed above tau_mastered,
+    over at least min_attempts) is controllable whatever the GVF gap says: the record shows the
+    agent brings the condition about when it tries."""
+    tau_mastered: float = 0.7
+    min_attempts: int = 5
 
 
 def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityRules) -> dict[Goal, Verdict]:
     """A verdict for every tracked goal."""
     holding = tracker.fraction_holding()
+    proven: set[tuple[tuple[str, bool], ...]] = set()
+    if rules.mastered_controllable:
+        rate, attempts = tracker.success_rate(), tracker.attempts()
+        proven = {condition(g) for k, g in enumerate(tracker.goals) if attempts[k] >= rules.min_attempts and rate[k] > rules.tau_mastered}
     verdicts = {}
     for k, g in enumerate(tracker.goals):
         reachable = controllable = None
@@ -112,6 +122,7 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
                 controllable = gap < rules.tau_controllable
             else:
                 controllable = gap > rules.tau_controllable
+            controllable = controllable or condition(g) in proven
         verdicts[g] = Verdict(
             goal=g,
             count=int(tracker.counts[k]),

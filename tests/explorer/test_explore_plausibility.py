@@ -95,3 +95,18 @@ def test_recombination_respects_caps_and_plausibility() -> None:
     assert recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=3, max_tracked=len(t)) == []
     v = judge(t, summary({C: (0.01, 0.0, 0.0)}), RULES)  # c unreachable (and unobserved)
     assert recombine(t, tau_mastered=0.7, min_attempts=5, max_literals=3, max_tracked=64, verdicts=v) == []
+
+
+def test_a_mastered_condition_is_controllable_whatever_the_gap_with_the_option() -> None:
+    keep_a = Goal.of(maintain={"a": True})  # the same condition as reach(a)
+    t = tracker_with("", "a", "", "a", "")
+    for _ in range(10):  # reach(a) pursued ten times, each time achieved
+        t.record_pursuit(A, labels("", "a"), 1.0)
+    low_gap = summary({A: (0.9, 0.06, 0.03), keep_a: (0.9, 0.04, 0.03)})  # gaps 0.03 and 0.01 < τ2 0.1
+    paper = judge(t, low_gap, RULES)
+    assert paper[A].controllable is False and paper[keep_a].controllable is False
+    proven = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_mastered=0.7, min_attempts=5))
+    assert proven[A].controllable and proven[keep_a].controllable  # reach(a) mastered: condition a is proven
+    assert edge_goal_failure(Goal.of(reach={"a": True, "b": False}), t, proven) == ""
+    few = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_mastered=0.7, min_attempts=20))
+    assert few[A].controllable is False  # ten pursuits are not enough evidence at min_attempts 20
