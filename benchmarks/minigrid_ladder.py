@@ -16,6 +16,7 @@ eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run 
 
     python3 benchmarks/minigrid_ladder.py oracle --steps 300000 --seed 0 --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py oracle --variant onehot --set agent.dqn.encoder=onehot ...
+    python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
 """
 
@@ -166,6 +167,22 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     )  # fmt: skip
 
 
+def evaluate_checkpoint(args: argparse.Namespace) -> None:
+    """Rung (a)'s evaluation of a saved checkpoint at several evaluation ε: what a little
+    randomness does to the same weights."""
+    from ltlx.train.checkpoint import CHECKPOINT_NAME, load_checkpoint
+
+    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *args.set])
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    env = make_vector_env("minigrid", 1, {"observation": "symbolic"})
+    agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
+                         sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
+    agent.load_state_dict(load_checkpoint(args.run / CHECKPOINT_NAME)["agent"])
+    for epsilon in args.eval_epsilon:
+        attempts, successes, task = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon)
+        print(f"eval ε {epsilon}: task {task:.2f}  " + "  ".join(f"{g} {s}/{a}" for (g, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)))
+
+
 def read_run(run: Path, out: Path) -> None:
     """Per-subgoal pursuit success of an explorer run (goals.csv) and its task success (eval CSV)."""
     import pandas as pd
@@ -206,12 +223,19 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--set", action="append", default=[], help="override of the `minigrid` experiment, e.g. agent.replay.n_step=5")
     oracle.add_argument("--variant", default="", help="name of the variant (the output is OUT/oracle-VARIANT_seedK.csv)")
     oracle.add_argument("--eval-epsilon", type=float, default=0.0, help="evaluation ε: a uniform action instead of the greedy one this often")
+    check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
+    check.add_argument("--run", type=Path, required=True, help="the oracle rung's run folder (OUT/oracle_seedK_run)")
+    check.add_argument("--eval-epsilon", type=float, nargs="+", default=[0.0])
+    check.add_argument("--episodes", type=int, default=40)
+    check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
     args = parser.parse_args(argv)
     if args.rung == "oracle":
         train_oracle_rung(args)
+    elif args.rung == "evaluate":
+        evaluate_checkpoint(args)
     else:
         for run in args.runs:
             read_run(run, args.out)
