@@ -54,6 +54,11 @@ class DQNConfig:
     eps_end: float = 0.05
     eps_decay_steps: int = 10_000
     """Env steps over which ε decays linearly from eps_start to eps_end."""
+    eps_per_goal: bool = False
+    """Run ε's schedule per goal: a row's ε decays with the exploring steps taken under that row's
+    goal so far, not with the run's env steps. A goal first pursued late in training (one behind a
+    door that is opened late) then starts fully exploratory instead of at eps_end, and the
+    goals practised from the start decay as before. False: one schedule over env steps (DQN's)."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)
     """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
@@ -63,8 +68,14 @@ class DQNConfig:
     """Observation encoder: "flat" (symbolic vectors), "onehot" (small-integer grids such as MiniGrid's
     symbolic view, each feature one-hot up to its observation-space bound) or "cnn" (uint8 RGB
     images, H × W × 3)."""
+    cnn_patch: int = 0
+    """The CNN's first convolution: 0 is 3 × 3 at full resolution (each later one halves it); k > 0
+    is k × k with stride k, one feature vector per k × k patch (later ones keep that resolution),
+    for images drawn from k-pixel grid tiles such as MiniGrid's. Must divide the image's sides."""
 
     def __post_init__(self) -> None:
+        if self.cnn_patch < 0:
+            raise ValueError(f"cnn_patch must be >= 0, got {self.cnn_patch}")
         if self.encoder not in ("flat", "onehot", "cnn"):
             raise ValueError(f"encoder must be 'flat', 'onehot' or 'cnn', got {self.encoder!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -27,6 +27,12 @@ from ltlx.buffers.replay import Batch
 def epsilon_at(step: int, config: DQNConfig) -> float:
     """Linear ε schedule over env steps."""
     frac = min(step / config.eps_decay_steps, 1.0)
+    return config.eps_start + frac * (config.eps_end - config.eps_start)
+
+
+def epsilons_at(steps: np.ndarray, config: DQNConfig) -> np.ndarray:
+    """`epsilon_at` for an array of step counts (float64, same shape)."""
+    frac = np.minimum(np.asarray(steps, dtype=np.float64) / config.eps_decay_steps, 1.0)
     return config.eps_start + frac * (config.eps_end - config.eps_start)
 
 
@@ -66,6 +72,9 @@ class DQNAgent:
     """The observation shape the encoder was built for (kept for `spec`)."""
     device: torch.device
     num_updates: int = 0
+    goal_steps: dict[bytes, int] = field(default_factory=dict)
+    """With `config.eps_per_goal`: exploring steps taken so far under each goal (keyed by its
+    multi-hot vector's bytes), the clock of that goal's ε schedule."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
     @torch.no_grad()
@@ -78,9 +87,21 @@ class DQNAgent:
             # torch's RNG, so seeding and checkpoints cover exploration noise in one place
             n = greedy.shape[0]
             random_actions = torch.randint(self.num_actions, (n,), device=self.device)
-            explore_mask = torch.rand(n, device=self.device) < epsilon_at(step, self.config)
+            epsilon: float | torch.Tensor = epsilon_at(step, self.config)
+            if self.config.eps_per_goal:
+                epsilon = torch.as_tensor(epsilons_at(self._advance_goal_steps(goal), self.config), device=self.device)
+            explore_mask = torch.rand(n, device=self.device) < epsilon
             greedy = torch.where(explore_mask, random_actions, greedy)
         return greedy.cpu().numpy()
+
+    def _advance_goal_steps(self, goal: np.ndarray) -> np.ndarray:
+        """Each row's goal's exploring steps before this one; then counts this step."""
+        keys = [row.tobytes() for row in np.asarray(goal, dtype=np.float32)]
+        before = np.empty(len(keys), dtype=np.int64)
+        for k, key in enumerate(keys):
+            before[k] = self.goal_steps.get(key, 0)
+            self.goal_steps[key] = before[k] + 1
+        return before
 
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
         """One gradient step on the TD loss, then the target-network update when due."""
@@ -137,18 +158,30 @@ class DQNAgent:
         return spec
 
     def state_dict(self) -> dict[str, Any]:
-        return {
+        state: dict[str, Any] = {
             "q_net": self.q_net.state_dict(),
             "q_target": self.q_target.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "num_updates": self.num_updates,
         }
+        if self.config.eps_per_goal:  # as tensors: checkpoints load with weights_only=True
+            goal_dim = int(self.q_net.head[0].in_features) - int(self.q_net.encoder.out_dim)
+            keys = [np.frombuffer(key, dtype=np.float32) for key in self.goal_steps]
+            state["goal_steps"] = {
+                "goals": torch.from_numpy(np.stack(keys) if keys else np.zeros((0, goal_dim), np.float32)),
+                "steps": torch.tensor(list(self.goal_steps.values()), dtype=torch.int64),
+            }
+        return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.q_net.load_state_dict(state["q_net"])
         self.q_target.load_state_dict(state["q_target"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.num_updates = int(state["num_updates"])
+        saved = state.get("goal_steps")
+        self.goal_steps = {} if saved is None else {
+            goal.numpy().astype(np.float32).tobytes(): int(n) for goal, n in zip(saved["goals"], saved["steps"], strict=True)
+        }
 
 
 def make_dqn(
@@ -165,7 +198,7 @@ def make_dqn(
         encoder = OneHotEncoder(categories)
     else:
         categories = None
-        encoder = CNNEncoder(obs_shape) if config.encoder == "cnn" else FlatEncoder(obs_shape)
+        encoder = CNNEncoder(obs_shape, patch=config.cnn_patch) if config.encoder == "cnn" else FlatEncoder(obs_shape)
     q_net = GoalQNetwork(encoder, goal_dim, num_actions, config.hidden).to(dev)
     q_target = copy.deepcopy(q_net).requires_grad_(False)
     return DQNAgent(

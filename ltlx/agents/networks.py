@@ -79,16 +79,30 @@ def categories_of(high: Any, max_cardinality: int = 64) -> tuple[int, ...]:
 
 
 class CNNEncoder(nn.Module):
-    """RGB observations (uint8, H × W × 3, as gymnasium gives them) → a feature vector."""
+    """RGB observations (uint8, H × W × 3, as gymnasium gives them) → a feature vector.
 
-    def __init__(self, obs_shape: Sequence[int], channels: Sequence[int] = (16, 32, 32), out_dim: int = 128) -> None:
+    `patch` 0: the first convolution (3 × 3) keeps full resolution and the others halve it.
+    `patch` k > 0: the first convolution is k × k with stride k, one feature vector per k × k
+    patch, and the others (3 × 3) keep that patch grid's resolution. An image rendered from a grid
+    of k-pixel tiles (MiniGrid's, `obs_tile_size`) then gets one vector per grid cell, and the
+    network costs a fraction of the full-resolution one (BENCHMARKS.md, "MiniGrid CNN update").
+    """
+
+    def __init__(
+        self, obs_shape: Sequence[int], channels: Sequence[int] = (16, 32, 32), out_dim: int = 128, patch: int = 0
+    ) -> None:
         super().__init__()
         height, width, in_channels = obs_shape
+        if patch < 0 or (patch and (height % patch or width % patch)):
+            raise ValueError(f"cnn patch {patch} must be 0 or divide the observation's {height} × {width} pixels")
         convs: list[nn.Module] = []
         prev = in_channels
         for k, c in enumerate(channels):
-            # Only the first convolution keeps full resolution; the others halve it (stride 2).
-            convs += [nn.Conv2d(prev, c, kernel_size=3, stride=1 if k == 0 else 2, padding=1), nn.ReLU()]
+            if k == 0 and patch:
+                conv = nn.Conv2d(prev, c, kernel_size=patch, stride=patch)
+            else:
+                conv = nn.Conv2d(prev, c, kernel_size=3, stride=1 if k == 0 or patch else 2, padding=1)
+            convs += [conv, nn.ReLU()]
             prev = c
         self.convs = nn.Sequential(*convs, nn.Flatten())
         with torch.no_grad():

@@ -42,6 +42,13 @@ class ReplayConfig:
     so hindsight goals are always successes (the agent then learns maintain only from the
     collected goals' own violations)."""
 
+    relabel_changed: bool = False
+    """Hindsight reach literals only from those false at the transition's start state s_i and
+    true at the achieved step: goals the segment actually brought about. False draws from every
+    literal true at the achieved step, which with reach(!p) goals in the space is mostly
+    propositions that were false all along, each a one-step success under R; on MiniGrid's nine
+    propositions that leaves about one relabelled goal in nine for what the agent changed."""
+
     def __post_init__(self) -> None:
         if self.capacity <= 0:
             raise ValueError(f"capacity must be positive, got {self.capacity}")

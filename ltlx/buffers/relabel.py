@@ -5,7 +5,10 @@ A transition i of a goal segment reached label l[i] (the label of s_{i+1}). Rela
 space) and builds a goal that the agent really did satisfy from s_i:
 
 - one reach literal, drawn uniformly from the literals true in l[j] that the space allows
-  (reach(p) for p ∈ l[j]; reach(!p) for p ∉ l[j] if the space has reach(!p));
+  (reach(p) for p ∈ l[j]; reach(!p) for p ∉ l[j] if the space has reach(!p)); with
+  `changed_only`, only from those that were false at s_i, the literals the segment brought about
+  (a literal that already holds at s_i is a one-step success under R, and with reach(!p) in the
+  space most literals are such: every proposition that is simply false all along);
 - maintain literals drawn from those that held at the start state s_i (the default, so that a
   hindsight goal can also end in a violation, R = -1, when the literal broke before step j),
   or, with `hindsight_violations=False`, from those that held at every step i..j (the window
@@ -50,12 +53,15 @@ def hindsight_goals(
     layout: GoalLayout,
     maintain_prob: float,
     rng: np.random.Generator,
+    start_labels: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Build one hindsight goal per row.
 
     reach_labels: bool (B, P), the label l[j] of the chosen achieved step.
     true_counts:  int (B, P), how many labels of the maintain window had each proposition true.
     window:       int (B,), the number of labels in the maintain window; 0 means "no maintain literals".
+    start_labels: bool (B, P), the label of s_i; if given, reach literals that already held there
+                  are not candidates (`changed_only` above), so a row may get no goal.
     Returns (goals, ok): multi-hot float32 (B, layout.dim), and whether row b got a goal (False
     where l[j] offers no reach literal of the space; that row's goal is all zeros).
     """
@@ -71,6 +77,9 @@ def hindsight_goals(
         reach_candidates[:, :, 0] = reach_labels
     if GoalType.REACH_NEG in types:
         reach_candidates[:, :, 1] = ~reach_labels
+    if start_labels is not None:
+        start = np.asarray(start_labels, dtype=bool)
+        reach_candidates &= np.stack([~start, start], axis=-1)
     noise = np.where(reach_candidates, rng.random(reach_candidates.shape), -1.0).reshape(batch, -1)
     choice = noise.argmax(axis=1)
     ok = reach_candidates.reshape(batch, -1).any(axis=1)

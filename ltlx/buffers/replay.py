@@ -263,7 +263,8 @@ class SegmentReplayBuffer:
             counts = d["true_cum"][j_slot] - d["true_cum"][slot] + d["label"][slot]
             window = np.where(forward, j - idx + 1, 0)
         goals, has_goal = hindsight_goals(
-            d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng
+            d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng,
+            start_labels=d["start_label"][slot] if self.config.relabel_changed else None,
         )
         return goals, ok & has_goal
 

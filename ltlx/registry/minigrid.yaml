@@ -13,7 +13,9 @@ experiments:
     eval_every: 50000
     checkpoint_every: 50000
     agent:
-      dqn: {gamma: 0.99, encoder: cnn, eps_decay_steps: 100000}
+      # cnn_patch 8: one 8 x 8 convolution per grid tile (obs_tile_size 8), 8x cheaper per update
+      # than a full-resolution first layer (BENCHMARKS.md, "MiniGrid CNN update")
+      dqn: {gamma: 0.99, encoder: cnn, cnn_patch: 8, eps_decay_steps: 100000}
       replay: {capacity: 200000}
       batch_size: 128
       learning_starts: 5000
@@ -25,7 +27,7 @@ experiments:
       lspi: {every: 20000, warmup: 10000, samples: 5000}
     presets:
       # MiniGrid's symbolic 7x7x3 view and an MLP instead of RGB and the CNN: on a 2-core CPU a CNN
-      # update (batch 128, 56x56) takes ~0.2 s, so 300k steps would need ~4 h of updates.
+      # update (batch 128, 56x56) takes ~0.08 s, so 300k steps would need ~2 h of updates.
       symbolic:
         env.kwargs: {observation: symbolic}
         agent.dqn.encoder: flat

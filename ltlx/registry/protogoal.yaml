@@ -55,7 +55,7 @@ experiments:
     eval_every: 50000
     checkpoint_every: 50000
     agent:
-      dqn: {gamma: 0.99, encoder: cnn, eps_decay_steps: 100000}
+      dqn: {gamma: 0.99, encoder: cnn, cnn_patch: 8, eps_decay_steps: 100000}  # as `minigrid`'s learner
       replay: {capacity: 200000}
       batch_size: 128
       learning_starts: 5000

@@ -98,3 +98,52 @@ def test_cnn_q_network_reads_rgb_images() -> None:
     assert q.shape == (2, 4) and not torch.allclose(q[0], q[1])
     actions = agent.act(images.numpy(), goal.numpy(), explore=False, step=0)
     assert actions.shape == (2,) and np.isin(actions, np.arange(4)).all()
+
+
+def test_patch_cnn_sees_one_vector_per_tile_at_a_fraction_of_the_cost() -> None:
+    torch.manual_seed(0)
+    full = CNNEncoder((56, 56, 3))
+    patch = CNNEncoder((56, 56, 3), patch=8)
+    # one 8 × 8 tile → one cell of a 7 × 7 grid; the later convolutions keep that grid
+    assert patch.convs[0].kernel_size == (8, 8) and patch.convs[0].stride == (8, 8)
+    assert patch.head[0].in_features == 32 * 7 * 7
+    assert full.head[0].in_features == 32 * 14 * 14
+    assert sum(p.numel() for p in patch.parameters()) < sum(p.numel() for p in full.parameters()) / 2
+    images = torch.zeros(3, 56, 56, 3, dtype=torch.uint8)
+    images[1, 8:16, 0:8] = 255  # one tile differs
+    images[2, 9, 1] = 255  # one pixel of the same tile
+    features = patch(images)
+    assert features.shape == (3, 128)
+    assert not torch.allclose(features[0], features[1]) and not torch.allclose(features[0], features[2])
+    agent = make_dqn((56, 56, 3), goal_dim=6, num_actions=4, config=DQNConfig(encoder="cnn", cnn_patch=8, hidden=(32,)))
+    assert agent.q_net.encoder.convs[0].stride == (8, 8)
+
+
+def test_cnn_patch_must_divide_the_image() -> None:
+    with pytest.raises(ValueError, match="divide"):
+        CNNEncoder((56, 56, 3), patch=5)
+    with pytest.raises(ValueError, match="cnn_patch"):
+        DQNConfig(encoder="cnn", cnn_patch=-1)
+
+
+def test_per_goal_epsilon_runs_one_schedule_per_goal_and_survives_a_checkpoint() -> None:
+    torch.manual_seed(0)
+    cfg = DQNConfig(hidden=(16,), eps_start=1.0, eps_end=0.0, eps_decay_steps=50, eps_per_goal=True)
+    agent = make_dqn((4,), goal_dim=3, num_actions=5, config=cfg)
+    obs = np.zeros((2, 4), np.float32)
+    practised, new = np.array([1, 0, 0], np.float32), np.array([0, 1, 0], np.float32)
+    for _ in range(50):  # 50 exploring steps under the practised goal: its ε is down to 0
+        agent.act(obs[:1], practised[None], explore=True, step=10**6)
+    greedy = agent.act(obs, np.stack([practised, new]), explore=False, step=0)
+    restored = make_dqn((4,), goal_dim=3, num_actions=5, config=cfg)
+    restored.load_state_dict(agent.state_dict())
+    for learner in (agent, restored):
+        actions = np.stack([learner.act(obs, np.stack([practised, new]), explore=True, step=10**6) for _ in range(60)])
+        assert (actions[:, 0] == greedy[0]).all()  # practised: greedy whatever the run's step
+        assert len(set(actions[:, 1])) > 1  # new goal: ε starts at 1
+    assert restored.goal_steps == agent.goal_steps and agent.goal_steps[practised.tobytes()] == 110
+    # The run-wide schedule (the default) ignores which goal a row has.
+    plain = make_dqn((4,), goal_dim=3, num_actions=5, config=DQNConfig(hidden=(16,), eps_end=0.0, eps_decay_steps=50))
+    late = np.stack([plain.act(obs, np.stack([practised, new]), explore=True, step=50) for _ in range(20)])
+    assert (late == plain.act(obs, np.stack([practised, new]), explore=False, step=0)).all()
+    assert "goal_steps" not in plain.state_dict()

@@ -57,14 +57,16 @@ def _fill(buffer: SegmentReplayBuffer, rng: np.random.Generator, segments: int, 
 
 
 def _buffer(
-    space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True
+    space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True,
+    changed: bool = False,
 ) -> SegmentReplayBuffer:
     layout = GoalLayout(PROPS, space)
     return SegmentReplayBuffer(
         obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
         reward_fn=functools.partial(goal_reward, layout=layout),
         config=ReplayConfig(
-            capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations
+            capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations,
+            relabel_changed=changed,
         ),
     )
 
@@ -116,6 +118,32 @@ def test_relabelled_goals_match_stored_labels_and_reward(space: GoalSpace, strat
             else:
                 assert goal == _collected_goal(space)
     assert relabelled_seen > 300
+
+
+@pytest.mark.parametrize("space", [GoalSpace.FULL, GoalSpace.REACH_MAINTAIN_NEG])
+def test_changed_only_relabelling_picks_literals_false_at_the_start_state(space: GoalSpace) -> None:
+    rng = np.random.default_rng(3)
+    buffer = _buffer(space, RelabelStrategy.FUTURE, ratio=1.0, changed=True)
+    truth = _fill(buffer, rng, segments=200)
+    batch = buffer.sample(4000, rng)
+    layout = buffer.layout
+    relabelled = np.flatnonzero(batch.relabelled)
+    assert len(relabelled) > 1000
+    for b in relabelled:
+        i = int(batch.index[b])
+        ((prop, value),) = layout.decode(batch.goal[b]).reach
+        assert (prop in truth.start_labels[i]) != value  # the literal did not hold at s_i
+        assert _consistent_steps(layout.decode(batch.goal[b]), i, truth, backwards=False, violations=True)
+    # Without the option, reach(!p) goals that already held at s_i dominate the full space.
+    plain = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, ratio=1.0)
+    truth_plain = _fill(plain, np.random.default_rng(3), segments=200)
+    batch_plain = plain.sample(4000, rng)
+    held = sum(
+        (p in truth_plain.start_labels[int(batch_plain.index[b])]) == v
+        for b in np.flatnonzero(batch_plain.relabelled)
+        for p, v in plain.layout.decode(batch_plain.goal[b]).reach
+    )
+    assert held > 0.5 * batch_plain.relabelled.sum()
 
 
 def test_hindsight_violations_produce_negative_rewards() -> None:
