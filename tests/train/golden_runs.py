@@ -8,12 +8,20 @@ tests/train/golden/ (timing columns excluded: they measure the machine, not the 
     python3 tests/train/golden_runs.py check [NAME ...]    # rerun and compare
 
 Each run stops after a few chunks, so checkpoints, chunk resets and evaluations all happen.
+
+Float results are exact only on one kind of processor: the same seed gives the same rows on one
+machine, but another CPU family's vector kernels round differently, a decision flips and the runs
+part. Golden files are therefore kept per machine (tests/train/golden/MACHINE/, `machine()`:
+processor model and torch build), recorded from the same commit. On a machine with no recording
+the test checks what still holds there: two runs give identical rows, and the CSV files and
+columns are the golden ones.
 """
 
 from __future__ import annotations
 
 import csv
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -21,7 +29,7 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-GOLDEN = Path(__file__).resolve().parent / "golden"
+GOLDEN_ROOT = Path(__file__).resolve().parent / "golden"
 
 RUNS: dict[str, list[str]] = {
     "toy": [
@@ -53,6 +61,33 @@ IGNORED_PREFIXES = ("time/",)
 """Columns that measure wall-clock time."""
 
 
+def machine() -> str:
+    """This machine's processor model and torch build, as a folder name: what float results
+    depend on besides the code and the seed."""
+    import platform
+
+    import torch
+
+    model = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.partition(":")[2]
+                break
+    except OSError:
+        pass
+    slug = re.sub(r"[^a-z0-9]+", "-", model.lower()).strip("-")
+    return f"{slug}__torch-{re.sub(r'[^a-z0-9.]+', '-', torch.__version__.lower())}"
+
+
+def golden_dir(name: str, machine_name: str | None = None) -> Path:
+    return GOLDEN_ROOT / (machine_name or machine()) / name
+
+
+def recorded_machines() -> list[str]:
+    return sorted(p.name for p in GOLDEN_ROOT.iterdir() if p.is_dir())
+
+
 def train(name: str, results: Path) -> Path:
     """Run `ltlx train` for golden run `name` into `results`; return its run folder."""
     env = {**os.environ, "PYTHONHASHSEED": "0", "MPLBACKEND": "Agg"}
@@ -78,7 +113,7 @@ def comparable_rows(path: Path) -> list[dict[str, str]]:
 def record(name: str) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = train(name, Path(tmp))
-        target = GOLDEN / name
+        target = golden_dir(name)
         shutil.rmtree(target, ignore_errors=True)
         for rel in csv_files(run_dir):
             (target / rel).parent.mkdir(parents=True, exist_ok=True)
@@ -86,9 +121,26 @@ def record(name: str) -> None:
 
 
 def differences(name: str, results: Path) -> list[str]:
-    """What differs between a fresh run of `name` and its golden files (empty: identical)."""
-    run_dir = train(name, results)
-    golden_dir = GOLDEN / name
+    """What differs between a fresh run of `name` and its golden files for this machine (empty:
+    identical). Without a recording for this machine: what differs between two fresh runs, and
+    any CSV file or column that differs from another machine's recording."""
+    run_dir = train(name, results / "first")
+    golden = golden_dir(name)
+    if golden.is_dir():
+        return _row_differences(name, run_dir, golden)
+    problems = _row_differences(name, run_dir, train(name, results / "second"))
+    other = golden_dir(name, recorded_machines()[0])
+    got, want = csv_files(run_dir), csv_files(other)
+    if got != want:
+        problems.append(f"{name}: CSV files {got} != golden {want}")
+    for rel in sorted(set(got) & set(want)):
+        with (run_dir / rel).open() as a, (other / rel).open() as b:
+            if a.readline() != b.readline():
+                problems.append(f"{name}/{rel}: columns differ from the golden file's")
+    return problems
+
+
+def _row_differences(name: str, run_dir: Path, golden_dir: Path) -> list[str]:
     problems: list[str] = []
     got, want = csv_files(run_dir), csv_files(golden_dir)
     if got != want:
@@ -120,7 +172,8 @@ def main(argv: list[str]) -> int:
     for name in names:
         with tempfile.TemporaryDirectory() as tmp:
             problems = differences(name, Path(tmp))
-        print(f"{name}: {'identical' if not problems else 'DIFFERS'}")
+        against = "golden" if golden_dir(name).is_dir() else "a second run (no golden files for this machine)"
+        print(f"{name} ({machine()}): {'identical' if not problems else 'DIFFERS'} to {against}")
         for p in problems:
             print("  " + p)
         failed += bool(problems)
