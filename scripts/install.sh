@@ -8,6 +8,7 @@
 # Usage: bash scripts/install.sh            # creates/uses ./.venv
 #        LTLX_VENV=/path bash scripts/install.sh
 #        LTLX_VENV=none bash scripts/install.sh   # install into the current interpreter
+#        LTLX_EXTRAS=dev,ray bash scripts/install.sh   # other extras (default: dev)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -48,5 +49,5 @@ PY
     pip_install "torch==2.13.0"
   fi
 fi
-pip_install -e ".[dev]"
+pip_install -e ".[${LTLX_EXTRAS:-dev}]"
 echo "$py"

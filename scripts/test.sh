@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs ltlx into ./.venv (see scripts/install.sh) and runs the default test suite (slow tests excluded).
 #   bash scripts/test.sh            # default suite
-#   bash scripts/test.sh --slow     # only the tests marked slow
+#   bash scripts/test.sh --slow     # only the tests marked slow (installs the ray extra for them)
 #   bash scripts/test.sh -k compile # extra arguments go to pytest
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-py="$(bash scripts/install.sh | tail -n 1)"
+extras=dev
+[ "${1:-}" = "--slow" ] && extras=dev,ray  # the Ray backend's slow test runs on a real local Ray instance
+py="$(LTLX_EXTRAS=$extras bash scripts/install.sh | tail -n 1)"
 export PYTHONHASHSEED=0 MPLBACKEND=Agg
 if [ "${1:-}" = "--slow" ]; then
   shift

@@ -11,14 +11,14 @@ PACKAGE = Path(__file__).resolve().parents[1] / "ltlx"
 # Lower layers never import higher ones. Same-rank packages may not import each other either.
 # The order is the data flow: formulas (ltl) → automata → task graphs → envs → replay → learners →
 # explorer → baselines built from those parts → `config`, whose schema embeds every layer's
-# settings → train/eval → plots → cli. `config` sits high because it names the sections of all the
-# layers below it, yet it stays light: it imports only each layer's torch-free `config.py` (and
+# settings → train/eval → plots → sweep (studies over train/eval/plots) → cli. `config` sits high
+# because it names the sections of all the layers below it, yet it stays light: it imports only each layer's torch-free `config.py` (and
 # plain-data modules such as envs/catalog.py), which tests/config/test_import_cost.py checks.
 RANK = {
     "types": 0, "files": 0, "run_files": 0,
     "ltl": 1, "automaton": 2, "taskgraph": 3, "envs": 4,
     "buffers": 5, "agents": 6, "explorer": 7, "baselines": 8, "config": 9,
-    "train": 10, "eval": 10, "plots": 11, "cli": 12,
+    "train": 10, "eval": 10, "plots": 11, "sweep": 12, "cli": 13,
 }  # fmt: skip
 
 

@@ -10,13 +10,25 @@ Why not read acceptance marks: Spot may mark transient states and SCC-leaving ed
 * A state is **rejecting** when no accepting state is reachable from it. For a co-safe formula
   this is exactly "the language from here is empty": a word is accepted iff it has a good prefix,
   and a good prefix ends in an accepting state.
+
+Infinite-horizon automata (`from_omega`) have state-based Büchi acceptance. Their `buchi` states
+are the marked states on accepting cycles (Spot's `scc_info`: the state's SCC is accepting and
+not trivial); no state ends the task (`accepting` is empty), and a state is rejecting when no
+`buchi` state is reachable from it (over letters and ε-jumps): every run through it is rejected.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Hashable, Sequence
+
+from ltlx.automaton.ldba import limit_deterministic
 from ltlx.automaton.model import Automaton
 from ltlx.types import Edge
-from ltlx.ltl.spot_backend import TranslatedAutomaton
+from ltlx.ltl.spot_backend import OmegaTranslation, TranslatedAutomaton
+
+
+class NotLimitDeterministicError(ValueError):
+    """Spot's Büchi automaton for the formula is neither deterministic nor semi-deterministic."""
 
 
 def _reachable(succ: list[set[int]], start: int) -> set[int]:
@@ -70,19 +82,31 @@ def dead_states(num_states: int, edges: list[tuple[int, int, bool]], accepting: 
     return frozenset(q for q in range(num_states) if not (_reachable(succ, q) & accepting))
 
 
-def canonical_order(num_states: int, initial: int, edges: tuple[Edge, ...]) -> list[int]:
+def canonical_order(
+    num_states: int,
+    initial: int,
+    edges: tuple[Edge, ...],
+    epsilon: Sequence[tuple[int, int]] = (),
+    epsilon_key: Callable[[int], Hashable] | None = None,
+) -> list[int]:
     """States in breadth-first order from `initial`, each state's successors taken in the order of
     their edge labels (sorted cubes). Edges of a deterministic state have distinct labels, so this
-    order is a function of the automaton's structure alone, not of Spot's numbering."""
+    order is a function of the automaton's structure alone, not of Spot's numbering. ε-successors
+    (an LDBA's jumps) come after a state's letter successors, ordered by `epsilon_key`."""
     out: dict[int, list[Edge]] = {q: [] for q in range(num_states)}
     for e in edges:
         out[e.src].append(e)
+    jumps: dict[int, list[int]] = {q: [] for q in range(num_states)}
+    for src, dst in epsilon:
+        jumps[src].append(dst)
     order, seen = [initial], {initial}
     for q in order:
-        for e in sorted(out[q], key=lambda e: e.cubes):
-            if e.dst not in seen:
-                seen.add(e.dst)
-                order.append(e.dst)
+        targets = [e.dst for e in sorted(out[q], key=lambda e: e.cubes)]
+        targets += sorted(jumps[q], key=epsilon_key) if epsilon_key is not None else sorted(jumps[q])
+        for t in targets:
+            if t not in seen:
+                seen.add(t)
+                order.append(t)
     return order + [q for q in range(num_states) if q not in seen]
 
 
@@ -110,3 +134,98 @@ def from_translation(t: TranslatedAutomaton) -> Automaton:
         accepting=accepting,
         rejecting=rejecting,
     )
+
+
+def from_omega(t: OmegaTranslation, *, max_states: int = 5_000) -> Automaton:
+    """The infinite-horizon automaton of a state-based Büchi translation, canonically numbered.
+
+    Deterministic translations become `buchi` automata as they are; semi-deterministic ones
+    become `ldba` automata (`ltlx.automaton.ldba`); anything else is NotLimitDeterministicError.
+    """
+    if t.deterministic:
+        num_states, initial, edges = t.num_states, t.initial, t.edges
+        epsilon: tuple[tuple[int, int], ...] = ()
+        buchi = frozenset(q for q in range(t.num_states) if t.accepting[q])
+        initial_part: frozenset[int] = frozenset()
+        acceptance = "buchi"
+    elif t.semi_deterministic:
+        ldba = limit_deterministic(t.propositions, t.num_states, t.initial, t.edges, t.accepting, max_states=max_states)
+        num_states, initial, edges, epsilon = ldba.num_states, ldba.initial, ldba.edges, ldba.epsilon
+        buchi, initial_part, acceptance = ldba.buchi, ldba.initial_part, "ldba"
+    else:
+        raise NotLimitDeterministicError("Spot's Büchi automaton is neither deterministic nor limit-deterministic")
+    out: dict[int, list[Edge]] = {q: [] for q in range(num_states)}
+    for e in edges:
+        out[e.src].append(e)
+
+    def jump_key(q: int) -> Hashable:
+        # What a jump target looks like from outside, independent of the numbering.
+        return (q in buchi, tuple(sorted(e.cubes for e in out[q])))
+
+    order = canonical_order(num_states, initial, edges, epsilon, jump_key)
+    new_id = {old: new for new, old in enumerate(order)}
+    renumbered = tuple(sorted((Edge(new_id[e.src], new_id[e.dst], e.cubes) for e in edges), key=lambda e: (e.src, e.dst)))
+    jumps = tuple(sorted((new_id[a], new_id[b]) for a, b in epsilon))
+    new_buchi = frozenset(new_id[q] for q in buchi)
+    succ: list[set[int]] = [set() for _ in range(num_states)]
+    for e in renumbered:
+        succ[e.src].add(e.dst)
+    for a, b in jumps:
+        succ[a].add(b)
+    rejecting = frozenset(q for q in range(num_states) if not (_reachable(succ, q) & new_buchi))
+    return Automaton(
+        propositions=t.propositions,
+        num_states=num_states,
+        initial=0,
+        edges=renumbered,
+        accepting=frozenset(),
+        rejecting=rejecting,
+        acceptance=acceptance,
+        buchi=new_buchi,
+        epsilon=jumps,
+        initial_part=frozenset(new_id[q] for q in initial_part),
+    )
+
+
+def strongly_connected(nodes: Sequence[int], succ: dict[int, set[int]]) -> list[frozenset[int]]:
+    """The strongly connected components of a graph (iterative Tarjan), in discovery order."""
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    on_stack: set[int] = set()
+    stack: list[int] = []
+    components: list[frozenset[int]] = []
+    counter = 0
+    for root in nodes:
+        if root in index:
+            continue
+        work = [(root, iter(sorted(succ.get(root, ()))))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is None:
+                work.pop()
+                if work:
+                    parent = work[-1][0]
+                    low[parent] = min(low[parent], low[node])
+                if low[node] == index[node]:
+                    component = set()
+                    while True:
+                        w = stack.pop()
+                        on_stack.discard(w)
+                        component.add(w)
+                        if w == node:
+                            break
+                    components.append(frozenset(component))
+            elif child not in index:
+                index[child] = low[child] = counter
+                counter += 1
+                stack.append(child)
+                on_stack.add(child)
+                work.append((child, iter(sorted(succ.get(child, ())))))
+            elif child in on_stack:
+                low[node] = min(low[node], index[child])
+    return components

@@ -21,6 +21,7 @@ from ltlx.cli.inspect_cmd import inspect_command
 from ltlx.cli.output import fit_help_to_destination
 from ltlx.cli.train_cmd import train_command
 from ltlx.cli.plot_cmd import plot_command
+from ltlx.cli.sweep_cmd import sweep_command
 
 app = typer.Typer(
     name="ltlx",
@@ -38,6 +39,7 @@ app.command("train")(train_command)
 app.command("inspect")(inspect_command)
 app.command("eval")(eval_command)
 app.command("plot")(plot_command)
+app.command("sweep")(sweep_command)
 
 
 _debug = {"on": False}
@@ -59,8 +61,14 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else list(argv)
     try:
         check_argv(args)
-        app(args=args, prog_name="ltlx", standalone_mode=False)
+        # Outside standalone mode typer *returns* the code of a `typer.Exit` and turns Ctrl-C into
+        # Exit(130); commands themselves return None.
+        code = app(args=args, prog_name="ltlx", standalone_mode=False)
         sys.stdout.flush()  # a closed pipe surfaces here, inside the boundary, not at interpreter exit
+        if isinstance(code, int) and not isinstance(code, bool) and code != 0:
+            if code == 130:
+                print("error: interrupted", file=sys.stderr)
+            return code
     except click_exceptions.UsageError as err:
         if type(err).__name__ == "NoArgsIsHelpError":  # bare `ltlx`: typer has printed the help
             return 0

@@ -22,6 +22,7 @@ from ltlx.taskgraph.goals import GoalSpace
 # Spot and networkx load inside the functions that compile, export or plan, so `--help` stays fast.
 if TYPE_CHECKING:
     from ltlx.taskgraph.compile import CompiledFormula
+    from ltlx.taskgraph.plan import Plan
 
 
 class OutputFormat(str, enum.Enum):
@@ -61,30 +62,40 @@ def _formulas(formulas: list[str], from_file: Path | None, template_name: str | 
     return texts
 
 
-def _render_table(console: Console, c: CompiledFormula) -> None:
-    from ltlx.taskgraph.plan import shortest_path
+def _plan(c: CompiledFormula) -> Plan | None:
+    """The unit-weight plan: a path to a goal node, or for infinite tasks a lasso."""
+    from ltlx.taskgraph.plan import lasso_path, shortest_path
 
+    return lasso_path(c.task_graph) if c.task_graph.infinite else shortest_path(c.task_graph)
+
+
+def _render_table(console: Console, c: CompiledFormula) -> None:
     a, g = c.automaton, c.task_graph
     # Everything below that derives from the formula is user text: rich would read a proposition
     # named "[red]" as a style tag, so it is escaped.
     console.print(f"[bold]{escape(c.formula)}[/bold]   normalized: {escape(c.normalized)}   propositions: {escape(', '.join(c.propositions)) or '-'}")
-    states = table(f"automaton: {a.num_states} states, initial {a.initial}", ("state", "role", "edge → dst", "guard"))
+    kind = {"buchi": ", deterministic Büchi (infinite horizon)", "ldba": ", limit-deterministic Büchi with ε-jumps (infinite horizon)"}
+    states = table(f"automaton: {a.num_states} states, initial {a.initial}{kind.get(a.acceptance, '')}", ("state", "role", "edge → dst", "guard"))
     for q in range(a.num_states):
         role = ", ".join(
-            r for r, on in (("initial", q == a.initial), ("accepting", q in a.accepting), ("rejecting", q in a.rejecting)) if on
-        )
-        for i, e in enumerate(a.out_edges(q)):
-            states.add_row(str(q) if i == 0 else "", role if i == 0 else "", f"→ {e.dst}", escape(e.guard))
+            r for r, on in (("initial", q == a.initial), ("accepting", q in a.accepting), ("accepting (Büchi)", q in a.buchi),
+                            ("rejecting", q in a.rejecting)) if on
+        )  # fmt: skip
+        rows = [(f"→ {e.dst}", escape(e.guard)) for e in a.out_edges(q)] + [(f"→ {d}", "ε (the policy's jump)") for d in a.epsilon_targets(q)]
+        for i, (dst, guard) in enumerate(rows):
+            states.add_row(str(q) if i == 0 else "", role if i == 0 else "", dst, guard)
         states.add_section()
     console.print(states)
     tg = table(f"task graph (goal space {g.goal_space.value}): l_e(e) goals per edge", ("edge", "kind", "goals (any one traverses the edge)"))
     for e in g.edges:
-        kind = "[red]violation[/red]" if e.violation else "plannable"
-        tg.add_row(f"{e.src} → {e.dst}", kind, escape("\n".join(str(goal) for goal in e.goals)))
+        kind = "[red]violation[/red]" if e.violation else ("ε-jump" if e.epsilon else ("stay" if e.stay else "plannable"))
+        if (e.src, e.dst) in g.accepting_cycle_edges:
+            kind += ", [green]accepting cycle[/green]"
+        tg.add_row(f"{e.src} → {e.dst}", kind, escape("\n".join(str(goal) for goal in e.goals)) or "-")
     console.print(tg)
     nodes = table("nodes: l_n(n)", ("node", "l_n"))
     for n in g.nodes:
-        tag = " (goal)" if n.id in g.goal_nodes else (" (rejecting)" if n.id in g.rejecting else "")
+        tag = " (goal)" if n.id in g.goal_nodes else (" (accepting)" if n.id in g.accepting_nodes else (" (rejecting)" if n.id in g.rejecting else ""))
         nodes.add_row(f"{n.id}{tag}", escape(n.label))
     console.print(nodes)
     if g.dropped:
@@ -92,9 +103,17 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
         for d in g.dropped:
             dropped.add_row(f"{d.src} → {d.dst}", escape(str(d.goal)) if d.goal else "-", escape(d.reason))
         console.print(dropped)
-    plan = shortest_path(g)
+    plan = _plan(c)
     if plan is None:
-        console.print("[red]no path from the initial node to a goal node survives[/red]")
+        what = "lasso (a path to an accepting cycle)" if g.infinite else "path from the initial node to a goal node"
+        console.print(f"[red]no {what} survives[/red]")
+    elif plan.loop is not None:
+        prefix = " → ".join(map(str, plan.nodes[: plan.loop + 1]))
+        cycle = " → ".join(map(str, plan.nodes[plan.loop :]))
+        console.print(f"lasso survives: prefix [green]{prefix}[/green], then round and round [green]{cycle}[/green] (unit weights)")
+        for i, s in enumerate(plan.steps):
+            what = "ε-jump" if s.epsilon else ("stay: " + escape(str(s.goal)) if s.stay else escape(str(s.goal)))
+            console.print(f"  {'cycle' if i >= plan.loop else 'prefix'} {s.src} → {s.dst}: {what}")
     else:
         route = " → ".join(map(str, plan.nodes))
         console.print(f"path to a goal node survives: [green]{route}[/green] ({len(plan.steps)} edges, unit weights)")
@@ -105,7 +124,6 @@ def _render_table(console: Console, c: CompiledFormula) -> None:
 
 def _write_out(out: Path, c: CompiledFormula) -> None:
     from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
-    from ltlx.taskgraph.plan import shortest_path
 
     suffix = out.suffix.lower()
     if suffix == ".dot":
@@ -117,7 +135,7 @@ def _write_out(out: Path, c: CompiledFormula) -> None:
 
         from ltlx.plots.taskgraph import draw_task_graph
 
-        plan = shortest_path(c.task_graph)
+        plan = _plan(c)
         # Proposition names are user text: a `$` must not start matplotlib's mathtext.
         with plt.rc_context({"text.parse_math": False}):
             fig = draw_task_graph(c, path=plan.nodes if plan else ())
@@ -127,7 +145,7 @@ def _write_out(out: Path, c: CompiledFormula) -> None:
 
 
 def compile_command(
-    formulas: list[str] = typer.Argument(None, help="Co-safe LTL formulas in Spot syntax, e.g. '!y U (w & (!j U r))'.", show_default=False),
+    formulas: list[str] = typer.Argument(None, help="LTL formulas in Spot syntax: co-safe ('!y U (w & (!j U r))') or infinite-horizon ('GF j & GF w & G !y', 'FG y').", show_default=False),
     from_file: Path | None = typer.Option(None, "--from-file", "-f", help="Read formulas from FILE, one per line ('#' starts a comment); bad lines are reported and skipped."),
     template_name: str | None = typer.Option(None, "--template", "-t", help=f"Build the formula from a template: {', '.join(TEMPLATES)}."),
     fill: str | None = typer.Option(None, "--fill", help="Comma-separated propositions (or literals like !a) for --template."),
@@ -139,10 +157,12 @@ def compile_command(
     time_limit: float = typer.Option(10.0, "--time-limit", help="Seconds one formula's translation may take; beyond it the formula fails (Spot's translation is exponential in the worst case)."),
     max_states: int = typer.Option(5000, "--max-states", help="Automaton states one formula may translate to; beyond it the formula fails."),
 ) -> None:
-    """Compile co-safe LTL formulas into deterministic automata and task graphs (Algorithm 1).
+    """Compile LTL formulas into deterministic automata and task graphs (Algorithm 1).
 
     Shows every automaton edge, the reach/maintain goals of each task-graph edge (Table 1), what the
-    goal space dropped, and whether a path to a goal node survives.
+    goal space dropped, and whether a path to a goal node survives. Infinite-horizon formulas
+    (GF, FG, ...) compile into (limit-)deterministic Büchi automata: accepting nodes, stay edges,
+    ε-jumps and accepting cycles are shown, and a lasso (prefix + cycle) instead of a path.
     """
     from ltlx.taskgraph.export import compiled_to_json, task_graph_to_dot
 
@@ -168,7 +188,7 @@ def compile_command(
     failures: list[CliError] = []
     for text in texts:
         try:
-            compiled = compile_or_explain(text, space, env_entry, prop_list, budget)
+            compiled = compile_or_explain(text, space, env_entry, prop_list, budget, infinite=True)
         except CliError as err:
             if len(texts) == 1:
                 raise

@@ -19,8 +19,8 @@ from ltlx.config.registry import Registry, load_registry
 from ltlx.config.run_dir import newest_run
 from ltlx.config.schema import TaskSuite
 from ltlx.config.strict import ConfigError
-from ltlx.eval.reference import load_published, published_for_suite
-from ltlx.eval.results_csv import COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
+from ltlx.eval.reference import load_published, published_for_suite, published_per_task
+from ltlx.eval.results_csv import ALL_COLUMNS, COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
 from ltlx.files import write_text_atomic
 from ltlx.taskgraph.goals import GoalSpace
 
@@ -75,41 +75,71 @@ def _summary_records(rows: pd.DataFrame, confidence: float) -> list[dict]:
 
 
 def _print_summary(console: Console, records: list[dict], suite: TaskSuite, header: str, confidence: float, per_task: bool) -> None:
-    columns = ("task", "episodes", "success rate", "violation rate", "discounted return", "steps (successes)")
     *tasks, overall = records
+    infinite = "accepting_visits" in overall
+    columns = ("task", "episodes", "success rate", "violation rate", "discounted return", "steps (successes)")
+    if infinite:
+        columns = ("task", "episodes", "accepting visits", "rejecting sink rate", "success rate")
     shown = [overall] + (tasks if per_task else [])
     t = table(f"{header} — suite {suite.name} (γ = {suite.gamma:g}), {confidence:.0%} intervals", columns, right=columns[1:])
     for i, r in enumerate(shown):
         if i == 1:
             t.add_section()
+        name = f"[bold]{r['task']}[/bold]" if i == 0 else r["task"]
+        success = _ci(r["success_rate"], r["success_low"], r["success_high"])
+        violation = _ci(r["violation_rate"], r["violation_low"], r["violation_high"])
+        if infinite:
+            visits = r.get("accepting_visits", math.nan)
+            t.add_row(name, str(r["episodes"]), _ci(visits, r.get("visits_low", math.nan), r.get("visits_high", math.nan)), violation, success)
+            continue
         t.add_row(
-            f"[bold]{r['task']}[/bold]" if i == 0 else r["task"],
+            name,
             str(r["episodes"]),
-            _ci(r["success_rate"], r["success_low"], r["success_high"]),
-            _ci(r["violation_rate"], r["violation_low"], r["violation_high"]),
+            success,
+            violation,
             _ci(r["discounted_return"], r["return_low"], r["return_high"]),
             "—" if math.isnan(r["mean_steps_success"]) else f"{r['mean_steps_success']:.1f}",
         )
     console.print(t)
-    console.print("rates: Wilson score intervals over episodes; discounted return R·γ^(T−1) (R = +1/−1/0): Student-t interval")
+    if infinite:
+        console.print(
+            "infinite-horizon tasks: accepting visits per episode (Student-t interval) within the horizon; rejecting sink: "
+            "every run rejected (Wilson); success: ≥ 1 visit and no sink at the horizon"
+        )
+    else:
+        console.print("rates: Wilson score intervals over episodes; discounted return R·γ^(T−1) (R = +1/−1/0): Student-t interval")
     if not per_task:
         console.print(f"{len(tasks)} tasks; per-task rows with --per-task (shown by default from {PER_TASK_MIN_EPISODES} episodes per task)")
 
 
 def _published_records(suite: TaskSuite) -> list[dict]:
+    """Suite-level published numbers; for accepting visits per task (their scales differ by task)."""
+    names = [t.name for t in suite.tasks]
     try:
-        published = published_for_suite(load_published(), [t.name for t in suite.tasks])
+        published = load_published()
+        summary = published_for_suite(published, names)
+        per_task = published_per_task(published, names, "accepting_visits")
     except (OSError, ValueError):
         return []
-    return published.to_dict(orient="records")
+    if not per_task.empty:
+        return per_task.to_dict(orient="records")
+    return summary.drop(columns="accepting_visits").to_dict(orient="records")
 
 
 def _print_published(console: Console, suite: TaskSuite) -> None:
     records = _published_records(suite)
     if not records:
         return
+    title = f"published (different code, env implementation and budget; not ltlx runs) — {suite.name}"
+    if "suite_task" in records[0]:
+        t = table(title + ": accepting visits per episode", ("task", "method", "accepting visits", "published formula"))
+        for r in records:
+            t.add_row(r["suite_task"], f"{r['method']} (published)", f"{r['mean']:.3f} ± {r['std']:.3f} (n={r['n_seeds']})", r["task"])
+        console.print(t)
+        console.print(f"source: {records[0]['source']}")
+        return
     columns = ("method", "tasks", "success rate", "steps (successes)", "source")
-    t = table(f"published (different code, env implementation and budget; not ltlx runs) — {suite.name}", columns)
+    t = table(title, columns)
     for r in records:
         t.add_row(f"{r['method']} (published)", str(r["tasks"]), f"{r['success_rate']:.3f}", f"{r['mean_steps_success']:.1f}", r["source"])
     console.print(t)
@@ -167,7 +197,7 @@ def _evaluate_one(
     parquet = write_parquet(read_eval_csv(out), out.with_suffix(".parquet"))
     if parquet is not None:
         print(f"wrote {parquet}", file=sys.stderr)
-    return pd.DataFrame([asdict(r) for r in rows], columns=list(COLUMNS))
+    return pd.DataFrame([asdict(r) for r in rows], columns=list(ALL_COLUMNS if any(r.infinite for r in rows) else COLUMNS))
 
 
 def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None, threshold: float, published: bool, out: Path | None, confidence: float) -> None:
@@ -185,22 +215,7 @@ def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None
             raise CliError(f"--at {budgets_text!r}: expected comma-separated env-step budgets, e.g. 100000,500000") from None
     table_df = compare_table(df, budgets, threshold=threshold, confidence=confidence)
     console = output_console()
-    columns = ("method", "budget", "evaluated at", "runs", "episodes", "success rate", "violation rate", "discounted return", f"steps to SR ≥ {threshold:g}")
-    t = table(f"suite {suite_name}: methods at matched env-step budgets ({confidence:.0%} intervals)", columns)
-    for r in table_df.itertuples(index=False):
-        t.add_row(
-            r.method,
-            f"{r.budget:,}",
-            r.evaluated_at,
-            str(r.runs),
-            str(r.episodes),
-            _ci(r.success_rate, r.success_rate_low, r.success_rate_high),
-            _ci(r.violation_rate, r.violation_rate_low, r.violation_rate_high),
-            _ci(r.discounted_return, r.discounted_return_low, r.discounted_return_high),
-            "not reached" if math.isnan(r.steps_to_threshold) else f"{int(r.steps_to_threshold):,}",
-        )
-    console.print(t)
-    console.print("intervals: Student-t over runs (seeds) with ≥ 2 runs, else over episodes (Wilson for rates)")
+    print_comparison(console, table_df, suite_name, threshold, confidence)
     if published:
         registry = load_registry()
         if suite_name in registry.suites:
@@ -210,9 +225,35 @@ def _compare(paths: list[Path], suite_name: str | None, budgets_text: str | None
         print(f"wrote {out}", file=sys.stderr)
 
 
+def print_comparison(console: Console, table_df: pd.DataFrame, suite_name: str, threshold: float, confidence: float, title: str | None = None) -> None:
+    """`compare_table`'s rows as the `--compare` table (also the sweep's comparison)."""
+    columns = ("method", "budget", "evaluated at", "runs", "episodes", "success rate", "violation rate", "discounted return", f"steps to SR ≥ {threshold:g}")
+    visits = "accepting_visits" in table_df.columns  # infinite-horizon rows: accepting visits per episode
+    if visits:
+        columns = (*columns[:5], "accepting visits", *columns[5:])
+    t = table(title or f"suite {suite_name}: methods at matched env-step budgets ({confidence:.0%} intervals)", columns)
+    for r in table_df.itertuples(index=False):
+        cells = [
+            r.method,
+            f"{r.budget:,}",
+            r.evaluated_at,
+            str(r.runs),
+            str(r.episodes),
+            _ci(r.success_rate, r.success_rate_low, r.success_rate_high),
+            _ci(r.violation_rate, r.violation_rate_low, r.violation_rate_high),
+            _ci(r.discounted_return, r.discounted_return_low, r.discounted_return_high),
+            "not reached" if math.isnan(r.steps_to_threshold) else f"{int(r.steps_to_threshold):,}",
+        ]
+        if visits:
+            cells.insert(5, _ci(r.accepting_visits, r.accepting_visits_low, r.accepting_visits_high))
+        t.add_row(*cells)
+    console.print(t)
+    console.print("intervals: Student-t over runs (seeds) with ≥ 2 runs, else over episodes (Wilson for rates)")
+
+
 def eval_command(
     paths: list[Path] = typer.Argument(None, help="With --compare: run folders or evaluation CSVs to compare.", show_default=False),
-    tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, minigrid-unlock, toy."),
+    tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, generalization, infinite, deepltl-infinite, minigrid-unlock, toy."),
     runs: list[Path] = typer.Option([], "--run", "-r", help="Run folder to evaluate (repeatable). Default: the newest run of an experiment whose eval_suite is SUITE."),
     method: str | None = typer.Option(None, "--method", help="Evaluate a reference method that needs no run instead: random, oracle (toy, zones, zones-deepltl)."),
     episodes: int = typer.Option(20, "--episodes", "-n", min=1, help="Episodes per task (episode k of a task uses layout seed layout_seed + k)."),
@@ -234,8 +275,10 @@ def eval_command(
 
     Every episode: compile the task formula for the env, let the policy plan and pursue it, and
     score it with eval's own automaton (success = accepting state, violation = rejecting state,
-    otherwise failure at the time limit). One CSV row per episode; the summary shows the overall
-    rates first, per-task rows with --per-task. The last lines printed are the CSV paths.
+    otherwise failure at the time limit). Infinite-horizon tasks (GF, FG, ...) run to the horizon
+    and are scored by accepting visits and rejecting sinks (two more CSV columns). One CSV row per
+    episode; the summary shows the overall rates first, per-task rows with --per-task. The last
+    lines printed are the CSV paths.
     """
     from ltlx.cli.compiling import check_device
     from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy

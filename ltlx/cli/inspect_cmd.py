@@ -1,8 +1,9 @@
 """`ltlx inspect FORMULA --run RUN_DIR`: what a trained explorer makes of a formula's task graph.
 
 Shows the plausibility of every goal the graph's edges rest on, each edge goal's value and weight,
-what was pruned and why (implausible goals, unreachable nodes), and the planned path; `--out`
-draws the graph in the style of Figure 2 (pruned edges dashed, weights on edges).
+what was pruned and why (implausible goals, unreachable nodes), and the planned path (for an
+infinite-horizon formula the planned lasso, `lasso_path` over the same weights); `--out` draws the
+graph in the style of Figure 2 (pruned edges dashed, weights on edges).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ def _flag(v: bool | None) -> str:
 
 
 def inspect_command(
-    formula: str = typer.Argument(..., help="A co-safe LTL formula over the run's env propositions (aliases allowed)."),
+    formula: str = typer.Argument(..., help="An LTL formula (co-safe or infinite-horizon) over the run's env propositions (aliases allowed)."),
     run: Path = typer.Option(..., "--run", help="A training run folder (with policy.pt)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Also draw the annotated task graph to FILE (.png/.svg/.pdf)."),
     device: str = typer.Option("cpu", "--device", help="torch device for the critic."),
@@ -50,7 +51,7 @@ def inspect_command(
     if not (run / POLICY_NAME).is_file():
         raise CliError(f"{run} has no {POLICY_NAME} yet (it is written at the first checkpoint)")
     env = ENVS[config.env.name]
-    compiled = compile_or_explain(formula, config.task_graph.goal_space, env)
+    compiled = compile_or_explain(formula, config.task_graph.goal_space, env, infinite=True)
     try:
         explorer, payload = load_explorer(run / POLICY_NAME, device)
     except RunFileError as err:
@@ -62,8 +63,11 @@ def inspect_command(
             f"but the run is for env {env.name!r} ({', '.join(env.propositions)}) with goal space {config.task_graph.goal_space.value}: "
             "is the file from another run?"
         )
+    from ltlx.taskgraph.plan import lasso_path
+
     ann = explorer.evaluator.annotate(compiled)
     graph = compiled.task_graph
+    plan = lasso_path(graph, graph.initial, ann.weight) if graph.infinite else ann.plan
     out_console = console()
     report = {"formula": compiled.formula, "normalized": compiled.normalized, "run": str(run), "step": payload["step"],
               "goals": [], "edges": [], "dropped": [], "unreachable": [], "plan": None}  # fmt: skip
@@ -92,6 +96,10 @@ def inspect_command(
 
     edges = table("edges: v(n, n′) = mean V_seek over stored states of l_n(n); weight = −log v", ("edge", "goal", "value", "weight", "states", "status"))
     for e in graph.edges:
+        if e.epsilon and not e.violation:
+            report["edges"].append({"src": e.src, "dst": e.dst, "goal": None, "value": None, "weight": 0.0, "states": 0, "status": "epsilon"})
+            edges.add_row(f"{e.src} → {e.dst}", "ε (the policy's jump)", "-", "0", "-", "[green]plannable[/green]")
+            continue
         if e.violation:
             report["edges"].append({"src": e.src, "dst": e.dst, "goals": [str(g) for g in e.goals], "status": "violation"})
             edges.add_row(f"{e.src} → {e.dst}", "\n".join(map(str, e.goals)), "-", "-", "-", "[red]violation edge (never planned)[/red]")
@@ -108,9 +116,9 @@ def inspect_command(
     report["dropped"] = [{"src": d.src, "dst": d.dst, "goal": str(d.goal) if d.goal else None, "reason": d.reason} for d in graph.dropped]
     unreachable = sorted(n.id for n in graph.nodes if n.id not in ann.reachable_nodes and n.id not in graph.rejecting)
     report["unreachable"] = unreachable
-    if ann.plan is not None:
-        report["plan"] = {"nodes": list(ann.plan.nodes), "cost": ann.plan.cost,
-                          "steps": [{"src": s.src, "dst": s.dst, "goal": str(s.goal), "weight": s.weight} for s in ann.plan.steps]}  # fmt: skip
+    if plan is not None:
+        report["plan"] = {"nodes": list(plan.nodes), "cost": plan.cost, "loop": plan.loop,
+                          "steps": [{"src": s.src, "dst": s.dst, "goal": str(s.goal), "weight": s.weight} for s in plan.steps]}  # fmt: skip
     if fmt is OutputFormat.json:
         print_json(report)
     else:
@@ -121,12 +129,14 @@ def inspect_command(
             out_console.print(f"dropped by the goal space: {d.src} → {d.dst} {d.goal or ''} ({d.reason})")
         if unreachable:
             out_console.print(f"nodes unreachable from the initial node after pruning: {', '.join(map(str, unreachable))}")
-        if ann.plan is None:
-            out_console.print("[red]no path from the initial node to a goal node survives pruning[/red]")
+        if plan is None:
+            what = "lasso (a path to an accepting cycle)" if graph.infinite else "path from the initial node to a goal node"
+            out_console.print(f"[red]no {what} survives pruning[/red]")
         else:
-            out_console.print(f"planned path: [green]{' → '.join(map(str, ann.plan.nodes))}[/green] (cost {ann.plan.cost:.3f})")
-            for s in ann.plan.steps:
-                out_console.print(f"  {s.src} → {s.dst}: {s.goal}  (weight {s.weight:.3f})")
+            kind = f"planned lasso (cycle from step {plan.loop + 1})" if plan.loop is not None else "planned path"
+            out_console.print(f"{kind}: [green]{' → '.join(map(str, plan.nodes))}[/green] (cost {plan.cost:.3f})")
+            for s in plan.steps:
+                out_console.print(f"  {s.src} → {s.dst}: {'ε' if s.epsilon else s.goal}  (weight {s.weight:.3f})")
     if out is not None:
         import matplotlib.pyplot as plt
 
@@ -137,8 +147,10 @@ def inspect_command(
             if not math.isinf(info.weight):
                 key = (info.src, info.dst)
                 weights[key] = min(weights.get(key, math.inf), info.weight)
+        jumps = {(e.src, e.dst) for e in graph.edges if e.epsilon}  # a jump has no goal to prune
+        pruned = [edge for edge in ann.pruned_edges() if edge not in jumps]
         with plt.rc_context({"text.parse_math": False}):  # a `$` in a proposition is not mathtext
-            fig = draw_task_graph(compiled, weights=weights, pruned=ann.pruned_edges(), path=ann.plan.nodes if ann.plan else ())
+            fig = draw_task_graph(compiled, weights=weights, pruned=pruned, path=plan.nodes if plan else ())
             with atomic_path(out) as tmp:
                 fig.savefig(tmp, format=out.suffix.lstrip(".").lower(), dpi=150, bbox_inches="tight")
         plt.close(fig)

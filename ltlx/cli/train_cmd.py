@@ -21,7 +21,7 @@ from rich.console import Console
 
 from ltlx.cli.errors import CliError
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config
+from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config, logged_steps
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, to_plain
 from ltlx.files import write_text_atomic
@@ -158,7 +158,7 @@ def train_command(
             _train(config, run_dir, resume is not None, None)
         else:
             with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields,
-                                   start=_steps_done(run_dir) if resume is not None else 0) as report:  # fmt: skip
+                                   start=logged_steps(run_dir) if resume is not None else 0) as report:  # fmt: skip
                 _train(config, run_dir, resume is not None, _Progress(report))
     except BaseException:
         if resume is None and not (run_dir / CHECKPOINT_NAME).exists():
@@ -167,17 +167,6 @@ def train_command(
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
     print(run_dir)
-
-
-def _steps_done(run_dir: Path) -> int:
-    """The last step logged in the run's metrics.csv (0 if none): where a resumed run starts again,
-    near enough for the rate and ETA of its progress display."""
-    path = run_dir / "metrics.csv"
-    try:
-        lines = path.read_text(encoding="utf-8").strip().splitlines()
-        return int(float(lines[-1].split(",", 1)[0])) if len(lines) > 1 else 0
-    except (OSError, ValueError, UnicodeDecodeError):
-        return 0
 
 
 def _check_resumable(run_dir: Path) -> None:

@@ -95,3 +95,14 @@ def newest_run(results: Path, experiment: str) -> Path | None:
     base = runs_root(results) / experiment
     runs = [p for p in base.iterdir() if (p / CONFIG_NAME).is_file()] if base.is_dir() else []
     return max(runs, key=lambda p: (p.name.split("__")[-1], p.name)) if runs else None
+
+
+def logged_steps(run_dir: Path) -> int:
+    """The last step logged in the run's metrics.csv (0 if none): how far a run has trained, read
+    without loading its checkpoint."""
+    path = run_dir / "metrics.csv"
+    try:
+        lines = path.read_text(encoding="utf-8").strip().splitlines()
+        return int(float(lines[-1].split(",", 1)[0])) if len(lines) > 1 else 0
+    except (OSError, ValueError, UnicodeDecodeError):
+        return 0

@@ -10,6 +10,11 @@ average the episodes of each run at each env step, then average runs.
   with a Student-t interval, over episodes (one evaluation).
 - `compare_table`: methods side by side at matched env-step budgets (each run's latest evaluation
   at or below the budget) and the env steps each method needs to reach a success-rate threshold.
+
+Infinite-horizon episodes (rows with `accepting_visits`) add the metric `accepting_visits`, the
+mean accepting visits per episode (DeepLTL's infinite-horizon score), with a Student-t interval;
+their `violation_rate` is the rate of rejecting sinks. Tables built from co-safe rows only have
+exactly the columns they had before.
 """
 
 from __future__ import annotations
@@ -22,19 +27,21 @@ import pandas as pd
 
 from ltlx.eval.stats import Interval, bootstrap_ci, mean_ci, wilson_ci
 
-__all__ = ["METRICS", "compare_table", "default_budgets", "learning_curve", "per_run", "summary_table"]
+__all__ = ["METRICS", "compare_table", "default_budgets", "has_visits", "learning_curve", "per_run", "summary_table"]
 
 METRICS: dict[str, str] = {
     "success_rate": "success",
     "violation_rate": "violation",
     "discounted_return": "discounted_return",
+    "accepting_visits": "accepting_visits",
 }
-"""Metric name → the episode column it averages."""
+"""Metric name → the episode column it averages (`accepting_visits`: infinite-horizon rows only)."""
 
 METRIC_LABELS: dict[str, str] = {
     "success_rate": "success rate",
     "violation_rate": "violation rate",
     "discounted_return": "discounted return",
+    "accepting_visits": "accepting visits per episode",
 }
 
 
@@ -42,6 +49,7 @@ METRIC_RANGES: dict[str, tuple[float, float]] = {
     "success_rate": (0.0, 1.0),
     "violation_rate": (0.0, 1.0),
     "discounted_return": (-1.0, 1.0),
+    "accepting_visits": (0.0, math.inf),
 }
 """Where each metric can lie: a Student-t interval over a few runs is cut to it (R is +1/−1/0)."""
 
@@ -56,16 +64,33 @@ def _metric_column(metric: str) -> str:
     return METRICS[metric]
 
 
+def has_visits(df: pd.DataFrame) -> bool:
+    """Some rows are infinite-horizon episodes (their accepting_visits is set)."""
+    return "accepting_visits" in df.columns and bool(df["accepting_visits"].notna().any())
+
+
+def _metrics_of(df: pd.DataFrame) -> dict[str, str]:
+    return METRICS if has_visits(df) else {m: c for m, c in METRICS.items() if m != "accepting_visits"}
+
+
 def per_run(df: pd.DataFrame) -> pd.DataFrame:
-    """One row per (method, run, seed, env_step): episodes and the mean of every metric."""
+    """One row per (method, run, seed, env_step): episodes and the mean of every metric
+    (accepting_visits over the infinite-horizon episodes, where there are any)."""
     grouped = df.groupby(["method", "run", "seed", "env_step"], sort=True)
-    out = grouped.agg(
-        episodes=("episode", "size"),
-        success_rate=("success", "mean"),
-        violation_rate=("violation", "mean"),
-        discounted_return=("discounted_return", "mean"),
-    )
-    return out.reset_index()
+    columns = {
+        "episodes": ("episode", "size"),
+        "success_rate": ("success", "mean"),
+        "violation_rate": ("violation", "mean"),
+        "discounted_return": ("discounted_return", "mean"),
+    }
+    if has_visits(df):
+        df = df.assign(accepting_visits=df["accepting_visits"].astype("Float64"))
+        grouped = df.groupby(["method", "run", "seed", "env_step"], sort=True)
+        columns["accepting_visits"] = ("accepting_visits", "mean")
+    out = grouped.agg(**columns).reset_index()
+    if "accepting_visits" in out.columns:
+        out["accepting_visits"] = out["accepting_visits"].astype(float)
+    return out
 
 
 def learning_curve(
@@ -73,6 +98,10 @@ def learning_curve(
 ) -> pd.DataFrame:
     """Columns method, env_step, mean, low, high, runs, episodes; sorted by method, env_step."""
     column = _metric_column(metric)
+    if metric == "accepting_visits":
+        if not has_visits(df):
+            raise ValueError("metric 'accepting_visits' needs infinite-horizon episodes (none in these rows)")
+        df = df[df["accepting_visits"].notna()].assign(accepting_visits=lambda d: d["accepting_visits"].astype(float))
     runs = per_run(df)
     records = []
     for (method, step), group in runs.groupby(["method", "env_step"], sort=True):
@@ -106,6 +135,10 @@ def _summary_row(name: str, group: pd.DataFrame, confidence: float) -> dict[str,
     vr = _rate(group["violation"], confidence)
     dr = mean_ci(group["discounted_return"].to_numpy(dtype=float), confidence)
     won = group[group["success"].astype(bool)]["steps"]
+    extra: dict[str, Any] = {}
+    if has_visits(group):
+        visits = _clipped(mean_ci(group["accepting_visits"].dropna().to_numpy(dtype=float), confidence), *METRIC_RANGES["accepting_visits"])
+        extra = {"accepting_visits": visits.estimate, "visits_low": visits.low, "visits_high": visits.high}
     return {
         "task": name,
         "episodes": int(len(group)),
@@ -119,14 +152,21 @@ def _summary_row(name: str, group: pd.DataFrame, confidence: float) -> dict[str,
         "return_low": dr.low,
         "return_high": dr.high,
         "mean_steps_success": float(won.mean()) if len(won) else math.nan,
-    }
+    } | extra
 
 
 def summary_table(df: pd.DataFrame, *, confidence: float = 0.95) -> pd.DataFrame:
-    """Per task (in order of first appearance) and a final "overall" row, over episodes."""
+    """Per task (in order of first appearance) and a final "overall" row, over episodes.
+    With infinite-horizon rows, also accepting_visits, visits_low, visits_high (NaN for co-safe tasks)."""
     rows = [_summary_row(str(task), group, confidence) for task, group in df.groupby("task", sort=False)]
     rows.append(_summary_row("overall", df, confidence))
-    return pd.DataFrame(rows)
+    table = pd.DataFrame(rows)
+    if has_visits(df):
+        for column in ("accepting_visits", "visits_low", "visits_high"):
+            if column not in table.columns:
+                table[column] = math.nan
+        table[["accepting_visits", "visits_low", "visits_high"]] = table[["accepting_visits", "visits_low", "visits_high"]].astype(float)
+    return table
 
 
 def default_budgets(df: pd.DataFrame) -> list[int]:
@@ -170,6 +210,7 @@ def compare_table(
     (cut to the metric's range, `METRIC_RANGES`), else over that run's episodes (Wilson for rates).
     """
     budgets = list(budgets) if budgets is not None else default_budgets(df)
+    metrics = _metrics_of(df)
     records = []
     for budget in budgets:
         for method, group in df.groupby("method", sort=True):
@@ -182,18 +223,22 @@ def compare_table(
             rec["evaluated_at"] = f"{lo}" if lo == hi else f"{lo}–{hi}"
             rec["runs"] = int(len(runs))
             rec["episodes"] = int(len(matched))
-            for metric, column in METRICS.items():
-                if len(runs) >= 2:
-                    ci = _clipped(mean_ci(runs[metric].to_numpy(dtype=float), confidence), *METRIC_RANGES[metric])
+            for metric, column in metrics.items():
+                if metric == "accepting_visits" and runs[metric].isna().all():
+                    ci = Interval(math.nan, math.nan, math.nan, 0)
+                elif len(runs) >= 2:
+                    ci = _clipped(mean_ci(runs[metric].dropna().to_numpy(dtype=float), confidence), *METRIC_RANGES[metric])
                 elif metric == "discounted_return":
                     ci = mean_ci(matched[column].to_numpy(dtype=float), confidence)
+                elif metric == "accepting_visits":
+                    ci = _clipped(mean_ci(matched[column].dropna().to_numpy(dtype=float), confidence), *METRIC_RANGES[metric])
                 else:
                     ci = _rate(matched[column], confidence)
                 rec[metric], rec[f"{metric}_low"], rec[f"{metric}_high"] = ci.estimate, ci.low, ci.high
             rec["steps_to_threshold"] = _steps_to_threshold(group, budget, threshold)
             records.append(rec)
     columns = ["method", "budget", "evaluated_at", "runs", "episodes"]
-    for metric in METRICS:
+    for metric in metrics:
         columns += [metric, f"{metric}_low", f"{metric}_high"]
     columns.append("steps_to_threshold")
     return pd.DataFrame(records, columns=columns)

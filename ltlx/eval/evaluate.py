@@ -14,6 +14,13 @@ Protocol (`evaluate_suite`):
   state is reached; violation: a rejecting state is reached; otherwise a failure when the env ends
   the episode (its time limit or termination) or after `max_steps` steps. R = +1 / −1 / 0 and
   discounted_return = R · γ^(T−1) with γ the suite's (`ltlx.eval.stats.discounted_return`).
+- **Infinite-horizon tasks** (GF, FG, ... : `compile_formula(..., infinite=True)`) never end on
+  acceptance: the episode runs to the env's end or `max_steps`, and eval counts its accepting
+  visits with `ltlx.automaton.runs.AcceptingRuns` (the best run of the automaton; an LDBA's
+  ε-jumps are taken in hindsight, so the score does not depend on the policy's own jumps). It
+  ends early only at a rejecting sink (every run rejected: violation = rejecting_sink = 1).
+  success = 1 when the episode reached its end with ≥ 1 accepting visit and no rejecting sink;
+  the row's `accepting_visits` and `rejecting_sink` columns hold the infinite-horizon score.
 - **Parallelism**: up to `num_envs` sub-envs of one vector env (ZoneEnv's batched vector env,
   or a `SyncVectorEnv` of `gym.make` for the others), autoreset NEXT_STEP; a sub-env whose episode
   ends is reset explicitly (`reset_mask`) with its next episode's layout seed. The result does not
@@ -30,6 +37,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from ltlx.automaton.runs import AcceptingRuns
 from ltlx.config.schema import SuiteTask, TaskSuite
 from ltlx.envs.catalog import env_info
 from ltlx.envs.vector import make_vector_env
@@ -69,14 +77,17 @@ def episode_specs(suite: TaskSuite, episodes: int) -> list[EpisodeSpec]:
 
 
 def compile_suite(suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, tasks: Any = None) -> dict[str, CompiledFormula]:
-    """Compile the suite's formulas (or those of `tasks`) for its env, checking propositions."""
+    """Compile the suite's formulas (or those of `tasks`) for its env, checking propositions.
+    Infinite-horizon formulas are accepted (`compile_formula(..., infinite=True)`)."""
     info = env_info(suite.env)
     compiled: dict[str, CompiledFormula] = {}
     for task in suite.tasks if tasks is None else tasks:
         if task.name in compiled:
             continue
         try:
-            compiled[task.name] = compile_formula(task.formula, goal_space, propositions=info.propositions, aliases=dict(info.aliases))
+            compiled[task.name] = compile_formula(
+                task.formula, goal_space, propositions=info.propositions, aliases=dict(info.aliases), infinite=True
+            )
         except ValueError as err:
             raise SuiteCompileError(f"suite {suite.name!r}, task {task.name!r}: {err}") from None
     return compiled
@@ -88,6 +99,8 @@ class _Episode:
     compiled: CompiledFormula
     state: int
     steps: int = 0
+    runs: AcceptingRuns | None = None
+    """Infinite-horizon tasks: the accepting-visit score."""
 
 
 def evaluate_suite(
@@ -138,6 +151,9 @@ def evaluate_suite(
     def finish(i: int, success: bool, violation: bool) -> None:
         ep = slots[i]
         assert ep is not None
+        runs = ep.runs
+        if runs is not None:  # infinite horizon: success means "still accepting at the end"
+            success = not violation and runs.visits > 0
         row = EpisodeRow(
             run=policy.run,
             method=policy.method,
@@ -151,6 +167,8 @@ def evaluate_suite(
             violation=violation,
             steps=ep.steps,
             discounted_return=discounted_return(success, violation, ep.steps, suite.gamma),
+            accepting_visits=None if runs is None else runs.visits,
+            rejecting_sink=None if runs is None else violation,
         )
         rows.append(row)
         slots[i] = None
@@ -167,7 +185,7 @@ def evaluate_suite(
                     continue
                 spec = queue.popleft()
                 c = compiled[spec.task.name]
-                slots[i] = _Episode(spec, c, c.automaton.initial)
+                slots[i] = _Episode(spec, c, c.automaton.initial, runs=AcceptingRuns(c.automaton) if c.automaton.infinite else None)
             if not mask.any():
                 break
             seeds = [slots[i].spec.layout_seed if mask[i] else None for i in range(n)]  # type: ignore[union-attr]
@@ -179,6 +197,14 @@ def evaluate_suite(
             for i in np.flatnonzero(mask):
                 ep = slots[i]
                 assert ep is not None
+                if ep.runs is not None:
+                    ep.runs.start(codec.names(labels[i]))
+                    if ep.runs.dead:
+                        finish(i, False, True)
+                        again[i] = True
+                    else:
+                        policy.reset(int(i), ep.compiled, obs[i], labels[i].copy())
+                    continue
                 ep.state = ep.compiled.automaton.step(ep.state, codec.names(labels[i]))
                 if ep.state in ep.compiled.automaton.accepting:
                     finish(i, True, False)  # decided by the first state: T = 0
@@ -204,12 +230,20 @@ def evaluate_suite(
                 if ep is None:
                     continue
                 ep.steps += 1
+                horizon = terminated[i] or truncated[i] or (max_steps is not None and ep.steps >= max_steps)
+                if ep.runs is not None:
+                    ep.runs.step(codec.names(labels[i]))
+                    if not (ep.runs.dead or horizon):
+                        continue
+                    finish(i, False, ep.runs.dead)
+                    ended[i] = True
+                    continue
                 ep.state = ep.compiled.automaton.step(ep.state, codec.names(labels[i]))
                 if ep.state in ep.compiled.automaton.accepting:
                     finish(i, True, False)
                 elif ep.state in ep.compiled.automaton.rejecting:
                     finish(i, False, True)
-                elif terminated[i] or truncated[i] or (max_steps is not None and ep.steps >= max_steps):
+                elif horizon:
                     finish(i, False, False)
                 else:
                     continue

@@ -6,8 +6,9 @@ budgets (each file's header comment and `source` column say where from); tables 
 "published" and never pool them with ltlx's own episodes.
 
 Columns: source, env, method, task (the formula as published), suite_task (the ltlx suite task
-with that formula, or empty), metric (success_rate, mean_steps_success), mean, std (sample std
-over seeds), n_seeds, episodes_per_seed.
+with that formula, or empty), metric (success_rate, mean_steps_success; accepting_visits, the mean
+accepting visits per episode of an infinite-horizon task), mean, std (sample std over seeds),
+n_seeds, episodes_per_seed.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import Any
 
 from ltlx.config.registry import registry_roots
 
-__all__ = ["PUBLISHED_COLUMNS", "load_published", "published_files", "published_for_suite"]
+__all__ = ["PUBLISHED_COLUMNS", "load_published", "published_files", "published_for_suite", "published_per_task"]
 
 PUBLISHED_COLUMNS = (
     "source",
@@ -61,7 +62,8 @@ def published_for_suite(published: Any, task_names: list[str] | tuple[str, ...])
 
     Returns columns method, tasks (how many suite tasks it reports), success_rate (mean over those
     tasks of the per-task means; every task had the same number of episodes), mean_steps_success,
-    source. Empty if no published row names one of `task_names`.
+    accepting_visits (likewise; NaN without infinite-horizon rows), source. Empty if no published
+    row names one of `task_names`.
     """
     import pandas as pd
 
@@ -70,13 +72,26 @@ def published_for_suite(published: Any, task_names: list[str] | tuple[str, ...])
     for method, group in rows.groupby("method", sort=True):
         sr = group[group["metric"] == "success_rate"]
         steps = group[group["metric"] == "mean_steps_success"]
+        visits = group[group["metric"] == "accepting_visits"]
         out.append(
             {
                 "method": method,
-                "tasks": int(sr["suite_task"].nunique()),
+                "tasks": int((sr if len(sr) else visits)["suite_task"].nunique()),
                 "success_rate": float(sr["mean"].mean()) if len(sr) else float("nan"),
                 "mean_steps_success": float(steps["mean"].mean()) if len(steps) else float("nan"),
+                "accepting_visits": float(visits["mean"].mean()) if len(visits) else float("nan"),
                 "source": "; ".join(sorted(set(group["source"]))),
             }
         )
-    return pd.DataFrame(out, columns=["method", "tasks", "success_rate", "mean_steps_success", "source"])
+    return pd.DataFrame(out, columns=["method", "tasks", "success_rate", "mean_steps_success", "accepting_visits", "source"])
+
+
+def published_per_task(published: Any, task_names: list[str] | tuple[str, ...], metric: str) -> Any:
+    """The published `metric` of every suite task that has one: columns suite_task, task (as
+    published), method, mean, std, n_seeds, source; in suite order, then by method. For
+    accepting visits a per-task view is the meaningful one: a stay task's hundreds of visits and a
+    patrol's few do not average into anything."""
+    rows = published[published["suite_task"].isin(list(task_names)) & (published["metric"] == metric)]
+    order = {name: k for k, name in enumerate(task_names)}
+    rows = rows.assign(_order=rows["suite_task"].map(order)).sort_values(["_order", "method"], kind="stable")
+    return rows[["suite_task", "task", "method", "mean", "std", "n_seeds", "source"]].reset_index(drop=True)

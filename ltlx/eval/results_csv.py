@@ -11,10 +11,27 @@ Columns, in this order (the schema every eval file has):
 - `success`, `violation`: 1 or 0; `steps`: env steps T of the episode; `discounted_return`:
   R · γ^(T−1) (see `ltlx.eval.stats.discounted_return`).
 
+Infinite-horizon tasks add two columns after these (`INFINITE_COLUMNS`), in files that hold at
+least one such episode:
+
+    accepting_visits, rejecting_sink
+
+- `accepting_visits`: labels of the episode after which the best run of the task's automaton was
+  in an accepting state (`ltlx.automaton.runs.AcceptingRuns`; at most T + 1);
+- `rejecting_sink`: 1 if every run was rejected (a rejecting sink was hit, e.g. `G !c` broken;
+  the episode then ends there), else 0.
+
+In those rows `violation` equals `rejecting_sink`, and `success` is 1 when the episode reached its
+horizon with at least one accepting visit and no rejecting sink. Co-safe rows leave both new
+cells empty. A file of co-safe rows only keeps exactly the 12 columns above, so every existing
+file and reader is unchanged; the writer appends the two columns (rewriting the file once) when
+its first infinite-horizon row arrives.
+
 Every complete line of a file is checked against the schema when it is read or appended to:
 UTF-8, the header, all columns, `seed` and `layout_seed` integers in [0, 2**32) (as the registry
 allows), `env_step`, `episode` and `steps` integers in [0, 2**63), `success`/`violation` 0 or 1,
-`discounted_return` a number in [-1, 1]. The first problem is an `EvalCsvError` naming the file,
+`discounted_return` a number in [-1, 1], `accepting_visits` empty or an integer in [0, 2**63),
+`rejecting_sink` empty, 0 or 1. The first problem is an `EvalCsvError` naming the file,
 line and column.
 
 `EvalCsvWriter` appends: each row is written, flushed and fsynced before the next one, so a killed
@@ -42,11 +59,14 @@ from typing import Any
 from ltlx.config.schema import SEED_LIMIT
 
 __all__ = [
+    "ALL_COLUMNS",
     "COLUMNS",
+    "INFINITE_COLUMNS",
     "EpisodeRow",
     "EvalCsvError",
     "EvalCsvWriter",
     "curve_csv_path",
+    "file_columns",
     "find_eval_csvs",
     "parquet_available",
     "read_eval_csv",
@@ -71,25 +91,46 @@ class EpisodeRow:
     violation: bool
     steps: int
     discounted_return: float
+    accepting_visits: int | None = None
+    """Infinite-horizon tasks only (None for co-safe ones)."""
+    rejecting_sink: bool | None = None
+    """Infinite-horizon tasks only (None for co-safe ones)."""
 
     @property
     def key(self) -> tuple[str, str, int, int]:
         return (self.run, self.suite, self.env_step, self.episode)
 
-    def to_record(self) -> list[str]:
+    @property
+    def infinite(self) -> bool:
+        return self.accepting_visits is not None or self.rejecting_sink is not None
+
+    def to_record(self, columns: Sequence[str] | None = None) -> list[str]:
+        """The row's cells for a file with `columns` (default: `COLUMNS`, or `ALL_COLUMNS` for an
+        infinite-horizon row)."""
+        wanted = columns if columns is not None else (ALL_COLUMNS if self.infinite else COLUMNS)
+        if len(wanted) == len(COLUMNS) and self.infinite:
+            raise ValueError("an infinite-horizon row needs the accepting_visits and rejecting_sink columns")
         values = astuple(self)
         out = []
         for f, v in zip(fields(self), values, strict=True):
+            if f.name not in wanted:
+                continue
             if f.name in ("success", "violation"):
                 out.append("1" if v else "0")
             elif f.name == "discounted_return":
                 out.append(repr(float(v)))
+            elif f.name in INFINITE_COLUMNS:
+                out.append("" if v is None else str(int(v)))
             else:
                 out.append(str(v))
         return out
 
 
-COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeRow))
+INFINITE_COLUMNS: tuple[str, ...] = ("accepting_visits", "rejecting_sink")
+"""Appended after `COLUMNS` in files that hold infinite-horizon episodes."""
+COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(EpisodeRow) if f.name not in INFINITE_COLUMNS)
+"""The columns of every evaluation file (the whole schema of a file of co-safe episodes)."""
+ALL_COLUMNS: tuple[str, ...] = COLUMNS + INFINITE_COLUMNS
 
 
 class EvalCsvError(ValueError):
@@ -101,15 +142,17 @@ def curve_csv_path(run_dir: str | os.PathLike[str], suite: str) -> Path:
     return Path(run_dir) / "eval" / f"{suite}.csv"
 
 
-def _header_line() -> str:
-    return ",".join(COLUMNS) + "\n"
+def _header_line(columns: Sequence[str] = COLUMNS) -> str:
+    return ",".join(columns) + "\n"
 
 
 # What each checked column may hold; the other columns are free text.
 _INT_LIMITS = {"seed": SEED_LIMIT, "layout_seed": SEED_LIMIT, "env_step": 2**63, "episode": 2**63, "steps": 2**63}
 _LIMIT_TEXT = {SEED_LIMIT: "2**32", 2**63: "2**63"}
 _FLAGS = ("success", "violation")
-_CHECKED = tuple((j, c) for j, c in enumerate(COLUMNS) if c in _INT_LIMITS or c in _FLAGS or c == "discounted_return")
+_OPTIONAL = {"accepting_visits": "int", "rejecting_sink": "flag"}
+"""Infinite-horizon columns: empty in co-safe rows."""
+_LAYOUTS = {",".join(COLUMNS): COLUMNS, ",".join(ALL_COLUMNS): ALL_COLUMNS}
 _DIGITS = re.compile(r"[0-9]{1,19}")  # 19 digits hold every int64; longer strings never reach int()
 # A plain decimal number, as `repr(float)` writes it and pandas parses it: no spaces, `_`, `nan`,
 # or non-ASCII digits, which Python's float() would accept but the reader's parser would not.
@@ -129,11 +172,26 @@ def _cell_problem(column: str, value: str) -> str | None:
         number = float(value) if _DECIMAL.fullmatch(value) else math.nan
         if not -1.0 <= number <= 1.0:  # R ∈ {1, 0, −1} times γ^k ≤ 1; NaN fails this too
             return "expected a number in [-1, 1]"
+    elif column in _OPTIONAL and value != "":
+        if _OPTIONAL[column] == "flag" and value not in ("0", "1"):
+            return "expected empty, 0 or 1"
+        if _OPTIONAL[column] == "int" and (_DIGITS.fullmatch(value) is None or int(value) >= 2**63):
+            return "expected empty or an integer in [0, 2**63)"
     return None
 
 
 def _header_error(path: Path, first_line: str) -> EvalCsvError:
     return EvalCsvError(f"{path}: not an ltlx evaluation CSV (header {first_line[:80]!r}, expected {','.join(COLUMNS)!r})")
+
+
+def file_columns(path: str | os.PathLike[str]) -> tuple[str, ...]:
+    """The columns of an existing evaluation CSV (`COLUMNS` or `ALL_COLUMNS`; EvalCsvError if neither)."""
+    p = Path(path)
+    with open(p, "rb") as fh:
+        first = fh.readline().decode("utf-8", errors="backslashreplace").rstrip("\r\n")
+    if first not in _LAYOUTS:
+        raise _header_error(p, first)
+    return _LAYOUTS[first]
 
 
 def _checked_rows(path: Path, data: bytes) -> list[list[str]]:
@@ -150,16 +208,18 @@ def _checked_rows(path: Path, data: bytes) -> list[list[str]]:
     if nul >= 0:  # what a crash can leave in place of lost blocks; never in a row ltlx wrote
         line = text.count("\n", 0, nul) + 1
         raise EvalCsvError(f"{path}:{line}: not CSV text (a NUL byte)")
-    if text.splitlines()[0] != ",".join(COLUMNS):
+    columns = _LAYOUTS.get(text.splitlines()[0])
+    if columns is None:
         raise _header_error(path, text.splitlines()[0])
+    checked = [(j, c) for j, c in enumerate(columns) if c in _INT_LIMITS or c in _FLAGS or c in _OPTIONAL or c == "discounted_return"]
     reader = csv.reader(io.StringIO(text))
     rows = []
     try:
         next(reader)
         for row in reader:
-            if len(row) != len(COLUMNS):
-                raise EvalCsvError(f"{path}:{reader.line_num}: expected {len(COLUMNS)} columns, got {len(row)}")
-            for j, column in _CHECKED:
+            if len(row) != len(columns):
+                raise EvalCsvError(f"{path}:{reader.line_num}: expected {len(columns)} columns, got {len(row)}")
+            for j, column in checked:
                 problem = _cell_problem(column, row[j])
                 if problem is not None:
                     shown = row[j] if len(row[j]) <= 40 else row[j][:40] + "..."
@@ -175,7 +235,7 @@ def _repair(path: Path) -> list[list[str]]:
     with open(path, "rb+") as fh:
         data = fh.read()
         cut = data.rfind(b"\n") + 1 if data and not data.endswith(b"\n") else len(data)
-        if cut == 0 and data and not _header_line().encode().startswith(data):
+        if cut == 0 and data and not any(_header_line(c).encode().startswith(data) for c in _LAYOUTS.values()):
             raise _header_error(path, data.decode("utf-8", errors="backslashreplace").splitlines()[0])
         rows = _checked_rows(path, data[:cut])
         if cut < len(data):  # only now: a file that is not an eval CSV must not lose a byte
@@ -192,13 +252,31 @@ class EvalCsvWriter:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         existing = _repair(self.path) if self.path.exists() else []
+        self.columns = file_columns(self.path) if self.path.exists() and self.path.stat().st_size else COLUMNS
+        """The file's layout: `COLUMNS` until an infinite-horizon row arrives, then `ALL_COLUMNS`."""
         self._keys: set[tuple[str, str, int, int]] = set()
         for row in existing:
-            record = dict(zip(COLUMNS, row, strict=True))
+            record = dict(zip(self.columns, row, strict=True))
             self._keys.add((record["run"], record["suite"], int(record["env_step"]), int(record["episode"])))
         self._fh = open(self.path, "a", encoding="utf-8", newline="")
         if self._fh.tell() == 0:
-            self._write(_header_line())
+            self._write(_header_line(self.columns))
+
+    def _widen(self) -> None:
+        """Rewrite the file with the infinite-horizon columns appended (empty in the rows already
+        there), atomically: a crash leaves the old file or the new one."""
+        from ltlx.files import write_text_atomic
+
+        self._fh.close()
+        rows = _checked_rows(self.path, self.path.read_bytes())
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        buf.write(_header_line(ALL_COLUMNS))
+        for row in rows:
+            writer.writerow(row + [""] * len(INFINITE_COLUMNS))
+        write_text_atomic(self.path, buf.getvalue())
+        self.columns = ALL_COLUMNS
+        self._fh = open(self.path, "a", encoding="utf-8", newline="")
 
     def _write(self, text: str) -> None:
         self._fh.write(text)
@@ -216,8 +294,10 @@ class EvalCsvWriter:
         """Write one row durably; False (and nothing written) if its key is already present."""
         if row.key in self._keys:
             return False
+        if row.infinite and self.columns != ALL_COLUMNS:
+            self._widen()
         buf = io.StringIO()
-        csv.writer(buf, lineterminator="\n").writerow(row.to_record())
+        csv.writer(buf, lineterminator="\n").writerow(row.to_record(self.columns))
         self._write(buf.getvalue())
         self._keys.add(row.key)
         return True
@@ -250,6 +330,8 @@ _DTYPES: dict[str, Any] = {
     "violation": "int64",
     "steps": "int64",
     "discounted_return": "float64",
+    "accepting_visits": "Int64",
+    "rejecting_sink": "Int64",
 }
 
 
@@ -269,7 +351,9 @@ def read_eval_csv(path: str | os.PathLike[str]) -> Any:
         raise _header_error(path, "")
     _checked_rows(path, data)
     try:
-        df = pd.read_csv(io.StringIO(data.decode("utf-8")), dtype=_DTYPES, keep_default_na=False)
+        df = pd.read_csv(
+            io.StringIO(data.decode("utf-8")), dtype=_DTYPES, keep_default_na=False, na_values={c: [""] for c in INFINITE_COLUMNS}
+        )
     except ValueError as err:
         raise EvalCsvError(f"{path}: malformed evaluation CSV ({str(err).splitlines()[0]})") from None
     df["success"] = df["success"].astype(bool)
@@ -284,6 +368,8 @@ def read_eval_csvs(paths: Sequence[str | os.PathLike[str]]) -> Any:
     frames = [read_eval_csv(p) for p in paths]
     if not frames:
         return pd.DataFrame({c: pd.Series(dtype=_DTYPES[c]) for c in COLUMNS})
+    if any(INFINITE_COLUMNS[0] in f.columns for f in frames):  # co-safe files get empty cells
+        frames = [f if INFINITE_COLUMNS[0] in f.columns else f.assign(**{c: pd.Series([pd.NA] * len(f), dtype="Int64") for c in INFINITE_COLUMNS}) for f in frames]
     df = pd.concat(frames, ignore_index=True)
     return df.drop_duplicates(subset=["run", "suite", "env_step", "episode"], keep="first").reset_index(drop=True)
 

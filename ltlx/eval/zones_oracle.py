@@ -30,6 +30,24 @@ circle crosses it, else the tangent to a blocking circle that is free and deviat
 the direct line; inside an inflated circle the robot is pushed radially out as well. The robot
 slides (no floor friction), so it steers its thrust axis, forwards or backwards, along the
 velocity error (desired velocity − velocimeter reading) rather than along the path.
+
+**Infinite-horizon tasks** (GF / FG, planned as lassos by `Pursuit`) need three more kinds of
+goal, all priced and driven by the same code:
+
+- *immediate* edges, which the automaton takes on the current label itself (a patrol's Büchi
+  node, entered in b, moves on while the robot is still in b, whatever the Table 1 goal built
+  from its unsatisfiable self-loop asks): they cost 0 and the robot just brakes for that step;
+- *stay* goals (an accepting node's self-loop, e.g. maintain(a) for FG a): hold the robot inside
+  the a-zone it is in — the desired velocity points to the zone's centre and shrinks with the
+  distance (`HOLD_GAIN`), thrust is proportional to the velocity error, so the robot settles and
+  hovers; a stay without a zone to be in brakes in place;
+- the drive into the zone a stay or ε-jump follows ends with the same slowing-down approach, so
+  the robot arrives slowly enough to stop inside the zone.
+
+For an edge that does not leave the current node, whether it is immediate (or its stay holds)
+is judged over the labels the automaton can enter its source with, restricted to "at most one
+zone at a time", ZoneEnv's geometry (`ltlx.taskgraph.forced.ForcedEdges`). Co-safe tasks are
+planned and driven exactly as without these rules.
 """
 
 from __future__ import annotations
@@ -43,6 +61,7 @@ from ltlx.envs.zones.params import ZoneParams
 from ltlx.explorer.pursuit import Event, Pursuit
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge
 
@@ -50,6 +69,10 @@ __all__ = ["LATER_EDGE_COST", "ZoneOracle", "decode_lidar", "lidar_pattern"]
 
 LATER_EDGE_COST = 1.5
 """Cost (m) of a plan edge that does not leave the current node: about the mean zone-to-zone distance."""
+HOLD_GAIN = 2.0
+"""1/s: desired speed per metre to the zone centre when holding or arriving (0.5 m/s at 0.25 m)."""
+THRUST_GAIN = 20.0
+"""Thrust per m/s of velocity error when holding (the force saturates at |a0| ≥ 0.05, spec §1.5)."""
 TOP_SPEED = 1.5
 """m/s, the point robot's terminal speed at full thrust (spec §1.5)."""
 VELOCIMETER = slice(9, 11)
@@ -144,6 +167,11 @@ class ZoneOracle:
         self._labels = LabelCodec(self.propositions)
         self._pursuits: dict[int, Pursuit] = {}
         self._fresh: dict[int, bool] = {}
+        self._labels_now: dict[int, frozenset[str]] = {}
+        self._forced: dict[int, ForcedEdges] = {}
+        """Infinite tasks: per sub-env, the edges its automaton takes by itself."""
+        self.possible = single_proposition_labels(self.propositions)
+        """ZoneEnv's labels: zones never overlap, so at most one proposition holds."""
 
     # geometry -----------------------------------------------------------------------------------
 
@@ -176,8 +204,15 @@ class ZoneOracle:
                     return radius - d, away * (radius - d + 0.1)
         return 0.0, None
 
-    def _weigh(self, pursuit: Pursuit, zones: dict[str, list[np.ndarray]]):  # type: ignore[no-untyped-def]
+    def _weigh(self, pursuit: Pursuit, zones: dict[str, list[np.ndarray]], i: int | None = None):  # type: ignore[no-untyped-def]
+        forced = self._forced.get(i) if i is not None and pursuit.infinite else None
+        label = self._labels_now.get(i, frozenset()) if i is not None else frozenset()
+
         def weigh(edge: TaskEdge, goal: Goal) -> float:
+            if forced is not None:
+                fixed = forced.cost(edge, goal, pursuit.node, label)
+                if fixed is not None:
+                    return fixed
             cost, _ = self._leg(goal, zones)
             if math.isinf(cost) or edge.src == pursuit.node:
                 return cost
@@ -213,22 +248,48 @@ class ZoneOracle:
         u = u + push
         return u / max(float(np.linalg.norm(u)), 1e-9)
 
-    def action(self, obs_i: np.ndarray, goal: Goal | None, zones: dict[str, list[np.ndarray]] | None = None) -> np.ndarray:
-        """(thrust, turn) for one robot pursuing `goal` (zero when there is nothing to pursue)."""
+    def action(
+        self, obs_i: np.ndarray, goal: Goal | None, zones: dict[str, list[np.ndarray]] | None = None, *,
+        arrive: bool = False, hold: bool = False,
+    ) -> np.ndarray:  # fmt: skip
+        """(thrust, turn) for one robot pursuing `goal` (zero when there is nothing to pursue).
+
+        arrive: slow down into the goal zone (a stay follows). hold: the goal needs no move (a
+        stay: settle in its zone; an immediate edge: brake)."""
         zones = self.zones(obs_i) if zones is None else zones
         if goal is None:
             return np.zeros(2, dtype=np.float32)
+        velocity = np.asarray(obs_i[VELOCIMETER], dtype=np.float64)
+        avoid = {p for p, v in goal.maintain if not v}
+        obstacles = [c for p in avoid for c in zones[p]]
+        if hold:
+            return self._hold(goal, zones, velocity, obstacles, stay=not goal.reach)
         _, target = self._leg(goal, zones)
         if target is None:
             return np.zeros(2, dtype=np.float32)
-        avoid = {p for p, v in goal.maintain if not v}
-        obstacles = [c for p in avoid for c in zones[p]]
         u = self.heading(target, obstacles)
-        error = TOP_SPEED * u - np.asarray(obs_i[VELOCIMETER], dtype=np.float64)
+        if arrive:
+            return self._steer(min(TOP_SPEED, HOLD_GAIN * float(np.linalg.norm(target))) * u - velocity, proportional=False)
+        return self._steer(TOP_SPEED * u - velocity, proportional=False)
+
+    def _hold(self, goal: Goal, zones: dict[str, list[np.ndarray]], velocity: np.ndarray, obstacles: list[np.ndarray], *, stay: bool) -> np.ndarray:
+        """Settle in the zone a stay goal keeps (its positive maintain literal), or brake in place."""
+        positive = [p for p, v in goal.maintain if v]
+        desired = np.zeros(2)
+        if stay and len(positive) == 1 and zones[positive[0]]:
+            centre = min(zones[positive[0]], key=lambda c: float(np.linalg.norm(c)))
+            dist = float(np.linalg.norm(centre))
+            if dist > 1e-6:
+                desired = min(TOP_SPEED, HOLD_GAIN * dist) * self.heading(centre, obstacles)
+        return self._steer(desired - velocity, proportional=True)
+
+    @staticmethod
+    def _steer(error: np.ndarray, *, proportional: bool) -> np.ndarray:
+        """Point the thrust axis, forwards or backwards, along the velocity error."""
         phi = math.atan2(error[1], error[0])
-        thrust = 1.0
+        thrust = min(1.0, THRUST_GAIN * float(np.linalg.norm(error))) if proportional else 1.0
         if abs(phi) > math.pi / 2:  # push backwards rather than turn around
-            thrust = -1.0
+            thrust = -thrust
             phi -= math.copysign(math.pi, phi)
         turn = float(np.clip(2.0 * phi, -1.0, 1.0))
         if abs(phi) > math.pi / 3:
@@ -239,7 +300,10 @@ class ZoneOracle:
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: np.ndarray) -> None:
         pursuit = Pursuit(compiled, edge_step_budget=self.edge_step_budget)
-        pursuit.reset(self._labels.names(label_i), self._weigh(pursuit, self.zones(np.asarray(obs_i))))
+        self._labels_now[i] = frozenset(self._labels.names(label_i))
+        if compiled.task_graph.infinite:
+            self._forced[i] = ForcedEdges(compiled, self.possible)
+        pursuit.reset(self._labels_now[i], self._weigh(pursuit, self.zones(np.asarray(obs_i)), i))
         self._pursuits[i] = pursuit
         self._fresh[i] = True
 
@@ -251,9 +315,25 @@ class ZoneOracle:
             if self._fresh[i]:
                 self._fresh[i] = False  # reset() already read this state's label
             elif pursuit.plan is not None and pursuit.plan.steps:
-                step = pursuit.step(self._labels.names(labels[i]), self._weigh(pursuit, zones))
+                self._labels_now[i] = frozenset(self._labels.names(labels[i]))
+                step = pursuit.step(self._labels_now[i], self._weigh(pursuit, zones, i))
                 if step.event is Event.EDGE_DONE:
-                    pursuit.replan(self._weigh(pursuit, zones))
-            _, goal = pursuit.current
-            actions[i] = self.action(obs_i, goal, zones)
+                    pursuit.replan(self._weigh(pursuit, zones, i))
+            edge, goal = pursuit.current
+            if pursuit.infinite:
+                hold = edge is not None and goal is not None and self._forced[i].needs_no_move(edge, goal, self._labels_now[i])
+                actions[i] = self.action(obs_i, goal, zones, arrive=_stay_follows(pursuit), hold=hold)
+            else:
+                actions[i] = self.action(obs_i, goal, zones)
         return actions
+
+
+def _stay_follows(pursuit: Pursuit) -> bool:
+    """The plan's step after the current one jumps or stays: arrive slowly enough to stop."""
+    plan = pursuit.plan
+    if plan is None or not plan.steps:
+        return False
+    k = pursuit.position + 1
+    if k >= len(plan.steps):
+        k = plan.loop if plan.loop is not None else k
+    return k < len(plan.steps) and (plan.steps[k].epsilon or plan.steps[k].stay)

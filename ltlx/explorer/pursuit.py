@@ -20,6 +20,21 @@ explorer during training and `ltlx eval` with a trained agent's values. The plan
 too: Proto-goal RL's evaluation plans one greedy edge at a time (`ltlx.baselines.protogoal.policy`);
 a plan used up without reaching a goal node is replanned from where it ended (EDGE_DONE), and
 `exclusions="node"` keeps timed-out edges excluded only until the automaton next moves.
+
+**Infinite-horizon tasks** (`task_graph.infinite`) are planned as lassos (`lasso_path` by
+default): a prefix to an accepting node and a cycle through it. Nothing ends such a task but a
+rejecting sink (VIOLATED) or running out of plans (NO_PLAN):
+
+- the cycle is followed round and round: after its last edge the pursuit continues with its first
+  (EDGE_DONE), so every lap is one more accepting visit (`visits` counts them); where the label the
+  agent is in moves the automaton on at once, by another edge than the planned one, the pursuit
+  replans there and then (an accepting node left at once, e.g. after b in `GF a & GF b`);
+- a *stay* step (remain in an accepting node, keeping its self-loop) has no step budget: every
+  step spent there is an accepting visit; leaving the node is a deviation and replans;
+- an ε-step of an LDBA is taken at once, when the pursuit reaches its source: the jump is the
+  pursuit's own choice, it reads no label. If the jumped run is rejected later (FG a: the robot
+  left a), the pursuit falls back to the run that never jumped — the LDBA's deterministic
+  initial part, followed alongside (`base`) — and replans from there (OFF_PLAN).
 """
 
 from __future__ import annotations
@@ -33,7 +48,7 @@ from typing import Literal
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge, TaskGraph
-from ltlx.taskgraph.plan import EdgeWeight, Plan, shortest_path, unit_weight
+from ltlx.taskgraph.plan import EdgeWeight, Plan, lasso_path, shortest_path, unit_weight
 
 
 class Event(enum.Enum):
@@ -76,14 +91,15 @@ class Pursuit:
         compiled: CompiledFormula,
         *,
         edge_step_budget: int = 200,
-        planner: Planner = shortest_path,
+        planner: Planner | None = None,
         exclusions: Literal["episode", "node"] = "episode",
         max_retries: int | None = 1,
     ) -> None:
         """`exclusions`: how long a timed-out (edge, goal) stays excluded: the rest of the episode,
         or until the automaton moves to another node. `max_retries`: how often, within that scope,
         the exclusions may be cleared when they leave nothing to plan (None: as often as needed,
-        so the pursuit ends with NO_PLAN only where the task graph itself has no way on)."""
+        so the pursuit ends with NO_PLAN only where the task graph itself has no way on).
+        `planner`: default `shortest_path` for co-safe task graphs, `lasso_path` for infinite ones."""
         if edge_step_budget < 1:
             raise ValueError("edge_step_budget must be >= 1")
         if exclusions not in ("episode", "node"):
@@ -93,9 +109,14 @@ class Pursuit:
         self.max_retries = max_retries
         self.compiled = compiled
         self.edge_step_budget = edge_step_budget
-        self.planner = planner
+        self.infinite = compiled.task_graph.infinite
+        self.planner: Planner = planner if planner is not None else (lasso_path if self.infinite else shortest_path)
         self.exclusions = exclusions
         self.node = compiled.automaton.initial
+        self.base = self.node
+        """The run that takes no ε-jump (an LDBA's initial part); equal to `node` until a jump."""
+        self.visits = 0
+        """Infinite tasks: labels after which the pursuit's node was an accepting node."""
         self.plan: Plan | None = None
         self.position = 0
         self.steps_on_edge = 0
@@ -116,23 +137,40 @@ class Pursuit:
         self._excluded.clear()
         self._retries = 0
         self.replans = 0
-        self.node = self.compiled.automaton.step(self.node, label)
+        self.visits = 0
+        self.node = self.base = self.compiled.automaton.step(self.node, label)
         ended = self._ended()
-        if ended is not None:
-            return ended
-        return self._replan(Event.STARTED, weigh)
+        result = ended if ended is not None else self._replan(Event.STARTED, weigh)
+        return self._count(result)
 
     def step(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
         """Advance on the label of the state just reached; `weigh` is used only if we replan."""
         if self.plan is None:
             raise RuntimeError("call reset() first")
+        return self._count(self._advance(frozenset(label), weigh))
+
+    def _count(self, step: PursuitStep) -> PursuitStep:
+        if self.infinite and self.node in self.compiled.task_graph.accepting_nodes:
+            self.visits += 1
+        return step
+
+    def _advance(self, label: frozenset[str], weigh: EdgeWeight) -> PursuitStep:
+        automaton = self.compiled.automaton
+        assert self.plan is not None
         previous = self.node
-        self.node = self.compiled.automaton.step(previous, label)
+        jumped = self.base != previous
+        self.node = automaton.step(previous, label)
+        self.base = automaton.step(self.base, label) if jumped else self.node
+        if jumped and self.node in automaton.rejecting and self.base not in automaton.rejecting:
+            self.node = self.base  # the jump was premature: carry on from the run that did not take it
+            return self._replan(Event.OFF_PLAN, weigh)
         ended = self._ended()
         if ended is not None:
             return ended
         planned = self.plan.steps[self.position]
         if self.node == previous:
+            if planned.stay:
+                return self._pursuing(Event.CONTINUE)
             self.steps_on_edge += 1
             if self.steps_on_edge >= self.edge_step_budget:
                 self._excluded.add((planned.src, planned.dst, planned.goal))
@@ -142,12 +180,32 @@ class Pursuit:
             self._excluded.clear()
             self._retries = 0
         if self.node == planned.dst:
-            self.position += 1
-            self.steps_on_edge = 0
-            if self.position < len(self.plan.steps):
-                return self._pursuing(Event.EDGE_DONE)
-            return self._replan(Event.EDGE_DONE, weigh)
+            self._next_step()
+            if self.position >= len(self.plan.steps) or self._doomed(label):
+                return self._replan(Event.EDGE_DONE, weigh)
+            return self._pursuing(Event.EDGE_DONE)
         return self._replan(Event.OFF_PLAN, weigh)
+
+    def _doomed(self, label: frozenset[str]) -> bool:
+        """Infinite tasks: the label the agent is in now moves the automaton on from this node, and
+        not along the next planned edge. An accepting node is often left at once (its self-loop
+        needs two zones at a time, say), by whichever edge the label picks; a plan made before the
+        label was known may have picked another, so it is made again now, with this label."""
+        if not self.infinite or self.plan is None:
+            return False
+        step = self.plan.steps[self.position]
+        if step.epsilon:
+            return False
+        nxt = self.compiled.automaton.step(self.node, label)
+        return nxt != self.node and nxt != step.dst
+
+    def _next_step(self) -> None:
+        """Move on to the plan's next step; after a lasso's last step, back to its cycle's first."""
+        assert self.plan is not None
+        self.position += 1
+        self.steps_on_edge = 0
+        if self.position >= len(self.plan.steps) and self.plan.loop is not None and self.plan.cycle:
+            self.position = self.plan.loop
 
     def replan(self, weigh: EdgeWeight) -> PursuitStep:
         """Plan again from the current node with fresh weights: for callers whose edge costs
@@ -173,7 +231,16 @@ class Pursuit:
         return PursuitStep(event, self.node, None, None)
 
     def _pursuing(self, event: Event) -> PursuitStep:
-        step = self.plan.steps[self.position]  # type: ignore[union-attr]
+        assert self.plan is not None
+        step = self.plan.steps[self.position]
+        while step.epsilon and step.src == self.node:  # a jump is taken as soon as it is reached
+            self.node = step.dst
+            self._next_step()
+            if self.position >= len(self.plan.steps):
+                self.plan = Plan(nodes=(self.node,), steps=())
+                self.position = 0
+                return PursuitStep(Event.NO_PLAN, self.node, None, None)
+            step = self.plan.steps[self.position]
         return PursuitStep(event, self.node, step.goal, (step.src, step.dst))
 
     def _replan(self, event: Event, weigh: EdgeWeight) -> PursuitStep:

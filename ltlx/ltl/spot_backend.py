@@ -5,6 +5,10 @@ Everything Spot returns is converted here into plain frozen data — formula tre
 object escapes. Gotchas handled here (`../shared/spec/baselines.md` §6.1): `'deterministic'` is only
 a preference, so determinism is checked on the result; acceptance marks are read per edge and
 never interpreted as "the task is done" (that is derived semantically in `ltlx.automaton`).
+Infinite-horizon formulas (`translate_omega`) are translated with state-based acceptance
+('sbacc': the `'BA'` option alone does not force it), and a state counts as accepting only where
+its mark lies in an accepting, non-trivial SCC of `spot.scc_info` (marks also sit on transient
+states).
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from dataclasses import dataclass
 import spot
 from spot import buddy
 
-from ltlx.ltl.formula import Formula, ap, op
+from ltlx.ltl.formula import Formula, ap, op, rename, to_spot
 from ltlx.types import Cube, Edge
 
 _KIND_MAP = {
@@ -100,6 +104,25 @@ class TranslatedAutomaton:
     """Per edge: it carries the Büchi acceptance mark."""
 
 
+@dataclass(frozen=True, slots=True)
+class OmegaTranslation:
+    """A state-based Büchi automaton for an infinite-horizon formula, as plain data.
+
+    Complete, possibly nondeterministic: `semi_deterministic` says whether every state reachable
+    from an accepting SCC is deterministic (what `ltlx.automaton.ldba` needs)."""
+
+    propositions: tuple[str, ...]
+    num_states: int
+    initial: int
+    edges: tuple[Edge, ...]
+    """Sorted by (src, dst); labels split into cubes. A nondeterministic state has overlapping labels."""
+    accepting: tuple[bool, ...]
+    """Per state: it carries the Büchi mark *and* lies in an accepting, non-trivial SCC (scc_info),
+    i.e. it is on an accepting cycle; marked transient states are not accepting."""
+    deterministic: bool
+    semi_deterministic: bool
+
+
 _ERROR_BLOCK = re.compile(r">>> (?P<text>.*)\n(?P<caret>\s*\^+)\n(?P<reason>.*)")
 
 
@@ -144,6 +167,7 @@ def _parse(text: str) -> tuple[ParsedFormula, spot.formula]:
     if not f.is_ltl_formula():
         raise UnsupportedFormulaError(f"{text!r} uses PSL/SERE operators; ltlx accepts LTL only")
     _check_shape(f)
+    _check_readable(text, f)
     parsed = ParsedFormula(
         text=text,
         normalized=str(f),
@@ -151,6 +175,21 @@ def _parse(text: str) -> tuple[ParsedFormula, spot.formula]:
         syntactic_guarantee=bool(f.is_syntactic_guarantee()),
     )
     return parsed, f
+
+
+def _check_readable(text: str, f: spot.formula) -> None:
+    """Every later step re-reads Spot's printing of the formula, and Spot prints a proposition
+    named xor unquoted, which it then cannot read (its parser even makes one up when it recovers
+    from `& a xor`); such text is a syntax error here. Spot quotes every other name that looks
+    like an operator, so only printings that contain xor are read back (a second parse per
+    compile would cost the explorer's thousands of hypotheses)."""
+    printed = str(f)
+    if "xor" not in printed:
+        return
+    try:
+        spot.formula(printed)
+    except SyntaxError:
+        raise FormulaSyntaxError(text, 0, max(len(text), 1), f"not a formula (Spot reads it as {printed!r}, which it cannot read back)") from None
 
 
 def manna_pnueli_class(text: str) -> str:
@@ -289,9 +328,8 @@ def _serve(down: int, up: int) -> None:  # pragma: no cover - runs in the budget
         text = _read_exactly(down, int.from_bytes(header, "little")).decode()
         try:
             f = _parse(text)[1]
-            if not f.is_syntactic_guarantee():
-                spot.mp_class(f, "v")
-            states = int(_translator().run(f).num_states())
+            guarantee = bool(f.is_syntactic_guarantee()) or "guarantee" in str(spot.mp_class(f, "v")).split()
+            states = int((_translator() if guarantee else _omega_translator()).run(f).num_states())
         except MemoryError:
             states = _BudgetWorker._MEMORY
         os.write(up, states.to_bytes(8, "little", signed=True))
@@ -348,6 +386,81 @@ def _translator() -> spot.translator:
     translator = spot.translator(spot.make_bdd_dict())
     translator.set_type(spot.postprocessor.Buchi)
     translator.set_pref(spot.postprocessor.Deterministic | spot.postprocessor.Complete)
+    translator.set_level(spot.postprocessor.High)
+    return translator
+
+
+def translate_omega(text: str) -> OmegaTranslation:
+    """Translate a formula into a complete, state-based Büchi automaton, preferring determinism.
+
+    Spot's options as `spot.translate(f, "Buchi", "deterministic", "sbacc", "complete")`; the
+    result may be nondeterministic (FG a has no deterministic Büchi automaton), which
+    `ltlx.automaton` turns into a limit-deterministic one where it can.
+
+    Why the detour through `_canonical`: unlike the minimal automata of co-safe formulas, Spot's
+    Büchi automaton for `GF a & GF b` has no canonical shape — it waits for a first or for b first,
+    depending on the order of the conjuncts in Spot's memory, which follows the order in which the
+    process happened to create them, and on the BDD variable order. So the formula is translated
+    as a canonically ordered copy over fresh proposition names, by a fresh translator with its own
+    BDD dictionary: the same formula gives the same automaton in every process.
+    """
+    tree, names = _canonical(_to_tree(spot.formula(text)))
+    aut = _omega_translator().run(spot.formula(to_spot(tree)))
+    if aut.num_sets() != 1 or not aut.prop_state_acc().is_true():
+        raise ValueError(f"Spot returned no state-based Büchi automaton for {text!r}")
+    plain = _from_hoa(aut.to_str("hoa")) or _from_bdds(aut)
+    info = spot.scc_info(aut)
+    accepting = tuple(
+        bool(aut.state_is_accepting(s)) and bool(info.is_accepting_scc(info.scc_of(s))) and not info.is_trivial(info.scc_of(s))
+        for s in range(aut.num_states())
+    )
+    edges = tuple(Edge(e.src, e.dst, tuple(sorted(tuple(sorted((names[p], v) for p, v in c)) for c in e.cubes))) for e in plain.edges)
+    return OmegaTranslation(
+        propositions=tuple(sorted(names[p] for p in plain.propositions)),
+        num_states=plain.num_states,
+        initial=plain.initial,
+        edges=edges,
+        accepting=accepting,
+        deterministic=bool(spot.is_deterministic(aut)),
+        semi_deterministic=bool(spot.is_semi_deterministic(aut)),
+    )
+
+
+_FRESH = [0]
+_COMMUTATIVE = ("And", "Or", "Xor", "Equiv")
+
+
+def _canonical(f: Formula) -> tuple[Formula, dict[str, str]]:
+    """`f` with the operands of commutative operators sorted by their printing and its
+    propositions renamed, in sorted order, to names no formula of this process has used; the
+    mapping back from the fresh names."""
+    _FRESH[0] += 1
+    originals: set[str] = set()
+    stack = [f]
+    while stack:
+        node = stack.pop()
+        if node.kind == "ap":
+            originals.add(node.name)
+        stack.extend(node.args)
+    fresh = {p: f"ltlx{_FRESH[0]}_{k}" for k, p in enumerate(sorted(originals))}
+
+    def order(node: Formula) -> Formula:
+        if not node.args:
+            return node
+        args = tuple(order(a) for a in node.args)
+        if node.kind in _COMMUTATIVE:
+            args = tuple(sorted(args, key=to_spot))
+        return Formula(node.kind, args, node.name)
+
+    return rename(order(f), fresh), {v: k for k, v in fresh.items()}
+
+
+def _omega_translator() -> spot.translator:
+    """A fresh translator of `translate_omega` ('Buchi', 'deterministic', 'sbacc', 'complete', level
+    high) with a fresh BDD dictionary: neither carries state from one translation to the next."""
+    translator = spot.translator(spot.make_bdd_dict())
+    translator.set_type(spot.postprocessor.Buchi)
+    translator.set_pref(spot.postprocessor.Deterministic | spot.postprocessor.Complete | spot.postprocessor.SBAcc)
     translator.set_level(spot.postprocessor.High)
     return translator
 

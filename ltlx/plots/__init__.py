@@ -1,1 +1,1 @@
-"""Figures as pure functions: data in, matplotlib Figure out; the CLI saves them."""
+"""Figures as pure functions: data in, matplotlib Figure out; `figures.save_figure` writes them."""

@@ -10,6 +10,9 @@ the mean over runs (seeds) with a 95 % percentile-bootstrap band.
   when other methods have curves.
 - `plot_minigrid_figure` (Figure 4): an optional rendering of the environment beside the success
   rate curve.
+- Infinite-horizon suites plot `accepting_visits` (mean accepting visits per episode; its axis
+  starts at 0 and follows the data) and `violation_rate` (rejecting sinks) instead
+  (`default_metrics`).
 
 Nothing here reads or writes files; the CLI saves the figure.
 """
@@ -28,7 +31,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ltlx.eval.aggregate import METRIC_LABELS, learning_curve  # noqa: E402
 
-__all__ = ["band_caption", "method_colours", "plot_learning_curves", "plot_minigrid_figure"]
+__all__ = ["band_caption", "default_metrics", "method_colours", "plot_learning_curves", "plot_minigrid_figure"]
 
 _RATE_LIMITS = (-0.02, 1.02)
 """Rates keep their full range, so curves of different figures compare at a glance."""
@@ -42,6 +45,13 @@ def _return_limits(values: np.ndarray) -> tuple[float, float]:
     low, high = float(np.nanmin(values)), float(np.nanmax(values))
     pad = max(0.08 * (high - low), (_MIN_RETURN_SPAN - (high - low)) / 2, 0.0)
     return max(-1.02, low - pad), min(1.02, high + pad)
+
+
+def default_metrics(df: pd.DataFrame) -> tuple[str, ...]:
+    """Figure 3's panels; for infinite-horizon rows, accepting visits and the rejecting-sink rate."""
+    if "accepting_visits" in df.columns and bool(df["accepting_visits"].notna().any()):
+        return ("accepting_visits", "violation_rate")
+    return ("success_rate", "discounted_return")
 
 
 def method_colours(methods: Sequence[str]) -> dict[str, tuple[float, float, float, float]]:
@@ -69,7 +79,12 @@ def _draw_metric(ax: Axes, df: pd.DataFrame, metric: str, colours: dict, confide
     ax.set_title(METRIC_LABELS[metric])
     ax.set_xlabel("env steps")
     ax.set_ylabel(METRIC_LABELS[metric])
-    ax.set_ylim(*(_return_limits(np.concatenate(drawn)) if metric == "discounted_return" else _RATE_LIMITS))
+    if metric == "discounted_return":
+        ax.set_ylim(*_return_limits(np.concatenate(drawn)))
+    elif metric == "accepting_visits":
+        ax.set_ylim(0.0, max(1.0, 1.08 * float(np.nanmax(np.concatenate(drawn)))))
+    else:
+        ax.set_ylim(*_RATE_LIMITS)
     ax.grid(True, alpha=0.3)
     ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 3))
 
@@ -82,14 +97,16 @@ def _check(df: pd.DataFrame) -> None:
 def plot_learning_curves(
     df: pd.DataFrame,
     *,
-    metrics: Sequence[str] = ("success_rate", "discounted_return"),
+    metrics: Sequence[str] | None = None,
     title: str | None = None,
     confidence: float = 0.95,
     resamples: int = 2000,
     seed: int = 0,
 ) -> Figure:
-    """Figure 3 style: one panel per metric, one line per method, mean over runs with a bootstrap band."""
+    """Figure 3 style: one panel per metric (default `default_metrics`), one line per method, mean
+    over runs with a bootstrap band."""
     _check(df)
+    metrics = default_metrics(df) if metrics is None else metrics
     colours = method_colours(df["method"].astype(str).unique())
     fig = Figure(figsize=(5.2 * len(metrics), 3.8), layout="constrained")
     axes = fig.subplots(1, len(metrics), squeeze=False)[0]

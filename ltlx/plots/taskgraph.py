@@ -7,6 +7,10 @@ dashed red, edges whose goals were all dropped by the goal space or pruned by th
 grey. Each edge label is placed at the first point along its curve where it overlaps no node, no
 node label and no label placed before it. A legend under the graph names every style used.
 
+Infinite-horizon graphs: accepting nodes have the goal nodes' double ring, edges on accepting
+cycles are green, a stay edge (remain in an accepting node) is a loop above its node, and an
+LDBA's ε-jumps are dotted and labelled ε; the planned lasso is blue like a path.
+
 Graphviz would lay the graph out by itself, but it needs a system binary (or a C build for
 pygraphviz) that a plain `pip install` cannot provide, so the placement here is done by hand.
 """
@@ -45,6 +49,8 @@ _STYLES = {
     "plannable": {"color": "black", "lw": 1.2, "linestyle": "-"},
     "violation": {"color": "tab:red", "lw": 1.0, "linestyle": "--"},
     "pruned": {"color": "grey", "lw": 1.0, "linestyle": "--"},
+    "cycle": {"color": "tab:green", "lw": 1.6, "linestyle": "-"},
+    "epsilon": {"color": "black", "lw": 1.2, "linestyle": ":"},
 }
 
 
@@ -118,7 +124,8 @@ def draw_task_graph(
     n_rows = max(row for _, row in grid.values()) + 1
     xy = {q: (col * 4.0, -row * 2.6) for q, (col, row) in grid.items()}
     xs, ys = [p[0] for p in xy.values()], [p[1] for p in xy.values()]
-    xlim, ylim = (min(xs) - 1.6, max(xs) + 1.6), (min(ys) - 1.4, max(ys) + 1.3)
+    top_room = 2.0 if any(e.stay for e in g.edges) else 1.3  # stay loops rise above their node
+    xlim, ylim = (min(xs) - 1.6, max(xs) + 1.6), (min(ys) - 1.4, max(ys) + top_room)
     # The graph's own height at equal aspect, plus room for the title (top) and legend (bottom).
     width = max(5.0, 3.6 * n_cols)
     graph_h = 0.96 * width * (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
@@ -132,7 +139,8 @@ def draw_task_graph(
     ax.set_ylim(*ylim)
     ax.set_aspect("equal", adjustable="box")
     ax.axis("off")
-    ax.set_title(f"{c.normalized}   [goal space: {g.goal_space.value}]", fontsize=10)
+    kind = f", {g.acceptance} (infinite horizon)" if g.infinite else ""
+    ax.set_title(f"{c.normalized}   [goal space: {g.goal_space.value}{kind}]", fontsize=10)
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     ax.apply_aspect()
 
@@ -143,11 +151,12 @@ def draw_task_graph(
 
     for n in g.nodes:
         x, y = xy[n.id]
-        face = "lightgrey" if n.id in g.rejecting else ("honeydew" if n.id in g.goal_nodes else "white")
+        accepting = n.id in g.goal_nodes or n.id in g.accepting_nodes
+        face = "lightgrey" if n.id in g.rejecting else ("honeydew" if accepting else "white")
         edge = "tab:blue" if n.id in planned else "black"
         circle = Circle((x, y), radius, fc=face, ec=edge, lw=1.5, zorder=3)
         ax.add_patch(circle)
-        if n.id in g.goal_nodes:
+        if accepting:
             ax.add_patch(Circle((x, y), radius * 0.82, fc="none", ec=edge, lw=1.0, zorder=4))
         ax.text(x, y, str(n.id), ha="center", va="center", fontsize=11, zorder=5)
         obstacles.append(circle.get_window_extent(renderer))
@@ -160,23 +169,9 @@ def draw_task_graph(
     drawn: set[tuple[int, int]] = set()
     styles_used: set[str] = set()
 
-    def arrow(src: int, dst: int, text: str, style: str) -> None:
-        styles_used.add(style)
-        reverse = (dst, src) in drawn or (dst, src) in edge_pairs
-        (x0, y0), (x1, y1) = xy[src], xy[dst]
-        # A straight edge that passes a third node would hide behind it: bend it well clear.
-        crosses = any(_segment_distance(xy[q], xy[src], xy[dst]) < 2.0 * radius for q in xy if q not in (src, dst))
-        bend = 0.35 if crosses else (0.25 if reverse else 0.08)
-        drawn.add((src, dst))
-        # matplotlib's arc3 control point: the chord's midpoint pushed sideways by bend × chord.
-        ctrl = ((x0 + x1) / 2 + bend * (y1 - y0), (y0 + y1) / 2 - bend * (x1 - x0))
-        start, end = _toward(xy[src], ctrl, radius), _toward(xy[dst], ctrl, radius)
-        s = _STYLES[style]
-        curve = Path([start, ctrl, end], [Path.MOVETO, Path.CURVE3, Path.CURVE3])
-        ax.add_patch(FancyArrowPatch(path=curve, arrowstyle="-|>", mutation_scale=14, shrinkA=0, shrinkB=0, zorder=2, **s))
+    def place_label(points: list[tuple[float, float]], text: str, s: dict) -> None:
         best: tuple[float, Text] | None = None
-        for t in _LABEL_SPOTS:
-            px, py = _bezier(start, ctrl, end, t)
+        for px, py in points:
             label = ax.text(px, py, text, fontsize=7, ha="center", va="center", color=s["color"], zorder=6,
                             bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.9})  # fmt: skip
             box = label.get_window_extent(renderer).expanded(1.0, 1.0).padded(_LABEL_MARGIN_PX)
@@ -192,25 +187,62 @@ def draw_task_graph(
         assert best is not None
         obstacles.append(best[1].get_window_extent(renderer).padded(_LABEL_MARGIN_PX))
 
+    def loop(node: int, text: str, style: str) -> None:
+        """A stay edge: a loop above the node, from its upper left to its upper right."""
+        styles_used.add(style)
+        x, y = xy[node]
+        s = _STYLES[style]
+        start, end = (x - 0.6 * radius, y + 0.8 * radius), (x + 0.6 * radius, y + 0.8 * radius)
+        curve = Path([start, (x - 1.1, y + 1.5), (x + 1.1, y + 1.5), end], [Path.MOVETO, Path.CURVE4, Path.CURVE4, Path.CURVE4])
+        ax.add_patch(FancyArrowPatch(path=curve, arrowstyle="-|>", mutation_scale=12, shrinkA=0, shrinkB=0, zorder=2, **s))
+        place_label([(x, y + 1.35), (x, y + 1.6), (x + 1.2, y + 1.2), (x - 1.2, y + 1.2)], text, s)
+
+    def stay_loop(src: int, dst: int, text: str, style: str) -> None:
+        loop(src, text, style)
+
+    def arrow(src: int, dst: int, text: str, style: str) -> None:
+        styles_used.add(style)
+        reverse = (dst, src) in drawn or (dst, src) in edge_pairs
+        (x0, y0), (x1, y1) = xy[src], xy[dst]
+        # A straight edge that passes a third node would hide behind it: bend it well clear.
+        crosses = any(_segment_distance(xy[q], xy[src], xy[dst]) < 2.0 * radius for q in xy if q not in (src, dst))
+        bend = 0.35 if crosses else (0.25 if reverse else 0.08)
+        drawn.add((src, dst))
+        # matplotlib's arc3 control point: the chord's midpoint pushed sideways by bend × chord.
+        ctrl = ((x0 + x1) / 2 + bend * (y1 - y0), (y0 + y1) / 2 - bend * (x1 - x0))
+        start, end = _toward(xy[src], ctrl, radius), _toward(xy[dst], ctrl, radius)
+        s = _STYLES[style]
+        curve = Path([start, ctrl, end], [Path.MOVETO, Path.CURVE3, Path.CURVE3])
+        ax.add_patch(FancyArrowPatch(path=curve, arrowstyle="-|>", mutation_scale=14, shrinkA=0, shrinkB=0, zorder=2, **s))
+        place_label([_bezier(start, ctrl, end, t) for t in _LABEL_SPOTS], text, s)
+
     for e in g.edges:
-        text = "\n∨ ".join(str(goal) for goal in e.goals)
+        text = "ε" if e.epsilon else "\n∨ ".join(("stay: " if e.stay else "") + str(goal) for goal in e.goals)
         if weights and (e.src, e.dst) in weights:
             text += f"\nw = {weights[(e.src, e.dst)]:.3g}"
+        draw = stay_loop if e.stay else arrow
         if e.violation:
-            arrow(e.src, e.dst, text, "violation")
+            draw(e.src, e.dst, text, "violation")
         elif (e.src, e.dst) in pruned:
-            arrow(e.src, e.dst, "pruned: " + text, "pruned")
+            draw(e.src, e.dst, "pruned: " + text, "pruned")
+        elif (e.src, e.dst) in path_edges:
+            draw(e.src, e.dst, text, "path")
+        elif (e.src, e.dst) in g.accepting_cycle_edges:
+            draw(e.src, e.dst, text, "cycle")
         else:
-            arrow(e.src, e.dst, text, "path" if (e.src, e.dst) in path_edges else "plannable")
+            draw(e.src, e.dst, text, "epsilon" if e.epsilon else "plannable")
     for src, dst in sorted({(d.src, d.dst) for d in g.dropped} - edge_pairs):
         arrow(src, dst, "dropped", "pruned")
 
-    names = {"path": "planned path", "plannable": "plannable edge", "violation": "violation edge (never planned)",
-             "pruned": "pruned / dropped edge"}  # fmt: skip
+    names = {"path": "planned lasso (prefix + cycle)" if g.infinite else "planned path", "plannable": "plannable edge",
+             "violation": "violation edge (never planned)", "pruned": "pruned / dropped edge",
+             "cycle": "edge on an accepting cycle", "epsilon": "ε-jump (the policy's choice)"}  # fmt: skip
     handles = [Line2D([], [], label=names[k], **_STYLES[k]) for k in _STYLES if k in styles_used]
     handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="white", mec="black", label="node: l_n(n) below"))
     if g.goal_nodes:
         handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="honeydew", mec="black", label="accepting (goal) node, double ring"))
+    if g.accepting_nodes:
+        handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="honeydew", mec="black", label="accepting (Büchi) node, double ring; loop above: stay"))
     if g.rejecting:
         handles.append(Line2D([], [], ls="none", marker="o", ms=11, mfc="lightgrey", mec="black", label="rejecting node"))
     fig.legend(handles=handles, loc="lower center", ncol=min(3, len(handles)), fontsize=7, frameon=False, bbox_to_anchor=(0.5, 0.0))

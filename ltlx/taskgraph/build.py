@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ltlx.automaton.analysis import strongly_connected
 from ltlx.automaton.dnf import simplify_dnf
 from ltlx.automaton.model import Automaton, dnf_str
 from ltlx.taskgraph.goals import Goal, GoalSpace
@@ -46,10 +47,19 @@ def build_task_graph(automaton: Automaton, goal_space: GoalSpace = GoalSpace.FUL
       is not plannable;
     - edges leaving goal or rejecting nodes are not built (the episode is over there); edges into
       rejecting nodes are kept with violation=True, for inspection only.
+
+    Infinite-horizon automata (`automaton.infinite`) get the same nodes and edges, with what a
+    lasso needs on top (`_infinite_parts`): edges leave accepting nodes too (nothing ends the
+    task), every accepting node with a self-loop gets a *stay* edge n → n whose goals maintain a
+    self-loop cube, an LDBA's ε-jumps become goal-less ε-edges, and the edges on cycles through
+    accepting nodes are marked.
     """
     incoming: dict[int, list[Cube]] = {q: [] for q in range(automaton.num_states)}
     for e in automaton.edges:
         incoming[e.dst].extend(e.cubes)
+    for src, dst in automaton.epsilon:
+        # A jump reads no letter: the run arrives in dst with the label that brought it to src.
+        incoming[dst].extend(((),) if src == automaton.initial else incoming[src])
     nodes = []
     for q in range(automaton.num_states):
         cubes = ((),) if q == automaton.initial else simplify_dnf(incoming[q])
@@ -64,22 +74,78 @@ def build_task_graph(automaton: Automaton, goal_space: GoalSpace = GoalSpace.FUL
         if loop is None:
             dropped.append(DroppedGoal(e.src, e.dst, None, f"state {e.src} has no self-loop"))
             continue
-        candidates = sorted({edge_goal(s, o) for s in loop.cubes for o in e.cubes})
-        kept = []
-        for goal in candidates:
-            if goal.fits(goal_space):
-                kept.append(goal)
-            else:
-                outside = sorted(t.value for t in goal.types() - set(goal_space.types))
-                dropped.append(DroppedGoal(e.src, e.dst, goal, f"needs {', '.join(outside)} (goal space {goal_space.value!r})"))
+        kept = _kept_goals(e.src, e.dst, sorted({edge_goal(s, o) for s in loop.cubes for o in e.cubes}), goal_space, dropped)
         if kept:
             edges.append(TaskEdge(e.src, e.dst, tuple(kept), violation=e.dst in automaton.rejecting))
+    if not automaton.infinite:
+        return TaskGraph(
+            goal_space=goal_space,
+            initial=automaton.initial,
+            goal_nodes=automaton.accepting,
+            rejecting=automaton.rejecting,
+            nodes=tuple(nodes),
+            edges=tuple(edges),
+            dropped=tuple(dropped),
+        )
+    edges, cycle_edges = _infinite_parts(automaton, goal_space, edges, dropped)
     return TaskGraph(
         goal_space=goal_space,
         initial=automaton.initial,
-        goal_nodes=automaton.accepting,
+        goal_nodes=frozenset(),
         rejecting=automaton.rejecting,
         nodes=tuple(nodes),
-        edges=tuple(edges),
+        edges=edges,
         dropped=tuple(dropped),
+        acceptance=automaton.acceptance,
+        accepting_nodes=automaton.buchi,
+        accepting_cycle_edges=cycle_edges,
     )
+
+
+def _kept_goals(src: int, dst: int, candidates: list[Goal], goal_space: GoalSpace, dropped: list[DroppedGoal]) -> list[Goal]:
+    """The candidates that fit the goal space; the others are recorded in `dropped`."""
+    kept = []
+    for goal in candidates:
+        if goal.fits(goal_space):
+            kept.append(goal)
+        else:
+            outside = sorted(t.value for t in goal.types() - set(goal_space.types))
+            dropped.append(DroppedGoal(src, dst, goal, f"needs {', '.join(outside)} (goal space {goal_space.value!r})"))
+    return kept
+
+
+def stay_goal(loop_cube: Cube) -> Goal:
+    """The goal of staying on one self-loop cube: maintain its literals (nothing to reach)."""
+    return Goal.trusted((), tuple(sorted(loop_cube)))
+
+
+def _infinite_parts(
+    automaton: Automaton, goal_space: GoalSpace, edges: list[TaskEdge], dropped: list[DroppedGoal]
+) -> tuple[tuple[TaskEdge, ...], frozenset[tuple[int, int]]]:
+    """Add stay and ε-edges to the letter edges, and find the edges on accepting cycles.
+
+    An edge lies on an accepting cycle when both its ends are in one strongly connected component
+    of the plannable edges (stays and ε-edges included) that holds an accepting node; a stay edge
+    is an accepting cycle by itself."""
+    for q in sorted(automaton.buchi):
+        loop = automaton.self_loop(q)
+        if loop is None:
+            continue
+        kept = _kept_goals(q, q, sorted({stay_goal(c) for c in loop.cubes}), goal_space, dropped)
+        if kept:
+            edges.append(TaskEdge(q, q, tuple(kept), violation=False))
+    for src, dst in automaton.epsilon:
+        edges.append(TaskEdge(src, dst, (), violation=dst in automaton.rejecting, epsilon=True))
+    edges.sort(key=lambda e: (e.src, e.dst))
+    succ: dict[int, set[int]] = {q: set() for q in range(automaton.num_states)}
+    for e in edges:
+        if not e.violation:
+            succ[e.src].add(e.dst)
+    component = {q: k for k, comp in enumerate(strongly_connected(range(automaton.num_states), succ)) for q in comp}
+    accepting_components = {component[q] for q in automaton.buchi}
+    # Letter self-loops are never edges, so an edge with both ends in one component is on a cycle.
+    cycle_edges = frozenset(
+        (e.src, e.dst) for e in edges
+        if not e.violation and component[e.src] == component[e.dst] and component[e.src] in accepting_components
+    )  # fmt: skip
+    return tuple(edges), cycle_edges

@@ -3,6 +3,21 @@
 `compile_formula` is pure apart from its in-memory cache: the explorer compiles thousands of
 hypotheses, many of them repeats, so compiled results are memoised by (normalised formula, goal
 space). Errors are ValueError subclasses whose messages are one line and name the formula.
+
+**Which formulas.** By default co-safe ones only (the explorer's hypotheses are co-safe, as in
+the paper). With `infinite=True` (`ltlx compile`, evaluation suites) also infinite-horizon ones:
+
+- co-safe formulas compile exactly as by default;
+- any other LTL formula whose state-based Büchi automaton from Spot (`'Buchi', 'deterministic',
+  'sbacc', 'complete'`) is deterministic compiles into a `buchi` automaton: recurrence and safety
+  formulas such as `GF a & GF b`, `G(a -> F b)`, `GF a & G !c`, `G !c`;
+- one whose automaton is semi-deterministic (deterministic after it reaches an accepting SCC)
+  compiles into an `ldba` automaton with explicit ε-jumps (`ltlx.automaton.ldba`): persistence
+  formulas such as `FG a`, `FG a & F(b & F c)`, `FG a & G !b`, and mixtures such as
+  `G((a | b) -> F c) & FG(a | d)`;
+- anything else (Spot's automaton is neither; it happens for some reactivity and nested
+  formulas, e.g. `G(a U (!b & F(a W b)))`) is an `UnsupportedOmegaError` naming the formula's
+  Manna–Pnueli class.
 """
 
 from __future__ import annotations
@@ -11,7 +26,8 @@ import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from ltlx.automaton.analysis import from_translation
+from ltlx.automaton.analysis import NotLimitDeterministicError, from_omega, from_translation
+from ltlx.automaton.ldba import LdbaTooLargeError
 from ltlx.automaton.model import Automaton
 from ltlx.ltl import spot_backend
 from ltlx.ltl.formula import rename, to_spot
@@ -26,6 +42,7 @@ __all__ = [
     "NotCoSafeError",
     "UnknownPropositionError",
     "UnsupportedFormulaError",
+    "UnsupportedOmegaError",
     "cache_info",
     "clear_cache",
     "compile_formula",
@@ -37,8 +54,20 @@ ACCEPTED = (
 )
 
 
+ACCEPTED_INFINITE = (
+    "ltlx accepts co-safe formulas (e.g. 'F(a & F b)'), infinite-horizon formulas whose Büchi automaton "
+    "is deterministic (e.g. 'GF a & GF b & G !c', 'G(a -> F b)') and ones that Spot makes limit-deterministic "
+    "(e.g. 'FG a', 'FG a & F(b & F c)')"
+)
+
+
 class NotCoSafeError(ValueError):
     """The formula is valid LTL but not co-safe."""
+
+
+class UnsupportedOmegaError(NotCoSafeError):
+    """An infinite-horizon formula outside what ltlx compiles (neither a deterministic nor a
+    limit-deterministic Büchi automaton, or one too large to build)."""
 
 
 class UnknownPropositionError(ValueError):
@@ -70,12 +99,15 @@ def compile_formula(
     propositions: Sequence[str] | None = None,
     aliases: Mapping[str, str] | None = None,
     use_cache: bool = True,
+    infinite: bool = False,
 ) -> CompiledFormula:
     """Compile a co-safe LTL formula into its automaton and task graph.
 
     propositions: if given, every proposition of the formula (after `aliases`) must be one of these.
     aliases: alternative spellings, e.g. {"j": "J"}; applied before checking and translating.
-    Raises FormulaSyntaxError, UnsupportedFormulaError, NotCoSafeError, UnknownPropositionError.
+    infinite: also accept infinite-horizon formulas (module docstring).
+    Raises FormulaSyntaxError, UnsupportedFormulaError, NotCoSafeError (UnsupportedOmegaError
+    with `infinite`), UnknownPropositionError.
     """
     parsed = spot_backend.parse(text)
     if aliases and any(p in aliases for p in parsed.propositions):
@@ -87,7 +119,19 @@ def compile_formula(
     classes = [] if parsed.syntactic_guarantee else spot_backend.manna_pnueli_class(parsed.normalized).split()
     if classes and "guarantee" not in classes:
         article = "an" if classes[0][0] in "aeiou" else "a"
-        raise NotCoSafeError(f"{text!r} is {article} {classes[0]} property, not co-safe; {ACCEPTED}")
+        if not infinite:
+            raise NotCoSafeError(f"{text!r} is {article} {classes[0]} property, not co-safe; {ACCEPTED}")
+        omega = _compile_omega if use_cache else _compile_omega.__wrapped__
+        try:
+            automaton, graph = omega(parsed.normalized, goal_space)
+        except NotLimitDeterministicError:
+            raise UnsupportedOmegaError(
+                f"{text!r} is {article} {classes[0]} property whose Büchi automaton is neither deterministic nor "
+                f"limit-deterministic; {ACCEPTED_INFINITE}"
+            ) from None
+        except LdbaTooLargeError as err:
+            raise UnsupportedOmegaError(f"{text!r} is {article} {classes[0]} property too large to compile ({err}); {ACCEPTED_INFINITE}") from None
+        return CompiledFormula(text, parsed.normalized, parsed.propositions, automaton, graph)
     build = _compile_normalized if use_cache else _compile_normalized.__wrapped__
     automaton, graph = build(parsed.normalized, goal_space)
     return CompiledFormula(
@@ -105,9 +149,16 @@ def _compile_normalized(normalized: str, goal_space: GoalSpace) -> tuple[Automat
     return automaton, build_task_graph(automaton, goal_space)
 
 
+@functools.lru_cache(maxsize=1024)
+def _compile_omega(normalized: str, goal_space: GoalSpace) -> tuple[Automaton, TaskGraph]:
+    automaton = from_omega(spot_backend.translate_omega(normalized))
+    return automaton, build_task_graph(automaton, goal_space)
+
+
 def cache_info() -> functools._CacheInfo:
     return _compile_normalized.cache_info()
 
 
 def clear_cache() -> None:
     _compile_normalized.cache_clear()
+    _compile_omega.cache_clear()

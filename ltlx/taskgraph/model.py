@@ -25,6 +25,14 @@ class TaskEdge:
     """l_e(e): the edge is traversed by achieving any one of these goals."""
     violation: bool
     """The edge leads into a rejecting state; kept for inspection, never used for planning."""
+    epsilon: bool = False
+    """An LDBA's ε-jump (infinite tasks): no goals, no env step; the policy takes it by choice."""
+
+    @property
+    def stay(self) -> bool:
+        """A stay edge (infinite tasks): remain in accepting node `src` by keeping its self-loop,
+        each step an accepting visit; its goals are maintain-only."""
+        return self.src == self.dst
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,6 +46,10 @@ class DroppedGoal:
 
 @dataclass(frozen=True, slots=True)
 class TaskGraph:
+    """Co-safe task graphs end at a goal node. Infinite-horizon ones (`acceptance` buchi or ldba)
+    have no goal nodes: their tasks are lassos — a path to an `accepting_nodes` node and a cycle
+    through it (`accepting_cycle_edges`), pursued until the episode's horizon."""
+
     goal_space: GoalSpace
     initial: int
     goal_nodes: frozenset[int]
@@ -45,6 +57,11 @@ class TaskGraph:
     nodes: tuple[TaskNode, ...]
     edges: tuple[TaskEdge, ...]
     dropped: tuple[DroppedGoal, ...]
+    acceptance: str = "co-safe"
+    accepting_nodes: frozenset[int] = frozenset()
+    """Infinite tasks: the automaton's Büchi states on accepting cycles."""
+    accepting_cycle_edges: frozenset[tuple[int, int]] = frozenset()
+    """Infinite tasks: plannable edges (stay edges included) that lie on a cycle through an accepting node."""
     _out: dict[int, tuple[TaskEdge, ...]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -73,13 +90,19 @@ class TaskGraph:
         """Every goal on a plannable (non-violation) edge."""
         return frozenset(g for e in self.edges if not e.violation for g in e.goals)
 
+    @property
+    def infinite(self) -> bool:
+        return self.acceptance != "co-safe"
+
     def goal_reachable(self, start: int | None = None) -> bool:
-        """A goal node can be reached from `start` (default: the initial node) over plannable edges."""
+        """A goal node (infinite tasks: a node of an accepting cycle) can be reached from `start`
+        (default: the initial node) over plannable edges."""
         origin = self.initial if start is None else start
+        targets = {n for edge in self.accepting_cycle_edges for n in edge} if self.infinite else self.goal_nodes
         seen, stack = {origin}, [origin]
         while stack:
             n = stack.pop()
-            if n in self.goal_nodes:
+            if n in targets:
                 return True
             for e in self.out_edges(n):
                 if not e.violation and e.dst not in seen:

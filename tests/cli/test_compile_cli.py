@@ -44,12 +44,12 @@ def test_json_has_exactly_the_documented_shape(capsys) -> None:
 
 def test_jsonl_keeps_input_order_and_reports_bad_lines(capsys, tmp_path: Path) -> None:
     src = tmp_path / "formulas.txt"
-    src.write_text("F a\n# a comment\nG b\n\nF (a\n!a U b\n")
+    src.write_text("F a\n# a comment\nG(a U (!b & F(a W b)))\n\nF (a\n!a U b\n")
     code, out, err = run(capsys, "compile", "--from-file", str(src), "--format", "jsonl")
     rows = [json.loads(line) for line in out.splitlines()]
-    assert [r["formula"] for r in rows] == ["F a", "G b", "F (a", "!a U b"]
+    assert [r["formula"] for r in rows] == ["F a", "G(a U (!b & F(a W b)))", "F (a", "!a U b"]
     assert "automaton" in rows[0] and "automaton" in rows[3]
-    assert "safety" in rows[1]["error"] and "cannot parse" in rows[2]["error"]
+    assert "reactivity" in rows[1]["error"] and "cannot parse" in rows[2]["error"]
     assert code == 2 and "2 of 4 formulas failed" in err
 
 
@@ -86,7 +86,7 @@ def test_out_writes_the_file(capsys, tmp_path: Path, suffix: str) -> None:
     ("argv", "message"),
     [
         (["compile", "a U (b &"], "cannot parse 'a U (b &'"),
-        (["compile", "G !y"], "'G !y' is a safety property, not co-safe"),
+        (["compile", "G(a U (!b & F(a W b)))"], "'G(a U (!b & F(a W b)))' is a reactivity property whose Büchi automaton is neither deterministic nor limit-deterministic; ltlx accepts co-safe formulas"),
         (["compile", "--env", "zones", "F x"], "unknown proposition x; valid propositions of env 'zones': J, R, W, Y"),
         (["compile", "--props", "a,b", "F c"], "unknown proposition c; valid propositions: a, b"),
         (["compile", "--env", "nowhere", "F a"], "unknown environment 'nowhere'"),
@@ -118,6 +118,6 @@ def test_parse_error_shows_a_caret_under_the_position(capsys) -> None:
 
 def test_console_script_exit_code_without_traceback() -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "ltlx.cli.app", "compile", "G !y"], capture_output=True, text=True, check=False
+        [sys.executable, "-m", "ltlx.cli.app", "compile", "G(a U (!b & F(a W b)))"], capture_output=True, text=True, check=False
     )
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr

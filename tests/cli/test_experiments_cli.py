@@ -36,3 +36,15 @@ def test_bad_yaml_in_the_registry_is_one_line(capsys, tmp_path, monkeypatch) -> 
     assert main(["experiments"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "broken.yaml" in err and "invalid YAML" in err
+
+
+def test_ctrl_c_in_a_command_exits_130_with_one_line(capsys, monkeypatch) -> None:
+    import ltlx.cli.experiments_cmd as experiments_cmd
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(experiments_cmd, "load_registry", interrupted)
+    assert main(["experiments"]) == 130
+    err = capsys.readouterr().err
+    assert err.strip().splitlines()[-1] == "error: interrupted" and "Traceback" not in err

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -46,7 +47,7 @@ def test_inspect_shows_goals_edges_pruning_and_the_path(
     ("argv", "message"),
     [
         (["inspect", "F x"], "unknown proposition x"),
-        (["inspect", "G a"], "not co-safe"),
+        (["inspect", "G(a U (!b & F(a W b)))"], "neither deterministic nor limit-deterministic"),
         (["inspect", "F a", "--out", "g.gif"], "unsupported file type"),
     ],
 )
@@ -74,3 +75,27 @@ def test_inspect_json_and_uncut_piped_tables(run_dir: Path, capsys: pytest.Captu
     assert any(e["status"] == "violation" for e in report["edges"])
     assert any(e["status"].startswith("pruned: condition a & b & !c never observed") for e in report["edges"])
     assert {"goal", "plausible", "novelty"} <= set(report["goals"][0])
+
+
+def test_inspect_plans_an_infinite_formula_as_a_lasso(run_dir: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("COLUMNS", "220")
+    assert main(["inspect", "FG a & G !c", "--run", str(run_dir), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert any(e["status"] == "epsilon" for e in report["edges"])
+    assert any(e["src"] == e["dst"] and e["goal"] == "maintain(a & !c)" for e in report["edges"])  # the stay, valued
+    plan = report["plan"]
+    assert plan is not None and plan["loop"] is not None and plan["steps"][-1]["goal"] == "maintain(a & !c)"
+
+
+def test_a_trained_explorer_pursues_infinite_tasks_in_eval(run_dir: Path) -> None:
+    from ltlx.config.schema import SuiteTask, TaskSuite
+    from ltlx.eval.evaluate import evaluate_suite
+    from ltlx.explorer.policy import load_task_policy
+
+    policy = load_task_policy(run_dir)
+    tasks = (SuiteTask(name="patrol", formula="GF a & GF b & G !c", layout_seed=3), SuiteTask(name="stay", formula="FG a", layout_seed=4))
+    suite = TaskSuite(name="toy-inf", description="", env="toy", gamma=0.99, tasks=tasks)
+    rows = evaluate_suite(policy, suite, episodes=2, seed=0, num_envs=2)
+    assert all(r.accepting_visits is not None and r.rejecting_sink is not None for r in rows)
+    assert all(r.steps == 50 or r.rejecting_sink for r in rows)  # the toy grid's horizon, or a rejecting sink
+    assert all(policy.envs[i].pursuit.plan is not None for i in policy.envs)

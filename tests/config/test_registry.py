@@ -28,8 +28,8 @@ def test_every_suite_formula_compiles_for_its_env(name: str) -> None:
     suite = REGISTRY.suites[name]
     env = ENVS[suite.env]
     for task in suite.tasks:
-        c = compile_formula(task.formula, propositions=env.propositions, aliases=dict(env.aliases))
-        assert c.task_graph.goal_reachable(), task
+        c = compile_formula(task.formula, propositions=env.propositions, aliases=dict(env.aliases), infinite=True)
+        assert c.task_graph.goal_reachable(), task  # infinite-horizon tasks: an accepting cycle is reachable
 
 
 def write(tmp_path: Path, text: str) -> Path:

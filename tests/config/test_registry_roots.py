@@ -33,7 +33,7 @@ def test_builtin_registry_lives_in_the_package_and_loads_from_any_directory(tmp_
     reg = load_registry()
     assert {"toy", "zones", "minigrid"} <= set(reg.experiments) and "avoidance" in reg.suites
     assert {source_label(p) for p in reg.sources.values()} == {"built-in"}
-    assert [p.name for p in published_files()] == ["deepltl_zones.csv"]
+    assert [p.name for p in published_files()] == ["deepltl_zones.csv", "deepltl_zones_infinite.csv"]
 
 
 def test_cwd_experiments_adds_to_and_overrides_builtin_entries(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -68,4 +68,6 @@ def test_user_published_csv_replaces_the_builtin_one_of_the_same_name(tmp_path: 
     (tmp_path / "published" / "deepltl_zones.csv").write_text("x\n")
     (tmp_path / "published" / "extra.csv").write_text("x\n")
     monkeypatch.setenv("LTLX_EXPERIMENTS", str(tmp_path))
-    assert published_files() == [tmp_path / "published" / "deepltl_zones.csv", tmp_path / "published" / "extra.csv"]
+    assert published_files() == [
+        tmp_path / "published" / "deepltl_zones.csv", BUILTIN_ROOT / "published" / "deepltl_zones_infinite.csv", tmp_path / "published" / "extra.csv",
+    ]  # fmt: skip

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
 import pytest
 
 from ltlx.config.registry import load_registry
-from ltlx.eval.reference import PUBLISHED_COLUMNS, load_published, published_for_suite
+from ltlx.eval.reference import PUBLISHED_COLUMNS, load_published, published_for_suite, published_per_task
 
 # DeepLTL's published ZoneEnv (PointLtl2-v0) finite-horizon table (deep-ltl@3157200,
 # results/PointLtl2-v0.csv), as mean ± std over seeds: success rate and mean steps of successes.
@@ -25,8 +26,45 @@ PUBLISHED_TABLE = r"""
 """
 
 
-def test_published_csv_schema_and_suite_tasks() -> None:
+PUBLISHED = Path(__file__).resolve().parents[2] / "ltlx" / "registry" / "published"
+FINITE_CSV = PUBLISHED / "deepltl_zones.csv"
+INFINITE_CSV = PUBLISHED / "deepltl_zones_infinite.csv"
+
+# DeepLTL's published infinite-horizon ZoneEnv table (results_infinite/PointLtl2-v0.csv):
+# mean accepting visits per episode, DeepLTL and GCRL-LTL, mean ± std over seeds.
+PUBLISHED_INFINITE = {
+    "GF blue & GF green": ((4.164, 0.611), (3.136, 0.181)),
+    "GF blue & GF green & GF yellow & G !magenta": ((1.713, 0.233), (1.308, 0.046)),
+    "FG blue": ((562.812, 136.282), (265.529, 94.539)),
+    "FG blue & F (yellow & F green)": ((336.814, 69.428), (178.123, 62.884)),
+    "FG magenta & G !yellow": ((587.978, 123.631), (406.515, 75.222)),
+    "G ((green | yellow) => F blue) & FG (green | magenta)": ((570.372, 138.975), (380.486, 84.744)),
+}
+
+
+def test_every_published_file_is_loaded() -> None:
     df = load_published()
+    assert tuple(df.columns) == PUBLISHED_COLUMNS and len(df) == 42 + 12
+    assert set(df["metric"]) == {"success_rate", "mean_steps_success", "accepting_visits"}
+
+
+def test_published_infinite_csv_equals_the_published_table_and_names_suite_tasks() -> None:
+    df = load_published([INFINITE_CSV])
+    assert len(df) == 12 and set(df["metric"]) == {"accepting_visits"} and (df["n_seeds"] == 5).all()
+    for task, ((dm, ds), (gm, gs)) in PUBLISHED_INFINITE.items():
+        for method, mean, std in (("DeepLTL", dm, ds), ("GCRL-LTL", gm, gs)):
+            row = df[(df["task"] == task) & (df["method"] == method)]
+            assert len(row) == 1 and (row["mean"].iloc[0], row["std"].iloc[0]) == (mean, std), (task, method)
+    suite = load_registry(Path(__file__).resolve().parents[2] / "ltlx" / "registry" / "suites").suite("deepltl-infinite")
+    assert set(df["suite_task"]) == {t.name for t in suite.tasks}
+    per_task = published_per_task(df, [t.name for t in suite.tasks], "accepting_visits")
+    assert list(per_task["suite_task"][:2]) == ["deepltl-infinite-1"] * 2 and per_task["mean"].iloc[0] == 4.164
+    summary = published_for_suite(df, [t.name for t in suite.tasks]).set_index("method")
+    assert summary.loc["GCRL-LTL", "tasks"] == 6 and math.isnan(summary.loc["GCRL-LTL", "success_rate"])
+
+
+def test_published_csv_schema_and_suite_tasks() -> None:
+    df = load_published([FINITE_CSV])
     assert tuple(df.columns) == PUBLISHED_COLUMNS and len(df) == 42
     assert set(df["method"]) == {"DeepLTL", "GCRL-LTL", "LTL2Action"} and set(df["env"]) == {"zones-deepltl"}
     assert df["source"].str.contains("deep-ltl@3157200").all()
@@ -41,7 +79,7 @@ def test_published_csv_schema_and_suite_tasks() -> None:
 
 def test_published_numbers_equal_the_published_table() -> None:
     section = PUBLISHED_TABLE
-    df = load_published()
+    df = load_published([FINITE_CSV])
     methods = ["DeepLTL", "GCRL-LTL", "LTL2Action"]
     checked = 0
     for line in section.splitlines():

@@ -16,7 +16,7 @@ BAD_FORMULAS = [
     ("(" * 500 + "a", "cannot parse"),
     ("X " * 300 + "a", "nests deeper"),
     ("a & " * 2500 + "a", "characters"),
-    ("G a", "co-safe"),
+    ("G(a U (!b & F(a W b)))", "neither deterministic nor limit-deterministic"),
     ("{a;b}", "PSL"),
     ("a\x00b", None),
     ("F [red] & [/bold]", "cannot parse"),
@@ -98,3 +98,9 @@ def test_random_token_soup_exits_cleanly(text: str, capsys: pytest.CaptureFixtur
         assert result.out.startswith("{")
     else:
         assert_clean_error(result)
+
+
+@pytest.mark.parametrize("text", ["& a xor", '"xor" & a'])
+def test_text_spot_cannot_read_back_is_a_syntax_error(text: str, capsys: pytest.CaptureFixture[str]) -> None:
+    # Spot prints a proposition named xor unquoted and cannot parse its own printing.
+    assert_clean_error(run_cli(["compile", text], capsys), mentions="cannot read back")

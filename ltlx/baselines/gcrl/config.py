@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 VALUE_THRESHOLD = 0.85
 """GCRL-LTL's `value_threshold`."""
+OMEGA = 5.0
+"""GCRL-LTL's OMEGA: a Büchi loop's cost counts this many times beside its prefix's."""
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -21,6 +23,8 @@ class GCRLConfig:
     """V is clamped to [min_value, 1] before the edge cost −log V."""
     edge_step_budget: int = 1000
     """Steps on one plan edge before the pursuit gives it up and replans (GCRL-LTL never does: one episode)."""
+    omega: float = OMEGA
+    """Infinite-horizon tasks: a lasso costs prefix + omega × loop (GCRL-LTL's Büchi-loop planning)."""
     goal_timeout: int | None = None
     """Training goals end after this many steps (None: only on success or the env's end)."""
     eval_episodes: int = 100
@@ -29,6 +33,8 @@ class GCRLConfig:
     def __post_init__(self) -> None:
         if not 0.0 < self.min_value < 1.0:
             raise ValueError(f"min_value must be in (0, 1), got {self.min_value}")
+        if not self.omega >= 0.0:
+            raise ValueError(f"omega must be >= 0, got {self.omega}")
         if self.edge_step_budget < 1 or self.eval_episodes < 1:
             raise ValueError("edge_step_budget and eval_episodes must be >= 1")
         if self.goal_timeout is not None and self.goal_timeout < 1:

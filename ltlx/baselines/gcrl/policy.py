@@ -11,7 +11,18 @@ reaching p. At test time, per episode (spec baselines.md §2.2, §2.5, §2.6):
    negated propositions, maintain of a positive one) are not pursuable by a reach-only policy
    and cost ∞ (`pursued_proposition`). The pairwise GCVF is not used (nor by the released planner); the `Pursuit`
    controller pursues the plan goal by goal and replans from the same value map when the
-   automaton moves off plan. Büchi loops (OMEGA) do not arise: ltlx evaluates co-safe tasks only.
+   automaton moves off plan.
+   **Büchi loops** (infinite-horizon tasks, spec §2.2 steps 5–6): the plan is a lasso — a prefix
+   to an accepting node and a loop through it — minimising prefix + OMEGA × loop with OMEGA = 5
+   (`GCRLConfig.omega`; `ltlx.taskgraph.plan.lasso_path`, the planner ltlx's own method uses with
+   its weights), and the `Pursuit` follows the loop round and round. GCRL-LTL assumes at most one
+   proposition holds at a time (spec §2.2 step 2) and bypasses the automaton's transitions that
+   reach no proposition; here an edge the automaton takes by itself under that assumption costs 0
+   (`ltlx.taskgraph.forced.ForcedEdges`: from the current label, or on every label its source
+   can be entered with). Staying in an accepting node (FG a) costs 0 where a holds, ∞ elsewhere,
+   and is pursued as reach(a), GCRL-LTL's kept accepting self-loop. *Deviation:* GCRL-LTL decides
+   bypasses by counting the positive propositions of ltl2ba's labels; the label check is the same
+   assumption applied to ltlx's task graph. Co-safe tasks are planned exactly as before.
 3. **Act** toward the current goal's proposition; the goal's maintain(!z) literals are its avoid
    set, handled by the avoidance rule (`avoidance.threat` / `avoidance.blend`).
 
@@ -22,6 +33,7 @@ the 0.85 threshold keeps its meaning only at GCRL-LTL's γ = 0.998; that is the 
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import operator
@@ -36,14 +48,16 @@ from ltlx.agents.config import SACConfig
 from ltlx.agents.protocol import Learner
 from ltlx.agents.sac import make_sac
 from ltlx.baselines.gcrl.avoidance import blend, candidate_actions, threat
-from ltlx.baselines.gcrl.config import GCRLConfig
+from ltlx.baselines.gcrl.config import OMEGA, GCRLConfig
 from ltlx.run_files import RUN_CHECKPOINT_FORMAT as CHECKPOINT_FORMAT
 from ltlx.run_files import read_run_file, rebuilding
 from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels
 from ltlx.taskgraph.model import TaskEdge
+from ltlx.taskgraph.plan import lasso_path
 
 CHECKPOINT_NAME = "checkpoint.pt"
 # The run engine's checkpoint layout, ltlx.train.checkpoint.FORMAT (train is a layer above this one).
@@ -71,6 +85,12 @@ def pursued_proposition(goal: Goal) -> str | None:
 
 def avoid_set(goal: Goal) -> tuple[str, ...]:
     return tuple(p for p, v in goal.maintain if not v)
+
+
+def stay_proposition(goal: Goal) -> str | None:
+    """The proposition a stay goal keeps (its one positive maintain literal), pursued as reach(p)."""
+    positive = [p for p, v in goal.maintain if v]
+    return positive[0] if len(positive) == 1 and not goal.reach else None
 
 
 class ValueCritic:
@@ -110,12 +130,19 @@ class GCRLTaskPolicy:
         self.pursuits: dict[int, Pursuit] = {}
         self.steps: dict[int, PursuitStep] = {}
         self.value_maps: dict[int, dict[str, float]] = {}
+        self.weighs: dict[int, Any] = {}
+        self.label_now: dict[int, frozenset[str]] = {}
         self._fresh: set[int] = set()
 
-    def _weigh(self, i: int):  # noqa: ANN202 - an EdgeWeight closure over env i's value map
+    def _weigh(self, i: int, compiled: CompiledFormula):  # noqa: ANN202 - an EdgeWeight closure over env i's value map
         values = self.value_maps[i]
+        forced = ForcedEdges(compiled, single_proposition_labels(self.propositions)) if compiled.task_graph.infinite else None
 
         def weigh(edge: TaskEdge, goal: Goal) -> float:
+            if forced is not None:
+                fixed = forced.cost(edge, goal, self.pursuits[i].node, self.label_now[i])
+                if fixed is not None:
+                    return fixed
             p = pursued_proposition(goal)
             if p is None or p not in values:
                 return math.inf
@@ -127,9 +154,19 @@ class GCRLTaskPolicy:
         row = np.asarray(obs_i, dtype=np.float32)[None]
         v = self.critic.values(np.repeat(row, len(self.propositions), 0), self.propositions)
         self.value_maps[i] = {p: float(x) for p, x in zip(self.propositions, v, strict=True)}
-        self.pursuits[i] = Pursuit(compiled, edge_step_budget=self.config.edge_step_budget)
-        self.steps[i] = self.pursuits[i].reset(self.labels.read(label_i), self._weigh(i))
+        planner = functools.partial(lasso_path, loop_weight=self.config.omega) if compiled.task_graph.infinite else None
+        self.pursuits[i] = Pursuit(compiled, edge_step_budget=self.config.edge_step_budget, planner=planner)
+        self.weighs[i] = self._weigh(i, compiled)
+        self.label_now[i] = frozenset(self.labels.read(label_i))
+        self.steps[i] = self.pursuits[i].reset(self.label_now[i], self.weighs[i])
         self._fresh.add(i)
+
+    @staticmethod
+    def target(goal: Goal | None) -> str | None:
+        """The proposition the reach policy pursues for `goal` (a stay's kept one included)."""
+        if goal is None:
+            return None
+        return pursued_proposition(goal) or stay_proposition(goal)
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
         """Labels are those of `obs`; the first call after reset(i) skips env i's, which reset already read."""
@@ -142,12 +179,13 @@ class GCRLTaskPolicy:
             if i in self._fresh:
                 self._fresh.discard(i)
             elif not self.steps[i].done:
-                self.steps[i] = self.pursuits[i].step(self.labels.read(labels[i]), self._weigh(i))
-            if not self.steps[i].done and self.steps[i].goal is not None and pursued_proposition(self.steps[i].goal) is not None:
+                self.label_now[i] = frozenset(self.labels.read(labels[i]))
+                self.steps[i] = self.pursuits[i].step(self.label_now[i], self.weighs[i])
+            if not self.steps[i].done and self.target(self.steps[i].goal) is not None:
                 active.append(i)
         if not active:
             return actions
-        goals = [pursued_proposition(self.steps[i].goal) for i in active]  # type: ignore[arg-type]
+        goals = [self.target(self.steps[i].goal) for i in active]
         greedy = self.critic.greedy(obs[active], goals)  # type: ignore[arg-type]
         for row, (i, g) in enumerate(zip(active, goals, strict=True)):
             actions[i] = np.clip(greedy[row], self.low, self.high)
@@ -181,6 +219,7 @@ def write_metadata(
         "blend_weights": list(config.blend_weights),
         "min_value": config.min_value,
         "edge_step_budget": config.edge_step_budget,
+        "omega": config.omega,
     }
 
 
@@ -199,6 +238,7 @@ def load_task_policy(run_dir: str | Path, device: str | torch.device = "cpu") ->
         config = GCRLConfig(
             value_threshold=meta["value_threshold"], blend_weights=tuple(meta["blend_weights"]),
             min_value=meta["min_value"], edge_step_budget=meta["edge_step_budget"],
+            omega=meta.get("omega", OMEGA),  # metadata without it: GCRL-LTL's OMEGA
         )  # fmt: skip
         layout = reach_layout(meta["propositions"])
         action_low, action_high = np.array(meta["action_low"], dtype=float), np.array(meta["action_high"], dtype=float)
