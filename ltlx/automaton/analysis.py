@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
 
+from ltlx.automaton.graph import reachable
 from ltlx.automaton.ldba import limit_deterministic
 from ltlx.automaton.model import Automaton
 from ltlx.types import Edge
@@ -29,16 +30,6 @@ from ltlx.ltl.spot_backend import OmegaTranslation, TranslatedAutomaton
 
 class NotLimitDeterministicError(ValueError):
     """Spot's Büchi automaton for the formula is neither deterministic nor semi-deterministic."""
-
-
-def _reachable(succ: list[set[int]], start: int) -> set[int]:
-    seen, stack = {start}, [start]
-    while stack:
-        for t in succ[stack.pop()]:
-            if t not in seen:
-                seen.add(t)
-                stack.append(t)
-    return seen
 
 
 def _has_cycle(nodes: set[int], succ: list[set[int]]) -> bool:
@@ -71,7 +62,7 @@ def universal_states(num_states: int, edges: list[tuple[int, int, bool]]) -> fro
         succ[src].add(dst)
         if not buchi:
             plain[src].add(dst)
-    return frozenset(q for q in range(num_states) if not _has_cycle(_reachable(succ, q), plain))
+    return frozenset(q for q in range(num_states) if not _has_cycle(reachable(succ, [q]), plain))
 
 
 def dead_states(num_states: int, edges: list[tuple[int, int, bool]], accepting: frozenset[int]) -> frozenset[int]:
@@ -79,7 +70,7 @@ def dead_states(num_states: int, edges: list[tuple[int, int, bool]], accepting: 
     succ: list[set[int]] = [set() for _ in range(num_states)]
     for src, dst, _ in edges:
         succ[src].add(dst)
-    return frozenset(q for q in range(num_states) if not (_reachable(succ, q) & accepting))
+    return frozenset(q for q in range(num_states) if not (reachable(succ, [q]) & accepting))
 
 
 def canonical_order(
@@ -172,7 +163,7 @@ def from_omega(t: OmegaTranslation, *, max_states: int = 5_000) -> Automaton:
         succ[e.src].add(e.dst)
     for a, b in jumps:
         succ[a].add(b)
-    rejecting = frozenset(q for q in range(num_states) if not (_reachable(succ, q) & new_buchi))
+    rejecting = frozenset(q for q in range(num_states) if not (reachable(succ, [q]) & new_buchi))
     return Automaton(
         propositions=t.propositions,
         num_states=num_states,

@@ -26,6 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ltlx.automaton.dnf import simplify_dnf
+from ltlx.automaton.graph import reachable
 from ltlx.types import Cube, Edge
 
 __all__ = ["LimitDeterministic", "LdbaTooLargeError", "limit_deterministic", "minterms_to_dnf"]
@@ -50,16 +51,6 @@ class LimitDeterministic:
     initial_part: frozenset[int]
     origin: tuple[str, ...]
     """Per state, what it stands for: "{N}|{D}" for a macro-state, "d<q>" for original state q of D."""
-
-
-def _reachable(succ: dict[int, set[int]], starts: Sequence[int]) -> set[int]:
-    seen, stack = set(starts), list(starts)
-    while stack:
-        for t in succ[stack.pop()]:
-            if t not in seen:
-                seen.add(t)
-                stack.append(t)
-    return seen
 
 
 def minterms_to_dnf(minterms: Sequence[Cube]) -> tuple[Cube, ...]:
@@ -103,7 +94,7 @@ def limit_deterministic(
     for e in edges:
         out[e.src].append(e)
         succ[e.src].add(e.dst)
-    deterministic = _reachable(succ, [q for q in range(num_states) if accepting[q]])
+    deterministic = reachable(succ, [q for q in range(num_states) if accepting[q]])
     letters = [frozenset(p for p, on in zip(props, bits, strict=True) if on) for bits in itertools.product((False, True), repeat=len(props))]
 
     def successors(q: int, letter: frozenset[str]) -> set[int]:
