@@ -189,6 +189,7 @@ def _report(outcome: SweepOutcome, root: Path, threshold: float) -> None:
                              title=f"suite {comparison.suite}: final evaluations (95% intervals)")  # fmt: skip
         written = ["compare.csv", *(["compare_final.csv"] if comparison.final is not None else []), comparison.table.name]
         written += [comparison.figure.name] if comparison.figure is not None else []
+        written += ["significance.csv"] if (comparison.folder / "significance.csv").exists() else []
         print(f"wrote {', '.join(written)} in {comparison.folder}", file=sys.stderr)
     for status in outcome.failed:
         print(f"{status.job} failed after {status.attempts} attempt(s); the end of {status.log}:", file=sys.stderr)

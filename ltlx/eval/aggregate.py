@@ -25,7 +25,7 @@ from typing import Any
 
 import pandas as pd
 
-from ltlx.eval.stats import Interval, bootstrap_ci, mean_ci, wilson_ci
+from ltlx.eval.stats import Interval, bootstrap_ci, mean_ci, welch_test, wilson_ci
 
 __all__ = ["METRICS", "compare_table", "default_budgets", "has_visits", "learning_curve", "per_run", "summary_table"]
 
@@ -241,4 +241,37 @@ def compare_table(
     for metric in metrics:
         columns += [metric, f"{metric}_low", f"{metric}_high"]
     columns.append("steps_to_threshold")
+    return pd.DataFrame(records, columns=columns)
+
+
+def significance_table(df: pd.DataFrame, reference: str, budget: int | None = None) -> pd.DataFrame:
+    """Each other method's final success rate over its runs (seeds) against `reference`'s at a
+    matched budget (default: the largest every method reached), by Welch's t-test: columns method,
+    reference, budget, runs, reference_runs, success_rate, reference_success_rate, difference
+    (method − reference), t, df, p_value, hedges_g. Methods with fewer than two runs on either side
+    get NaN statistics (one seed cannot be tested)."""
+    if reference not in set(df["method"]):
+        raise ValueError(f"reference method {reference!r} is not among {sorted(set(df['method']))}")
+    budget = int(default_budgets(df)[-1]) if budget is None else int(budget)
+    rates = {
+        method: per_run(_matched(group, budget))["success_rate"].to_numpy(dtype=float)
+        for method, group in df.groupby("method", sort=True)
+    }
+    base = rates[reference]
+    records = []
+    for method, values in rates.items():
+        if method == reference or len(values) == 0:
+            continue
+        rec: dict[str, Any] = {"method": method, "reference": reference, "budget": budget, "runs": len(values),
+                               "reference_runs": len(base), "success_rate": float(values.mean()),
+                               "reference_success_rate": float(base.mean()) if len(base) else math.nan}  # fmt: skip
+        if len(values) >= 2 and len(base) >= 2:
+            test = welch_test(values, base)
+            rec.update(difference=test.difference, t=test.t, df=test.df, p_value=test.p_value, hedges_g=test.hedges_g)
+        else:
+            rec.update(difference=rec["success_rate"] - rec["reference_success_rate"], t=math.nan, df=math.nan,
+                       p_value=math.nan, hedges_g=math.nan)  # fmt: skip
+        records.append(rec)
+    columns = ["method", "reference", "budget", "runs", "reference_runs", "success_rate", "reference_success_rate",
+               "difference", "t", "df", "p_value", "hedges_g"]  # fmt: skip
     return pd.DataFrame(records, columns=columns)

@@ -144,6 +144,45 @@ _STATISTICS = {"mean": lambda rows: rows.mean(axis=1), "iqm": _iqm_rows}
 # (Lentz's continued fraction), inverted by bisection. Accurate to ~1e-10, plenty for intervals.
 
 
+@dataclass(frozen=True, slots=True)
+class WelchTest:
+    """Welch's two-sample t-test of mean(a) against mean(b), with its effect size."""
+
+    difference: float
+    """mean(a) − mean(b)."""
+    t: float
+    df: float
+    """Welch–Satterthwaite degrees of freedom."""
+    p_value: float
+    """Two-sided."""
+    hedges_g: float
+    """The difference over the pooled standard deviation, corrected for small samples."""
+
+
+def welch_test(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray) -> WelchTest:
+    """Welch's t-test (unequal variances) for two independent samples of at least two values each,
+    e.g. final success rates over the seeds of two methods. Two samples without any spread give
+    t = ±inf and p = 0 when their means differ, t = 0 and p = 1 when they do not."""
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if len(x) < 2 or len(y) < 2:
+        raise ValueError(f"Welch's test needs at least two values per sample, got {len(x)} and {len(y)}")
+    nx, ny = len(x), len(y)
+    vx, vy = float(x.var(ddof=1)), float(y.var(ddof=1))
+    diff = float(x.mean() - y.mean())
+    se2 = vx / nx + vy / ny
+    pooled = math.sqrt(((nx - 1) * vx + (ny - 1) * vy) / (nx + ny - 2))
+    correction = 1.0 - 3.0 / (4.0 * (nx + ny) - 9.0)
+    if se2 == 0.0:
+        t = 0.0 if diff == 0.0 else math.copysign(math.inf, diff)
+        return WelchTest(diff, t, float(nx + ny - 2), 1.0 if diff == 0.0 else 0.0, t)
+    t = diff / math.sqrt(se2)
+    df = se2**2 / ((vx / nx) ** 2 / (nx - 1) + (vy / ny) ** 2 / (ny - 1)) if vx > 0 and vy > 0 else float(
+        (ny - 1) if vx == 0 else (nx - 1)
+    )
+    p = min(1.0, 2.0 * (1.0 - _student_t_cdf(abs(t), df)))
+    return WelchTest(diff, t, df, p, diff / pooled * correction)
+
+
 def _betacf(a: float, b: float, x: float) -> float:
     tiny = 1e-300
     c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)

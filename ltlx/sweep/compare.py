@@ -9,7 +9,9 @@ Per eval suite (in the sweep folder, or SWEEP/SUITE/ when the sweep has several 
 - SUITE.png: the learning curves (mean over seeds, bootstrap band), references dashed;
 - compare_final.csv: with final evaluations, `compare_table` of those at the last evaluated step;
 - table.md: the final evaluation's rates and return (or, without one, the curves' at the budget)
-  beside the curves' steps to the threshold.
+  beside the curves' steps to the threshold;
+- significance.csv (and lines under table.md): each arm's final success over its seeds against
+  the first experiment's arm, by Welch's t-test (difference, t, df, p, Hedges' g).
 
 And for the whole sweep: timing.csv (per trial: env steps, the sweep's wall time, the training
 loop's own clock and rate) and goals/TRIAL.csv (the explorer methods' last goal-statistics snapshot).
@@ -108,6 +110,25 @@ def markdown_table(headline: pd.DataFrame, curves: pd.DataFrame, threshold: floa
     return "\n".join(lines) + "\n"
 
 
+def significance_markdown(significance: pd.DataFrame) -> str:
+    """Welch's test of each arm's final success over seeds against the reference arm's, as lines
+    under the table (arms with one seed get "one seed: no test")."""
+    if significance.empty:
+        return ""
+    reference = significance["reference"].iloc[0]
+    lines = ["", f"Final success over seeds against {reference} (Welch's t-test, two-sided):", ""]
+    for _, row in significance.iterrows():
+        if math.isnan(row["p_value"]):
+            verdict = "one seed on a side: no test"
+        else:
+            verdict = f"t = {row['t']:.2f}, df = {row['df']:.1f}, p = {row['p_value']:.3g}, Hedges' g = {row['hedges_g']:.2f}"
+        lines.append(
+            f"- {row['method']} ({row['runs']} seeds) {row['success_rate']:.2f} vs {row['reference_success_rate']:.2f} "
+            f"({row['reference_runs']} seeds): difference {row['difference']:+.2f}; {verdict}"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _timing(plan: SweepPlan, finished: Sequence[FinishedTrial]) -> None:
     import pandas as pd
 
@@ -158,7 +179,7 @@ def compare_sweep(
 ) -> list[SuiteComparison]:
     """Write the comparison files (module docstring) from the finished trials and the reference
     CSVs that exist; one SuiteComparison per suite with at least one finished trial."""
-    from ltlx.eval.aggregate import compare_table
+    from ltlx.eval.aggregate import compare_table, significance_table
     from ltlx.plots.figures import save_figure, suite_figure
 
     _timing(plan, finished)
@@ -189,8 +210,18 @@ def compare_sweep(
             # boundary past the budget, the others on it.
             final = compare_table(final_rows, [int(final_rows["env_step"].max())], threshold=threshold, confidence=confidence)
             write_text_atomic(folder / "compare_final.csv", final.to_csv(index=False))
+        # The first arm of the grid (the first experiment named: ltlx in the paper's study) is the
+        # one the others are tested against.
+        tested = final_rows if finals else rows
+        tested = tested[~tested["method"].isin(REFERENCE_METHODS)]
+        reference = labels[plan.trials[0].id]
+        significance = None
+        if reference in set(tested["method"]) and tested["method"].nunique() > 1:
+            significance = significance_table(tested, reference, int(tested["env_step"].max()) if finals else None)
+            write_text_atomic(folder / "significance.csv", significance.to_csv(index=False))
         table = folder / "table.md"
-        write_text_atomic(table, markdown_table(final if final is not None else curves, curves, threshold))
+        text = markdown_table(final if final is not None else curves, curves, threshold)
+        write_text_atomic(table, text + (significance_markdown(significance) if significance is not None else ""))
         results.append(SuiteComparison(suite, folder, curves, final, figure, table))
     return results
 

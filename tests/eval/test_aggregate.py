@@ -7,7 +7,7 @@ import math
 import pandas as pd
 import pytest
 
-from ltlx.eval.aggregate import compare_table, default_budgets, learning_curve, per_run, summary_table
+from ltlx.eval.aggregate import compare_table, default_budgets, learning_curve, per_run, significance_table, summary_table
 from ltlx.eval.results_csv import COLUMNS
 
 
@@ -85,3 +85,23 @@ def test_compare_intervals_over_runs_stay_inside_the_metric_range() -> None:
     assert row["success_rate"] == 0.5 and row["success_rate_low"] == 0.0 and row["success_rate_high"] == 1.0
     assert row["violation_rate"] == 0.375 and row["violation_rate_low"] == 0.0 and row["violation_rate_high"] == 1.0
     assert -1.0 <= row["discounted_return_low"] < row["discounted_return"] < row["discounted_return_high"] <= 1.0
+
+
+def test_significance_table_tests_each_method_against_the_reference_over_seeds() -> None:
+    rows = []
+    rates = {"ltlx": [1.0, 0.9, 0.95, 1.0, 0.9], "gcrl-ltl": [0.5, 0.7, 0.6, 0.4, 0.6], "one-seed": [0.8]}
+    for method, per_seed in rates.items():
+        for seed, rate in enumerate(per_seed):
+            for episode in range(20):
+                success = episode < round(rate * 20)
+                rows.append({"method": method, "run": f"{method}-{seed}", "seed": seed, "env_step": 1000, "task": "t",
+                             "episode": episode, "success": success, "violation": False,
+                             "discounted_return": 0.5 if success else 0.0})  # fmt: skip
+    table = significance_table(pd.DataFrame(rows), "ltlx").set_index("method")
+    gcrl = table.loc["gcrl-ltl"]
+    assert gcrl["runs"] == 5 and gcrl["reference_runs"] == 5 and gcrl["budget"] == 1000
+    assert gcrl["difference"] == pytest.approx(0.56 - 0.95) and gcrl["p_value"] < 0.001 and gcrl["hedges_g"] < -3
+    assert math.isnan(table.loc["one-seed", "p_value"]) and table.loc["one-seed", "difference"] == pytest.approx(0.8 - 0.95)
+    assert "ltlx" not in table.index
+    with pytest.raises(ValueError, match="reference method"):
+        significance_table(pd.DataFrame(rows), "nope")

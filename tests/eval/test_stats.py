@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ltlx.eval.stats import bootstrap_ci, discounted_return, iqm, mean_ci, student_t_ppf, wilson_ci
+from ltlx.eval.stats import bootstrap_ci, discounted_return, iqm, mean_ci, student_t_ppf, welch_test, wilson_ci
 
 
 def test_discounted_return_conventions_on_hand_made_episodes() -> None:
@@ -68,3 +68,23 @@ def test_iqm() -> None:
     assert iqm(list(range(8))) == pytest.approx(3.5)  # mean of 2, 3, 4, 5
     assert iqm([0, 0, 0, 100]) == pytest.approx(0.0)  # the outlier is trimmed
     assert iqm([7.0]) == 7.0
+
+
+def test_welch_test_matches_a_published_example() -> None:
+    # Welch's t-test, example 1 of its Wikipedia article: t = -2.46, df = 25.0, p = 0.021
+    a = [27.5, 21.0, 19.0, 23.6, 17.0, 17.9, 16.9, 20.1, 21.9, 22.6, 23.1, 19.6, 19.0, 21.7, 21.4]
+    b = [27.1, 22.0, 20.8, 23.4, 23.4, 23.5, 25.8, 22.0, 24.8, 20.2, 21.9, 22.1, 22.9, 20.5, 24.4]
+    test = welch_test(a, b)
+    assert round(test.t, 2) == -2.46 and round(test.df, 1) == 25.0 and round(test.p_value, 3) == 0.021
+    assert test.difference == pytest.approx(np.mean(a) - np.mean(b))
+    assert -1.0 < test.hedges_g < -0.8  # a large effect, corrected towards 0 from Cohen's d = -0.90
+    assert welch_test(b, a).p_value == pytest.approx(test.p_value) and welch_test(b, a).t == pytest.approx(-test.t)
+
+
+def test_welch_test_edge_cases() -> None:
+    assert welch_test([1.0, 1.0, 1.0], [1.0, 1.0]).p_value == 1.0
+    constant = welch_test([1.0, 1.0, 1.0], [0.5, 0.5])
+    assert constant.p_value == 0.0 and constant.t == math.inf
+    assert welch_test([0.9, 0.95, 1.0], [0.9, 0.9]).p_value > 0.05  # one side without spread: still a test
+    with pytest.raises(ValueError, match="at least two"):
+        welch_test([1.0], [0.5, 0.6])

@@ -117,3 +117,21 @@ def test_status_table_round_trips_and_a_foreign_file_reads_as_empty(tmp_path: Pa
     assert back["reference:random"].seed is None and math.isnan(back["reference:random"].last_success)
     path.write_text("something,else\n1,2\n")
     assert read_status(path) == {} and read_status(tmp_path / "missing.csv") == {}
+
+
+def test_significance_lines_name_the_test_or_why_there_is_none() -> None:
+    import pandas as pd
+
+    from ltlx.sweep.compare import significance_markdown
+
+    table = pd.DataFrame([
+        {"method": "gcrl-ltl", "reference": "ltlx", "budget": 1000, "runs": 5, "reference_runs": 5, "success_rate": 0.56,
+         "reference_success_rate": 0.95, "difference": -0.39, "t": -7.1, "df": 6.2, "p_value": 0.00034, "hedges_g": -4.0},
+        {"method": "one-seed", "reference": "ltlx", "budget": 1000, "runs": 1, "reference_runs": 5, "success_rate": 0.8,
+         "reference_success_rate": 0.95, "difference": -0.15, "t": math.nan, "df": math.nan, "p_value": math.nan, "hedges_g": math.nan},
+    ])  # fmt: skip
+    lines = significance_markdown(table).strip().splitlines()
+    assert lines[0] == "Final success over seeds against ltlx (Welch's t-test, two-sided):"
+    assert lines[2] == "- gcrl-ltl (5 seeds) 0.56 vs 0.95 (5 seeds): difference -0.39; t = -7.10, df = 6.2, p = 0.00034, Hedges' g = -4.00"
+    assert lines[3].endswith("difference -0.15; one seed on a side: no test")
+    assert significance_markdown(table.iloc[0:0]) == ""
