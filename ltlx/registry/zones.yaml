@@ -29,6 +29,10 @@ experiments:
       refresh_every: 5000
       log_every: 10000
       lspi: {every: 20000, warmup: 10000, samples: 5000}
+      # A goal a mastered goal brings about is controllable whatever its GVF gap says: with the
+      # paper's rule alone the gap of the often-reached zones dips under tau2 and every long task
+      # loses its plans (BENCHMARKS.md "ZoneEnv: long tasks").
+      mastered_controllable: true
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.
       quick:
