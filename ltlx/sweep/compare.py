@@ -11,7 +11,8 @@ Per eval suite (in the sweep folder, or SWEEP/SUITE/ when the sweep has several 
 - table.md: the final evaluation's rates and return (or, without one, the curves' at the budget)
   beside the curves' steps to the threshold;
 - significance.csv (and lines under table.md): each arm's final success over its seeds against
-  the first experiment's arm, by Welch's t-test (difference, t, df, p, Hedges' g).
+  the first experiment's arm, by Welch's t-test (difference, t, df, p, Hedges' g); written when
+  some arm and the first one have two seeds or more.
 
 And for the whole sweep: timing.csv (per trial: env steps, the sweep's wall time, the training
 loop's own clock and rate) and goals/TRIAL.csv (the explorer methods' last goal-statistics snapshot).
@@ -110,6 +111,10 @@ def markdown_table(headline: pd.DataFrame, curves: pd.DataFrame, threshold: floa
     return "\n".join(lines) + "\n"
 
 
+def _seeds(n: int) -> str:
+    return f"{n} seed" if n == 1 else f"{n} seeds"
+
+
 def significance_markdown(significance: pd.DataFrame) -> str:
     """Welch's test of each arm's final success over seeds against the reference arm's, as lines
     under the table (arms with one seed get "one seed: no test")."""
@@ -123,8 +128,8 @@ def significance_markdown(significance: pd.DataFrame) -> str:
         else:
             verdict = f"t = {row['t']:.2f}, df = {row['df']:.1f}, p = {row['p_value']:.3g}, Hedges' g = {row['hedges_g']:.2f}"
         lines.append(
-            f"- {row['method']} ({row['runs']} seeds) {row['success_rate']:.2f} vs {row['reference_success_rate']:.2f} "
-            f"({row['reference_runs']} seeds): difference {row['difference']:+.2f}; {verdict}"
+            f"- {row['method']} ({_seeds(row['runs'])}) {row['success_rate']:.2f} vs {row['reference_success_rate']:.2f} "
+            f"({_seeds(row['reference_runs'])}): difference {row['difference']:+.2f}; {verdict}"
         )
     return "\n".join(lines) + "\n"
 
@@ -218,7 +223,10 @@ def compare_sweep(
         significance = None
         if reference in set(tested["method"]) and tested["method"].nunique() > 1:
             significance = significance_table(tested, reference, int(tested["env_step"].max()) if finals else None)
-            write_text_atomic(folder / "significance.csv", significance.to_csv(index=False))
+            if significance["p_value"].isna().all():  # one seed per arm: nothing to test
+                significance = None
+            else:
+                write_text_atomic(folder / "significance.csv", significance.to_csv(index=False))
         table = folder / "table.md"
         text = markdown_table(final if final is not None else curves, curves, threshold)
         write_text_atomic(table, text + (significance_markdown(significance) if significance is not None else ""))

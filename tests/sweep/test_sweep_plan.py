@@ -133,5 +133,5 @@ def test_significance_lines_name_the_test_or_why_there_is_none() -> None:
     lines = significance_markdown(table).strip().splitlines()
     assert lines[0] == "Final success over seeds against ltlx (Welch's t-test, two-sided):"
     assert lines[2] == "- gcrl-ltl (5 seeds) 0.56 vs 0.95 (5 seeds): difference -0.39; t = -7.10, df = 6.2, p = 0.00034, Hedges' g = -4.00"
-    assert lines[3].endswith("difference -0.15; one seed on a side: no test")
+    assert lines[3] == "- one-seed (1 seed) 0.80 vs 0.95 (5 seeds): difference -0.15; one seed on a side: no test"
     assert significance_markdown(table.iloc[0:0]) == ""
