@@ -131,7 +131,10 @@ def differences(name: str, results: Path) -> list[str]:
     if golden.is_dir():
         return _row_differences(name, run_dir, golden)
     problems = _row_differences(name, run_dir, train(name, results / "second"))
-    other = golden_dir(name, recorded_machines()[0])
+    elsewhere = [m for m in recorded_machines() if golden_dir(name, m).is_dir()]
+    if not elsewhere:
+        return [*problems, f"{name}: no machine has golden files for it (record them at a verified commit)"]
+    other = golden_dir(name, elsewhere[0])
     got, want = csv_files(run_dir), csv_files(other)
     if got != want:
         problems.append(f"{name}: CSV files {got} != golden {want}")
