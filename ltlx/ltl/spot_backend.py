@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import spot
 from spot import buddy
 
-from ltlx.ltl.formula import Formula, ap, op, rename, to_spot
+from ltlx.ltl.formula import Formula, ap, op, propositions, rename, to_spot
 from ltlx.types import Cube, Edge
 
 _KIND_MAP = {
@@ -435,14 +435,7 @@ def _canonical(f: Formula) -> tuple[Formula, dict[str, str]]:
     propositions renamed, in sorted order, to names no formula of this process has used; the
     mapping back from the fresh names."""
     _FRESH[0] += 1
-    originals: set[str] = set()
-    stack = [f]
-    while stack:
-        node = stack.pop()
-        if node.kind == "ap":
-            originals.add(node.name)
-        stack.extend(node.args)
-    fresh = {p: f"ltlx{_FRESH[0]}_{k}" for k, p in enumerate(sorted(originals))}
+    fresh = {p: f"ltlx{_FRESH[0]}_{k}" for k, p in enumerate(propositions(f))}
 
     def order(node: Formula) -> Formula:
         if not node.args:
