@@ -30,11 +30,10 @@ def _deterministic_columns(path: Path) -> pd.DataFrame:
     return df[[c for c in df.columns if not c.startswith("time/")]]
 
 
-# DQN's resume runs by default; SAC's two (about 15 s each on a free core) with the slow tests,
-# to keep the default suite inside its three minutes.
-@pytest.mark.parametrize(
-    "algo", ["dqn", pytest.param("sac", marks=pytest.mark.slow), pytest.param("sac-zones-recipe", marks=pytest.mark.slow)]
-)
+# Each trains three times over (about 15 s on a free core): with the slow tests, to keep the
+# default suite inside its three minutes; the explorer's kill-and-resume test is the default's.
+@pytest.mark.slow
+@pytest.mark.parametrize("algo", ["dqn", "sac", "sac-zones-recipe"])
 def test_kill_and_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path: Path, algo: str) -> None:
     total = "1400"
     straight = _script(tmp_path / "straight", algo, total)

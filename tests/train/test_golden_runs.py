@@ -8,7 +8,9 @@ import pytest
 
 from tests.train.golden_runs import RUNS, differences
 
-FAST = ("toy", "toy-protogoal", "toy-gcrl", "toy-ltl2action")
+FAST = ("toy", "toy-protogoal")
+"""In the default suite: the explorer's two methods; GCRL-LTL's, LTL2Action's and the ZoneEnv run
+go with the slow tests (the default suite has three minutes on two cores)."""
 
 
 @pytest.mark.parametrize("name", FAST)
@@ -18,5 +20,5 @@ def test_toy_runs_match_their_golden_csvs(name: str, tmp_path: Path) -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in RUNS if n not in FAST])
-def test_zones_run_matches_its_golden_csvs(name: str, tmp_path: Path) -> None:
+def test_the_other_runs_match_their_golden_csvs(name: str, tmp_path: Path) -> None:
     assert differences(name, tmp_path) == []
