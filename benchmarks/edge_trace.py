@@ -99,7 +99,7 @@ class EdgeTrace:
             self._close(i, "episode_end")
 
 
-EVAL_RULES = ("eval_retries", "eval_epsilon", "mastered_controllable")
+EVAL_RULES = ("eval_retries", "eval_epsilon", "forced_edges", "mastered_controllable")
 """Explorer settings that can be tried on a trained run's weights: the evaluation policy's own rules,
 and `mastered_controllable`, which re-judges the run's goal statistics before evaluating."""
 

@@ -61,7 +61,7 @@ from ltlx.envs.zones.params import ZoneParams
 from ltlx.explorer.pursuit import Event, Pursuit
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
-from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels
+from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels, with_forced_edges
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge
 
@@ -209,16 +209,12 @@ class ZoneOracle:
         label = self._labels_now.get(i, frozenset()) if i is not None else frozenset()
 
         def weigh(edge: TaskEdge, goal: Goal) -> float:
-            if forced is not None:
-                fixed = forced.cost(edge, goal, pursuit.node, label)
-                if fixed is not None:
-                    return fixed
             cost, _ = self._leg(goal, zones)
             if math.isinf(cost) or edge.src == pursuit.node:
                 return cost
             return LATER_EDGE_COST
 
-        return weigh
+        return with_forced_edges(forced, weigh, lambda: (pursuit.node, label))
 
     def heading(self, target: np.ndarray, obstacles: Sequence[np.ndarray]) -> np.ndarray:
         """Unit ego-frame direction to drive in: direct, or along a free tangent of a blocking zone."""

@@ -169,6 +169,13 @@ class ExplorerConfig:
     greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's
     egocentric view) can loop between two states for the rest of an episode; a little randomness
     breaks such loops. Continuous-action policies always act with their mean."""
+    forced_edges: bool = True
+    """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
+    or on every label seen in training that its source can be entered with — costs 0 to plan, and a
+    stay that may not hold costs ∞ (`ltlx.taskgraph.forced`). An accepting node is often entered on
+    a label its self-loop cannot hold (`GF a & GF b & GF c`: the self-loop needs a & b & c), and
+    Table 1 writes that self-loop into the goals of the node's exits, whose conditions are then
+    never observed: false prunes them, and with them every accepting cycle."""
     refresh_every: int = 2_000
     """Env steps between refreshes of plausibility, recombination and the cached edge values."""
     # --- logging ---

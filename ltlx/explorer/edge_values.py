@@ -53,6 +53,7 @@ class StateMemory:
 
     def __init__(self, propositions: tuple[str, ...], per_label: int) -> None:
         self.propositions = propositions
+        self._codec = LabelCodec(propositions)
         self.per_label = per_label
         self.states: dict[int, list[np.ndarray]] = {}
         self.seen: dict[int, int] = {}
@@ -71,7 +72,7 @@ class StateMemory:
                     store[j] = np.array(obs[row])
 
     def label_of(self, code: int) -> frozenset[str]:
-        return frozenset(p for k, p in enumerate(self.propositions) if code >> k & 1)
+        return self._codec.decode(code)
 
     def states_for(self, cubes: tuple[Cube, ...], limit: int) -> np.ndarray | None:
         """Up to `limit` stored observations whose label satisfies one of `cubes` (None if none)."""

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from ltlx.ltl.formula import ap, to_spot
+from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, GoalType, goal_reward
 from ltlx.types import Literal
 
@@ -215,6 +216,12 @@ class GoalTracker:
         for code in pattern_codes(labels).tolist():
             self.pattern_counts[code] = self.pattern_counts.get(code, 0) + 1
         self.steps_observed += len(labels)
+
+    def observed_labels(self) -> tuple[frozenset[str], ...]:
+        """The label of every pattern a visited state has had (in code order): the world's possible
+        labels as far as training has seen them."""
+        codec = LabelCodec(self.layout.propositions)
+        return tuple(codec.decode(code) for code in sorted(self.pattern_counts))
 
     def condition_observed(self, goal: Goal) -> bool:
         """Some visited state's label satisfied `goal`'s condition (any conjunction, tracked or not)."""

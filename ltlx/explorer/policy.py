@@ -39,6 +39,7 @@ from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.files import atomic_path
 from ltlx.run_files import RunFileError, read_run_file, rebuilding
 from ltlx.taskgraph.compile import CompiledFormula
+from ltlx.taskgraph.forced import ForcedEdges, with_forced_edges
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 from ltlx.taskgraph.plan import EdgeWeight
 
@@ -93,7 +94,11 @@ class PlannedPursuit:
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
         pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
-        return pursuit, self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
+        learned = self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
+        forced = None
+        if compiled.task_graph.infinite and self.explorer.config.forced_edges:
+            forced = ForcedEdges(compiled, self.explorer.tracker.observed_labels())
+        return pursuit, with_forced_edges(forced, learned, lambda: (pursuit.node, env.label))
 
     def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
         return previous is None or step.goal != previous.goal or step.edge != previous.edge

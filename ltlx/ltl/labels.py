@@ -3,6 +3,7 @@
 `LabelCodec(propositions)` converts between
 - names: a frozenset of the true propositions (what automata and goals read);
 - a row: a bool vector (P,) in proposition order (what goal vectors and buffers store);
+- a code: an int whose bit k is proposition k (what label-pattern tables are keyed by);
 - a matrix: bool (N, P), one row per sub-env, read from a vector env's `info["label"]`, which is
   either that array already (batched envs such as ZoneEnv) or an object array with one tuple of
   true propositions per sub-env (gymnasium's `SyncVectorEnv`; None for sub-envs it did not reset).
@@ -36,6 +37,10 @@ class LabelCodec:
         if flags.shape != (len(self.propositions),):
             raise ValueError(f"a label row has {len(self.propositions)} entries, got shape {flags.shape}")
         return frozenset(p for p, on in zip(self.propositions, flags.tolist(), strict=True) if on)
+
+    def decode(self, code: int) -> frozenset[str]:
+        """The true propositions of a label's bit code (bit k: proposition k)."""
+        return frozenset(p for k, p in enumerate(self.propositions) if code >> k & 1)
 
     def read(self, label: Any) -> frozenset[str]:
         """One label in any form: a bool row, an iterable of names, one name, or None (nothing true)."""

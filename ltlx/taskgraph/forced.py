@@ -13,21 +13,23 @@ planners which edges need no move:
   guards — an ε-jump's target those of its source — restricted to the world's possible labels).
 
 Such an edge costs 0; a stay that does not hold (now, or on every entry) costs ∞; every other edge
-is the caller's to price. The ZoneEnv oracle and GCRL-LTL's planner (which assumes one proposition
-at a time, spec §2.2) both plan with it.
+is the caller's to price (`with_forced_edges`). The ZoneEnv oracle and GCRL-LTL's planner assume
+one proposition at a time (spec §2.2); ltlx takes the possible labels from the label patterns it
+observed in training (`ltlx.explorer.goal_stats.GoalTracker.observed_labels`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge
+from ltlx.taskgraph.plan import EdgeWeight
 from ltlx.types import Cube
 
-__all__ = ["ForcedEdges", "single_proposition_labels"]
+__all__ = ["ForcedEdges", "single_proposition_labels", "with_forced_edges"]
 
 
 def single_proposition_labels(propositions: Iterable[str]) -> tuple[frozenset[str], ...]:
@@ -66,3 +68,18 @@ class ForcedEdges:
         if entries and all(self.needs_no_move(edge, goal, lab) for lab in entries):
             return 0.0
         return math.inf if edge.stay else None
+
+
+def with_forced_edges(forced: ForcedEdges | None, weigh: EdgeWeight, where: Callable[[], tuple[int, frozenset[str]]]) -> EdgeWeight:
+    """`weigh`, with `forced`'s verdicts first: 0 for an edge that needs no move, ∞ for a stay that
+    may not hold (`where()`: the pursuit's node and current label when it plans). `forced` None:
+    `weigh` itself."""
+    if forced is None:
+        return weigh
+
+    def weight(edge: TaskEdge, goal: Goal) -> float:
+        node, label = where()
+        fixed = forced.cost(edge, goal, node, label)
+        return weigh(edge, goal) if fixed is None else fixed
+
+    return weight

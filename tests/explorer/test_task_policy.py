@@ -116,3 +116,40 @@ def test_evaluation_epsilon_replaces_that_share_of_greedy_actions_reproducibly()
     reseeded = _with(_policy(LtlxTaskPolicy), eval_epsilon=0.5)
     reseeded.seed_eval(7)
     assert (_actions(reseeded, obs, 400) != noisy).any()
+
+
+def _patrol_policy(forced_edges: bool) -> LtlxTaskPolicy:
+    """ltlx's task policy on an explorer that has seen each proposition alone, never two at once."""
+    env = gym.make("ltlx/Toy-v0")
+    shape = env.observation_space.shape
+    env.close()
+    assert shape is not None
+    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    config = ExplorerConfig(forced_edges=forced_edges)
+    ex = Explorer(config=config, layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    rows = np.stack([_label(), _label("a"), _label(), _label("b"), _label(), _label("c"), _label()])
+    ex.observe(np.zeros((len(rows) - 1, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    ex.refresh(0)
+    assert ex.tracker.observed_labels() == (frozenset(), frozenset("a"), frozenset("b"), frozenset("c"))
+    return LtlxTaskPolicy(ex, edge_step_budget=10)
+
+
+@pytest.mark.parametrize("forced_edges", [True, False])
+def test_a_three_zone_patrol_plans_its_cycle_through_the_edges_the_automaton_takes_itself(forced_edges: bool) -> None:
+    # Spot enters the accepting node of GF a & GF b & GF c on the last letter; Table 1 writes its
+    # self-loop (a & b & c) into every exit's goal, a condition never observed. The exit the
+    # entry label picks needs no move, and only forced edges let the planner see that.
+    policy = _patrol_policy(forced_edges)
+    compiled = compile_formula("GF a & GF b & GF c", GoalSpace.FULL, propositions=PROPS, infinite=True)
+    obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
+    policy.reset(0, compiled, obs[0], _label())
+    plan = policy.envs[0].pursuit.plan
+    if not forced_edges:
+        assert plan is None or not plan.cycle
+        return
+    assert plan is not None and plan.loop is not None
+    reached = sorted(p for step in plan.cycle for p, v in step.goal.reach if v)
+    assert reached == ["a", "b", "c"]
+    accepting = compiled.task_graph.accepting_nodes
+    exits = [step for step in plan.cycle if step.src in accepting]
+    assert exits and all(step.weight == 0.0 for step in exits)

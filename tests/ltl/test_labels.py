@@ -24,6 +24,13 @@ def test_names_survive_a_round_trip_through_a_row(names: frozenset[str]) -> None
     assert CODEC.names(row) == names
 
 
+@given(labels)
+def test_a_bit_code_decodes_to_its_names(names: frozenset[str]) -> None:
+    code = sum(1 << PROPS.index(p) for p in names)
+    assert CODEC.decode(code) == names
+    assert CODEC.decode(code | 1 << len(PROPS)) == names  # bits beyond the propositions name nothing
+
+
 @given(rows)
 def test_rows_survive_a_round_trip_through_names(row: np.ndarray) -> None:
     np.testing.assert_array_equal(CODEC.row(CODEC.names(row)), row)

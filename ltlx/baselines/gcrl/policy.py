@@ -55,7 +55,7 @@ from ltlx.explorer.pursuit import Pursuit, PursuitStep
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
-from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels
+from ltlx.taskgraph.forced import ForcedEdges, single_proposition_labels, with_forced_edges
 from ltlx.taskgraph.model import TaskEdge
 from ltlx.taskgraph.plan import lasso_path
 
@@ -139,16 +139,12 @@ class GCRLTaskPolicy:
         forced = ForcedEdges(compiled, single_proposition_labels(self.propositions)) if compiled.task_graph.infinite else None
 
         def weigh(edge: TaskEdge, goal: Goal) -> float:
-            if forced is not None:
-                fixed = forced.cost(edge, goal, self.pursuits[i].node, self.label_now[i])
-                if fixed is not None:
-                    return fixed
             p = pursued_proposition(goal)
             if p is None or p not in values:
                 return math.inf
             return -math.log(min(max(values[p], self.config.min_value), 1.0))
 
-        return weigh
+        return with_forced_edges(forced, weigh, lambda: (self.pursuits[i].node, self.label_now[i]))
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: Any, label_i: Any) -> None:
         row = np.asarray(obs_i, dtype=np.float32)[None]
