@@ -2,7 +2,8 @@
 # Installs ltlx into ./.venv (see scripts/install.sh) and runs the default test suite (slow tests excluded).
 #   bash scripts/test.sh            # default suite
 #   bash scripts/test.sh --slow     # only the tests marked slow (installs the ray extra for them)
-#   bash scripts/test.sh -k compile # extra arguments go to pytest
+#   bash scripts/test.sh -k compile # extra arguments go to pytest (-n 0: one process, no workers)
+# Tests run in one worker process per core (pytest-xdist); each test is self-contained.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 extras=dev
@@ -11,6 +12,6 @@ py="$(LTLX_EXTRAS=$extras bash scripts/install.sh | tail -n 1)"
 export PYTHONHASHSEED=0 MPLBACKEND=Agg
 if [ "${1:-}" = "--slow" ]; then
   shift
-  exec "$py" -m pytest -m slow "$@"
+  exec "$py" -m pytest -n auto -m slow "$@"
 fi
-exec "$py" -m pytest "$@"
+exec "$py" -m pytest -n auto "$@"
