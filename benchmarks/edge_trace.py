@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import sys
 from collections import Counter
 from dataclasses import dataclass
@@ -30,6 +29,7 @@ import yaml
 from ltlx.config.registry import load_registry
 from ltlx.eval.evaluate import evaluate_suite
 from ltlx.eval.loaders import load_run_policy
+from ltlx.explorer.policy import EVALUATION_RULES, apply_evaluation_rules
 from ltlx.explorer.pursuit import Event
 
 COLUMNS = ("suite", "task", "episode", "attempt", "edge", "goal", "steps", "ended_by")
@@ -99,18 +99,9 @@ class EdgeTrace:
             self._close(i, "episode_end")
 
 
-EVAL_RULES = ("eval_retries", "eval_epsilon", "forced_edges", "mastered_controllable")
-"""Explorer settings that can be tried on a trained run's weights: the evaluation policy's own rules,
-and `mastered_controllable`, which re-judges the run's goal statistics before evaluating."""
-
-
 def trace(run: Path, suite_name: str, episodes: int, num_envs: int, rules: dict[str, Any]) -> tuple[list[dict[str, Any]], list[Any]]:
     policy, config = load_run_policy(run)
-    explorer = policy.explorer
-    explorer.config = dataclasses.replace(explorer.config, **rules)
-    if "mastered_controllable" in rules:
-        explorer.rules = dataclasses.replace(explorer.rules, mastered_controllable=bool(rules["mastered_controllable"]))
-        explorer.refresh_verdicts_only()
+    apply_evaluation_rules(policy.explorer, rules)
     suite = load_registry().suite(suite_name)
     traced = EdgeTrace(policy)
     rows = evaluate_suite(traced, suite, episodes=episodes, seed=config.seed, num_envs=num_envs,
@@ -156,13 +147,13 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--out", type=Path, required=True, help="CSV of edge attempts (one file for all suites)")
     parser.add_argument("--summary", type=Path, default=None, help="also write the printed summary to this file")
     parser.add_argument("--set", action="append", default=[], metavar="RULE=VALUE",
-                        help=f"override one of the run's evaluation rules ({', '.join(EVAL_RULES)}), e.g. eval_retries=null")
+                        help=f"override one of the run's evaluation rules ({', '.join(EVALUATION_RULES)}), e.g. eval_retries=null")
     args = parser.parse_args(argv)
     rules: dict[str, Any] = {}
     for item in args.set:
         key, _, text = item.partition("=")
-        if key not in EVAL_RULES:
-            parser.error(f"--set {item!r}: not an evaluation rule ({', '.join(EVAL_RULES)})")
+        if key.removeprefix("explorer.") not in EVALUATION_RULES:
+            parser.error(f"--set {item!r}: not an evaluation rule ({', '.join(EVALUATION_RULES)})")
         rules[key] = yaml.safe_load(text)
     all_rows: list[dict[str, Any]] = []
     texts: list[str] = []

@@ -251,6 +251,40 @@ def print_comparison(console: Console, table_df: pd.DataFrame, suite_name: str, 
     console.print("intervals: Student-t over runs (seeds) with ≥ 2 runs, else over episodes (Wilson for rates)")
 
 
+def _evaluation_rules(items: list[str], method: str | None, out: Path | None) -> dict[str, object]:
+    """--set explorer.RULE=VALUE items as {key: YAML value}; checked against a run once it is loaded."""
+    import yaml
+
+    if not items:
+        return {}
+    if method is not None:
+        raise CliError("--set changes how a trained explorer evaluates; it does not apply to --method")
+    if out is None:
+        raise CliError("--set needs --out: rows evaluated under other rules must not join the run's default evaluation file")
+    parsed: dict[str, object] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise CliError(f"--set {item!r}: expected explorer.RULE=VALUE, e.g. explorer.forced_edges=false")
+        try:
+            parsed[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise CliError(f"--set {item!r}: the value is not a YAML scalar") from None
+    return parsed
+
+
+def _apply_rules(policy: TaskPolicy, rules: dict[str, object], run: Path) -> None:
+    from ltlx.explorer.policy import apply_evaluation_rules
+
+    explorer = getattr(policy, "explorer", None)
+    if explorer is None:
+        raise CliError(f"--set: run {run} ({policy.method}) has no explorer whose evaluation rules could change")
+    try:
+        apply_evaluation_rules(explorer, rules)
+    except ValueError as err:
+        raise CliError(f"--set: {err}") from None
+
+
 def eval_command(
     paths: list[Path] = typer.Argument(None, help="With --compare: run folders or evaluation CSVs to compare.", show_default=False),
     tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, generalization, infinite, deepltl-infinite, minigrid-unlock, toy."),
@@ -270,6 +304,7 @@ def eval_command(
     confidence: float = typer.Option(0.95, "--confidence", min=0.5, max=0.999, help="Confidence level of the intervals."),
     per_task: bool | None = typer.Option(None, "--per-task/--overall-only", help=f"Per-task summary rows (default: only when every task has ≥ {PER_TASK_MIN_EPISODES} episodes).", show_default=False),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained explorer (ltlx, protogoal) under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, mastered_controllable; needs --out."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 
@@ -300,6 +335,7 @@ def eval_command(
     suite = _suite(registry, tasks)
     if method is not None and runs:
         raise CliError("give either --run RUN_DIR or --method, not both")
+    overrides = _evaluation_rules(rules, method, out)
     console = output_console()
     targets: list[tuple[TaskPolicy, Path, GoalSpace, dict]] = []
     try:
@@ -309,6 +345,8 @@ def eval_command(
         else:
             for run in runs or [_newest_run_for(registry, suite, results)]:
                 policy, config = load_run_policy(run, device)
+                if overrides:
+                    _apply_rules(policy, overrides, run)
                 if config.env.name != suite.env:
                     raise CliError(f"run {run} trained on env {config.env.name!r}, but suite {suite.name!r} is for env {suite.env!r}")
                 path = out or run / "eval" / f"{suite.name}.step{policy.env_step}.csv"

@@ -24,7 +24,7 @@ import os
 import zlib
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
@@ -253,3 +253,34 @@ def load_run_task_policy(
 def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device = "cpu") -> LtlxTaskPolicy:
     """The task policy of a trained run (its latest `policy.pt`)."""
     return load_run_task_policy(run_dir, LtlxTaskPolicy, device, kind="an ltlx")
+
+
+EVALUATION_RULES: dict[str, tuple[type, ...]] = {
+    "eval_retries": (int, type(None)),
+    "eval_epsilon": (float, int),
+    "forced_edges": (bool,),
+    "mastered_controllable": (bool,),
+}
+"""Explorer settings a trained run's weights can be evaluated under, with the YAML types each takes:
+the task policy's own rules, and `mastered_controllable`, which re-judges the run's goal statistics."""
+
+
+def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None:
+    """Evaluate `explorer` under `rules` ({name: value}, names as in `EVALUATION_RULES`, optionally
+    prefixed `explorer.`); ValueError naming the rule for an unknown name or a value of the wrong type."""
+    plain: dict[str, Any] = {}
+    for key, value in rules.items():
+        name = key.removeprefix("explorer.")
+        if name not in EVALUATION_RULES:
+            raise ValueError(f"{key!r} is not an evaluation rule (known: {', '.join('explorer.' + n for n in EVALUATION_RULES)})")
+        types = EVALUATION_RULES[name]
+        if isinstance(value, bool) and bool not in types or not isinstance(value, types):
+            wanted = " or ".join("null" if t is type(None) else t.__name__ for t in types)
+            raise ValueError(f"explorer.{name}: expected {wanted}, got {value!r}")
+        plain[name] = value
+    if not plain:
+        return
+    explorer.config = replace(explorer.config, **plain)
+    if "mastered_controllable" in plain:
+        explorer.rules = replace(explorer.rules, mastered_controllable=plain["mastered_controllable"])
+        explorer.refresh_verdicts_only()

@@ -1,0 +1,69 @@
+"""`ltlx eval --set explorer.RULE=VALUE`: a trained explorer evaluated under another rule, same weights."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from ltlx.cli.app import main
+from ltlx.config.registry import load_registry
+from ltlx.config.run_dir import CONFIG_NAME
+from ltlx.config.strict import to_plain
+from ltlx.eval.results_csv import read_eval_csv
+from ltlx.train.explore import train_explorer
+
+pytestmark = pytest.mark.spot
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("rules") / "run"
+    cfg = load_registry().experiment("toy", ["total_steps=800", "env.num_envs=2", "explorer.log_every=400",
+                                             "explorer.refresh_every=200", "explorer.lspi.warmup=200", "agent.learning_starts=100"])  # fmt: skip
+    path.mkdir(parents=True)
+    (path / CONFIG_NAME).write_text(yaml.safe_dump(to_plain(cfg), sort_keys=False))
+    train_explorer(cfg, run_dir=path)
+    return path
+
+
+def _eval(run_dir: Path, out: Path, *rules: str) -> list[str]:
+    sets = [arg for rule in rules for arg in ("--set", rule)]
+    return ["eval", "--tasks", "toy", "--run", str(run_dir), "-n", "2", "--num-envs", "4", "--out", str(out), *sets]
+
+
+def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_alone(run_dir: Path, tmp_path: Path) -> None:
+    assert main(_eval(run_dir, tmp_path / "greedy.csv")) == 0
+    assert main(_eval(run_dir, tmp_path / "random.csv", "explorer.eval_epsilon=1.0")) == 0
+    assert main(_eval(run_dir, tmp_path / "random_again.csv", "eval_epsilon=1")) == 0
+    greedy, random, again = (read_eval_csv(tmp_path / n).sort_values(["task", "episode"]).reset_index(drop=True)
+                             for n in ("greedy.csv", "random.csv", "random_again.csv"))  # fmt: skip
+    cols = ["task", "episode", "success", "violation", "steps"]
+    assert random[cols].equals(again[cols])
+    assert not random[cols].equals(greedy[cols])
+    assert not (run_dir / "eval").exists() or not list((run_dir / "eval").glob("toy.step*.csv"))
+
+
+@pytest.mark.parametrize(
+    ("rules", "extra", "message"),
+    [
+        (["explorer.nope=1"], [], "'explorer.nope' is not an evaluation rule"),
+        (["explorer.forced_edges=maybe"], [], "explorer.forced_edges: expected bool, got 'maybe'"),
+        (["explorer.eval_retries=true"], [], "explorer.eval_retries: expected int or null, got True"),
+        (["explorer.eval_epsilon=2"], [], "eval_epsilon: must be in [0, 1], got 2"),
+        (["no-equals-sign"], [], "expected explorer.RULE=VALUE"),
+    ],
+)
+def test_bad_rules_are_one_line_errors(run_dir: Path, tmp_path: Path, capsys, rules: list[str], extra: list[str], message: str) -> None:
+    assert main(_eval(run_dir, tmp_path / "x.csv", *rules) + extra) == 2
+    err = capsys.readouterr().err
+    assert err.count("error:") == 1 and message in err and "Traceback" not in err
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_rule_needs_its_own_file_and_a_trained_explorer(run_dir: Path, tmp_path: Path, capsys) -> None:
+    assert main(["eval", "--tasks", "toy", "--run", str(run_dir), "--set", "explorer.forced_edges=false"]) == 2
+    assert "--set needs --out" in capsys.readouterr().err
+    assert main(["eval", "--tasks", "toy", "--method", "random", "--set", "explorer.forced_edges=false", "--out", "r.csv"]) == 2
+    assert "does not apply to --method" in capsys.readouterr().err
