@@ -4,7 +4,11 @@ whether its work is done:
 - `TrainJob`: one trial, `ltlx train` into its own results folder; a later attempt (a retry, or a
   rerun of a killed sweep) is `ltlx train --resume RUN`, which continues from the last checkpoint.
   Done when the run's metrics reach the trial's budget and the checkpoint was written after them
-  (the engine logs the last row, then checkpoints: a run killed in between is not done).
+  (the engine logs the last row, then checkpoints: a run killed in between is not done). A
+  finished trial's small files (config, run.json, metrics, learning curves) are archived in the
+  sweep folder (`archive`), and a trial whose run folder is gone — a sweep committed on one machine
+  and rerun on another — is done when its archive reached the budget: studies too long for one
+  session accumulate their seeds across sessions.
 - `FinalEvalJob`: `ltlx eval --run RUN --episodes K` on a finished trial's final checkpoint,
   appending to SWEEP/final/TRIAL.csv (rows already there are kept, never duplicated).
 - `ReferenceJob`: `ltlx eval --method random|oracle` on a suite, the comparison's floor and ceiling.
@@ -16,13 +20,15 @@ re-read only when a file changed, so polling them costs next to nothing.
 from __future__ import annotations
 
 import math
+import shutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
-from ltlx.config.run_dir import load_run_config, logged_steps, newest_run
+from ltlx.config.run_dir import CONFIG_NAME, RUN_INFO_NAME, load_run_config, logged_steps, newest_run, runs_root
 from ltlx.config.strict import ConfigError
+from ltlx.files import atomic_path
 from ltlx.sweep.plan import SweepPlan, TrialPlan
 from ltlx.sweep.status import FINAL, REFERENCE, TRAIN, JobStatus
 
@@ -30,6 +36,9 @@ CHECKPOINT_FILE = "checkpoint.pt"
 """The engine's checkpoint (`ltlx.train.checkpoint.CHECKPOINT_NAME`), named here so that the
 sweep, which only looks at files, never loads torch."""
 METRICS_FILE = "metrics.csv"
+ARCHIVED_FILES = (CONFIG_NAME, RUN_INFO_NAME, METRICS_FILE)
+"""What the archive keeps of a finished run besides its learning curves (RUN/eval/*.csv): config,
+provenance and training log. Checkpoints, policies and the explorer's large logs stay behind."""
 T = TypeVar("T")
 
 
@@ -122,14 +131,22 @@ class TrainJob:
         self._run: Path | None = None
         self._watch = _Watched()
 
-    def run_dir(self) -> Path | None:
+    def live_run(self) -> Path | None:
         """The trial's run folder: the newest one (with a config) under its own results folder."""
         if self._run is None or not self._run.is_dir():
             self._run = newest_run(self.root, self.trial.spec.experiment)
         return self._run
 
+    def archived_run(self) -> Path | None:
+        """The trial's archived run folder (small files only), if a sweep archived it."""
+        return newest_run(self.plan.layout.archive_root(self.trial.id), self.trial.spec.experiment)
+
+    def run_dir(self) -> Path | None:
+        """The run folder whose files tell the trial's state: the live one, else the archived one."""
+        return self.live_run() or self.archived_run()
+
     def command(self) -> list[str]:
-        run = self.run_dir()
+        run = self.live_run()  # an archive has no checkpoint to resume: without a live run, train anew
         if run is not None:
             argv = ["train", "--resume", str(run), "-q"]
             try:
@@ -147,8 +164,26 @@ class TrainJob:
         return argv
 
     def complete(self) -> bool:
-        run = self.run_dir()
-        return run is not None and run_complete(run, self.trial.target_steps)
+        run, archived = self.live_run(), self.archived_run()
+        if run is not None and run_complete(run, self.trial.target_steps):
+            return True
+        return archived is not None and logged_steps(archived) >= self.trial.target_steps
+
+    def archive(self) -> Path | None:
+        """Copy the finished live run's small files into the sweep's archive (atomically, file by
+        file); returns the archived run folder (None without a live run)."""
+        run = self.live_run()
+        if run is None:
+            return None
+        target = runs_root(self.plan.layout.archive_root(self.trial.id)) / self.trial.spec.experiment / run.name
+        sources = [run / name for name in ARCHIVED_FILES] + sorted((run / "eval").glob("*.csv"))
+        for source in sources:
+            if source.is_file():
+                copy = target / source.relative_to(run)
+                copy.parent.mkdir(parents=True, exist_ok=True)
+                with atomic_path(copy) as tmp:
+                    shutil.copyfile(source, tmp)
+        return target
 
     def curve(self) -> Path | None:
         run = self.run_dir()

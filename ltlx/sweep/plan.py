@@ -77,6 +77,11 @@ class SweepLayout:
     def trial_root(self, trial_id: str) -> Path:
         return self.runs / trial_id
 
+    def archive_root(self, trial_id: str) -> Path:
+        """A finished trial's small files (SWEEP/archive/TRIAL/runs/EXPERIMENT/RUN/), laid out like its
+        results folder: what a committed sweep keeps of a trial whose checkpoints stayed behind."""
+        return self.root / "archive" / trial_id
+
     def log(self, name: str) -> Path:
         return self.root / "logs" / f"{name}.log"
 
@@ -134,7 +139,7 @@ def record(plan: SweepPlan, argv: Sequence[str]) -> dict[str, Any]:
         "written": dt.datetime.now(dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "ltlx": package_versions()["ltlx"],
         "grid": {**plan.grid.identity(), "steps": plan.grid.steps},
-        "runs": str(plan.layout.runs.resolve()),
+        "runs": runs_entry(plan.layout),
         "trials": [
             {"id": t.id, "experiment": t.spec.experiment, "seed": t.spec.seed, "point": dict(t.spec.point),
              "overrides": list(t.train_overrides), "method": t.method, "env": t.env, "suite": t.suite, "steps": t.target_steps}
@@ -155,6 +160,14 @@ def grid_command(grid: SweepGrid) -> str:
     for axis in grid.axes:
         parts += ["--set", f"{axis.key}={','.join(axis.values)}"]
     return " ".join(shlex.quote(p) for p in parts)
+
+
+def runs_entry(layout: SweepLayout) -> str:
+    """The record's note of where the trials' run folders are: relative to the sweep folder when
+    inside it (the default SWEEP/trials), so that a sweep folder moved or checked out elsewhere
+    is still the same study; absolute otherwise."""
+    runs, root = layout.runs.resolve(), layout.root.resolve()
+    return str(runs.relative_to(root)) if runs.is_relative_to(root) else str(runs)
 
 
 def write_record(plan: SweepPlan, argv: Sequence[str]) -> None:
@@ -179,7 +192,7 @@ def check_same_study(plan: SweepPlan) -> None:
             raise SweepMismatch(
                 f"{plan.layout.root} holds another sweep: its {key} is {_show(old_grid.get(key))}, not {_show(value)}; {again}"
             )
-    if old.get("runs") != str(plan.layout.runs.resolve()):
+    if old.get("runs") not in (runs_entry(plan.layout), str(plan.layout.runs.resolve())):
         raise SweepMismatch(f"{plan.layout.root} keeps its run folders in {old.get('runs')}, not {plan.layout.runs}; {again}")
     for trial in plan.trials:
         before = old_trials.get(trial.id, {}).get("steps", 0)

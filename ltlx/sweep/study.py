@@ -64,8 +64,10 @@ def _finished(jobs: Sequence[Job]) -> list[FinishedTrial]:
     finals = {j.train.trial.id: j.out for j in jobs if isinstance(j, FinalEvalJob) and j.status.state == FINISHED}
     out = []
     for job in jobs:
-        if isinstance(job, TrainJob) and job.status.state == FINISHED and (run := job.run_dir()) is not None:
-            out.append(FinishedTrial(job.trial, run, job.status.wall_s, finals.get(job.trial.id)))
+        if isinstance(job, TrainJob) and job.status.state == FINISHED:
+            job.archive()
+            if (run := job.run_dir()) is not None:
+                out.append(FinishedTrial(job.trial, run, job.status.wall_s, finals.get(job.trial.id)))
     return out
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import os
 import signal
 import subprocess
@@ -231,3 +232,34 @@ def test_a_second_sweep_into_a_busy_folder_is_refused(tmp_path: Path, capsys: py
     err = capsys.readouterr().err
     assert err.startswith(f"error: {out} is being written by another process (pid {os.getpid()})") and len(err.strip().splitlines()) == 1
     assert not (out / "sweep.json").exists()
+
+
+def test_a_committed_sweep_on_a_machine_without_its_trials_keeps_what_finished(tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    argv = ["sweep", "toy", "--seeds", "0", "--steps", "400", *TINY, "--jobs", "1", "--reference-episodes", "1", "--final-episodes", "1", "-q"]
+    here = tmp_path / "here"
+    assert main([*argv, "--out", str(here)]) == 0
+    run = Path(_status(here).loc["toy_seed0", "run"])
+    archived = here / "archive" / "toy_seed0" / "runs" / "toy" / run.name
+    assert sorted(p.name for p in archived.iterdir()) == ["config.resolved.yaml", "eval", "metrics.csv", "run.json"]
+    assert (archived / "metrics.csv").read_bytes() == (run / "metrics.csv").read_bytes()
+    assert (archived / "eval" / "toy.csv").read_bytes() == (run / "eval" / "toy.csv").read_bytes()
+
+    # What git keeps of the sweep (everything but trials/), on another machine: the same command
+    # trains nothing and evaluates nothing again, and compares the archived trial as before.
+    there = tmp_path / "there"
+    shutil.copytree(here, there, ignore=shutil.ignore_patterns("trials"))
+    capsys.readouterr()
+    assert main([*argv, "--out", str(there)]) == 0
+    status = _status(there)
+    assert (status["state"] == "finished").all() and status.loc["toy_seed0", "attempts"] == 1
+    assert not (there / "trials").exists()
+    assert Path(status.loc["toy_seed0", "run"]) == there / "archive" / "toy_seed0" / "runs" / "toy" / run.name
+    before, after = (pd.read_csv(d / "compare_final.csv").set_index("method") for d in (here, there))
+    pd.testing.assert_frame_equal(before, after)
+    assert after.loc["ltlx", "runs"] == 1 and (there / "timing.csv").read_text() == (here / "timing.csv").read_text()
+
+    # A larger budget cannot resume an archive (no checkpoint): the trial trains anew to it.
+    assert main(["sweep", "toy", "--seeds", "0", "--steps", "600", *TINY, "--jobs", "1", "--reference-episodes", "1", "-q", "--out", str(there)]) == 0
+    fresh = Path(_status(there).loc["toy_seed0", "run"])
+    assert fresh.parent == there / "trials" / "toy_seed0" / "runs" / "toy" and pd.read_csv(fresh / "metrics.csv")["step"].iloc[-1] == 600
