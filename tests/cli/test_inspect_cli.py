@@ -7,26 +7,15 @@ from pathlib import Path
 
 import pytest
 
-import yaml
-
 from ltlx.cli.app import main
-from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import CONFIG_NAME
-from ltlx.config.strict import to_plain
-from ltlx.train.explore import train_explorer
+from tests.cli.toy_run import train_tiny_toy
 
 pytestmark = pytest.mark.spot
 
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    path = tmp_path_factory.mktemp("inspect") / "run"
-    cfg = load_registry().experiment("toy", ["total_steps=800", "env.num_envs=2", "explorer.log_every=400",
-                                             "explorer.refresh_every=200", "explorer.lspi.warmup=200", "agent.learning_starts=100"])  # fmt: skip
-    path.mkdir(parents=True)
-    (path / CONFIG_NAME).write_text(yaml.safe_dump(to_plain(cfg), sort_keys=False))
-    train_explorer(cfg, run_dir=path)
-    return path
+    return train_tiny_toy(tmp_path_factory.mktemp("inspect") / "run")
 
 
 def test_inspect_shows_goals_edges_pruning_and_the_path(
