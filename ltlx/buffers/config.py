@@ -49,7 +49,16 @@ class ReplayConfig:
     propositions that were false all along, each a one-step success under R; on MiniGrid's nine
     propositions that leaves about one relabelled goal in nine for what the agent changed."""
 
+    termination_reward: float = 0.0
+    """R of a transition at which the env itself terminated (not a truncation) while the goal was
+    still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 makes it a
+    failure of every goal pursued into it. An env that ends the episode on a mistake no proposition
+    names (DeepLTL's ZoneEnv variant when the robot leaves the arena, −1 in DeepLTL's own training)
+    otherwise teaches the agent nothing against it but the lost future reward."""
+
     def __post_init__(self) -> None:
+        if not -1.0 <= self.termination_reward <= 0.0:
+            raise ValueError(f"termination_reward must be in [-1, 0], got {self.termination_reward}")
         if self.capacity <= 0:
             raise ValueError(f"capacity must be positive, got {self.capacity}")
         if not 0.0 <= self.relabel_ratio <= 1.0:

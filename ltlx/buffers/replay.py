@@ -22,7 +22,8 @@ achieved steps in [0, 3) have ranks (rank[0] - achieved[0], seg_end_rank] = (0, 
 
 Rewards and terminations of sampled transitions come from the injected `reward_fn`
 (`functools.partial(goal_reward, layout=layout)`), evaluated on the sampled goal, relabelled or
-not; bootstrapping stops where R ≠ 0 or the env itself terminated, never at a truncation.
+not; bootstrapping stops where R ≠ 0 or the env itself terminated, never at a truncation (where
+the env terminated on a goal still open, R is `termination_reward`, 0 by default).
 """
 
 from __future__ import annotations
@@ -218,7 +219,10 @@ class SegmentReplayBuffer:
         labels = d["label"][span_slot]  # (B, n, P)
         reward, goal_terminal = self.reward_fn(labels.reshape(batch * n, -1), np.repeat(goal, n, axis=0))
         reward = np.asarray(reward, dtype=np.float32).reshape(batch, n)
-        stops = (np.asarray(goal_terminal, dtype=bool).reshape(batch, n) | d["env_terminal"][span_slot]) & in_segment
+        env_end = d["env_terminal"][span_slot] & in_segment
+        if self.config.termination_reward != 0.0:
+            reward = np.where(env_end & (reward == 0), np.float32(self.config.termination_reward), reward)
+        stops = (np.asarray(goal_terminal, dtype=bool).reshape(batch, n) | env_end) & in_segment
         terminal = stops.any(axis=1)
         # The last step taken: the first stop, or else the last step still in the segment.
         last_k = np.where(terminal, stops.argmax(axis=1), in_segment.sum(axis=1) - 1)

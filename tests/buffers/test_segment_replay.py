@@ -58,7 +58,7 @@ def _fill(buffer: SegmentReplayBuffer, rng: np.random.Generator, segments: int, 
 
 def _buffer(
     space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True,
-    changed: bool = False,
+    changed: bool = False, termination_reward: float = 0.0,
 ) -> SegmentReplayBuffer:
     layout = GoalLayout(PROPS, space)
     return SegmentReplayBuffer(
@@ -66,7 +66,7 @@ def _buffer(
         reward_fn=functools.partial(goal_reward, layout=layout),
         config=ReplayConfig(
             capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations,
-            relabel_changed=changed,
+            relabel_changed=changed, termination_reward=termination_reward,
         ),
     )
 
@@ -212,9 +212,10 @@ def test_ratio_zero_offers_no_row_and_keeps_collected_goals(strategy: RelabelStr
     np.testing.assert_array_equal(batch.goal, np.broadcast_to(expected, batch.goal.shape))
 
 
-def test_truncation_keeps_bootstrapping_and_termination_stops_it() -> None:
+@pytest.mark.parametrize("termination_reward", [0.0, -1.0])
+def test_truncation_keeps_bootstrapping_and_termination_stops_it(termination_reward: float) -> None:
     layout = GoalLayout(PROPS, GoalSpace.REACH_MAINTAIN_NEG)
-    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.NONE)
+    buffer = _buffer(GoalSpace.REACH_MAINTAIN_NEG, RelabelStrategy.NONE, termination_reward=termination_reward)
     goal = layout.encode(Goal.of(reach={"a": True}, maintain={"b": False}))
     nothing, reached, violated = (
         layout.encode_label(()),
@@ -222,15 +223,39 @@ def test_truncation_keeps_bootstrapping_and_termination_stops_it() -> None:
         layout.encode_label(("b",)),
     )
     one = np.zeros((1, 1), np.float32)
-    # A segment cut by the time limit, one ended by R = 1, one by R = -1, one by the env terminating.
-    for labels, env_terminated in (([nothing], False), ([reached], False), ([violated], False), ([nothing], True)):
+    # A segment cut by the time limit, one ended by R = 1, one by R = -1, one by the env terminating
+    # on an open goal (R = termination_reward), one by the env terminating as the goal was reached.
+    cases = (([nothing], False), ([reached], False), ([violated], False), ([nothing], True), ([reached], True))
+    for labels, env_terminated in cases:
         buffer.add_segment(
             obs=one, actions=one, next_obs=one, labels=np.array(labels), start_label=nothing, goal=goal,
             env_terminated=env_terminated,
         )
     batch = buffer.sample(200, np.random.default_rng(0))
     by_index = {int(i): (float(r), bool(t)) for i, r, t in zip(batch.index, batch.reward, batch.terminal, strict=True)}
-    assert by_index == {0: (0.0, False), 1: (1.0, True), 2: (-1.0, True), 3: (0.0, True)}
+    assert by_index == {0: (0.0, False), 1: (1.0, True), 2: (-1.0, True), 3: (termination_reward, True), 4: (1.0, True)}
+
+
+def test_n_step_returns_discount_the_termination_reward_and_stop_there() -> None:
+    layout = GoalLayout(PROPS, GoalSpace.REACH_MAINTAIN_NEG)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout), gamma=0.5,
+        config=ReplayConfig(capacity=100, strategy=RelabelStrategy.NONE, n_step=3, termination_reward=-1.0),
+    )
+    goal = layout.encode(Goal.of(reach={"a": True}))
+    nothing = layout.encode_label(())
+    three = np.zeros((3, 1), np.float32)
+    buffer.add_segment(obs=three, actions=three, next_obs=three, labels=np.array([nothing] * 3), start_label=nothing,
+                       goal=goal, env_terminated=True)  # fmt: skip
+    batch = buffer.sample(100, np.random.default_rng(0))
+    by_index = {int(i): (float(r), bool(t), int(k)) for i, r, t, k in zip(batch.index, batch.reward, batch.terminal, batch.steps, strict=True)}
+    assert by_index == {0: (-0.25, True, 3), 1: (-0.5, True, 2), 2: (-1.0, True, 1)}
+
+
+def test_termination_reward_outside_minus_one_to_zero_is_refused() -> None:
+    with pytest.raises(ValueError, match="termination_reward must be in"):
+        ReplayConfig(termination_reward=0.5)
 
 
 @pytest.mark.parametrize("strategy", [RelabelStrategy.FUTURE, RelabelStrategy.EPISODE])
