@@ -37,7 +37,7 @@ def inspect_command(
 ) -> None:
     """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
     from ltlx.explorer.goal_stats import sub_condition
-    from ltlx.explorer.policy import POLICY_NAME, load_explorer
+    from ltlx.explorer.policy import POLICY_NAME, load_explorer, planning_weight
     from ltlx.run_files import RunFileError
     from ltlx.explorer.recombination import mastered
 
@@ -67,7 +67,8 @@ def inspect_command(
 
     ann = explorer.evaluator.annotate(compiled)
     graph = compiled.task_graph
-    plan = lasso_path(graph, graph.initial, ann.weight) if graph.infinite else ann.plan
+    # Planned as `ltlx eval` plans it before the first step: forced edges judged by entry labels.
+    plan = lasso_path(graph, graph.initial, planning_weight(explorer, compiled, ann.weight, lambda: (-1, frozenset()))) if graph.infinite else ann.plan
     out_console = console()
     report = {"formula": compiled.formula, "normalized": compiled.normalized, "run": str(run), "step": payload["step"],
               "goals": [], "edges": [], "dropped": [], "unreachable": [], "plan": None}  # fmt: skip

@@ -83,6 +83,17 @@ class PursuitStyle(Protocol):
         ...
 
 
+def planning_weight(explorer: Explorer, compiled: CompiledFormula, learned: EdgeWeight, where: Callable[[], tuple[int, frozenset[str]]]) -> EdgeWeight:
+    """The edge weight ltlx plans `compiled` with: the `learned` one, and on infinite tasks (with
+    the explorer's `forced_edges`) 0 first for the edges the automaton takes by itself on the labels
+    seen in training (`where()`: the pursuit's node and current label; a node that is no node of
+    the graph, e.g. -1, judges every edge by its source's entry labels)."""
+    forced = None
+    if compiled.task_graph.infinite and explorer.config.forced_edges:
+        forced = ForcedEdges(compiled, explorer.tracker.observed_labels())
+    return with_forced_edges(forced, learned, where)
+
+
 class PlannedPursuit:
     """Method ltlx: Dijkstra over the explorer's learned edge weights; the goal vector follows the
     pursued (edge, goal)."""
@@ -95,10 +106,7 @@ class PlannedPursuit:
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
         pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
         learned = self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
-        forced = None
-        if compiled.task_graph.infinite and self.explorer.config.forced_edges:
-            forced = ForcedEdges(compiled, self.explorer.tracker.observed_labels())
-        return pursuit, with_forced_edges(forced, learned, lambda: (pursuit.node, env.label))
+        return pursuit, planning_weight(self.explorer, compiled, learned, lambda: (pursuit.node, env.label))
 
     def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
         return previous is None or step.goal != previous.goal or step.edge != previous.edge

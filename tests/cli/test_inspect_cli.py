@@ -88,3 +88,16 @@ def test_a_trained_explorer_pursues_infinite_tasks_in_eval(run_dir: Path) -> Non
     assert all(r.accepting_visits is not None and r.rejecting_sink is not None for r in rows)
     assert all(r.steps == 50 or r.rejecting_sink for r in rows)  # the toy grid's horizon, or a rejecting sink
     assert all(policy.envs[i].pursuit.plan is not None for i in policy.envs)
+
+
+def test_inspect_plans_a_three_letter_patrol_through_its_forced_exits(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # Every exit of the accepting node of GF a & GF b & GF c needs two letters at once (Table 1):
+    # pruned, yet the automaton takes the right one by itself on the letter it is entered with.
+    assert main(["inspect", "GF a & GF b & GF c", "--run", str(run_dir), "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    plan = report["plan"]
+    assert plan is not None and plan["loop"] is not None
+    cycle = plan["steps"][plan["loop"] :]
+    assert [s["goal"].split(")")[0] for s in cycle] == ["reach(!a", "reach(a & !b", "reach(b & !c", "reach(c"]
+    assert cycle[0]["weight"] == 0.0 and cycle[0]["goal"].endswith("maintain(b & c)")  # the forced exit, pruned by its goal
+    assert all(s["weight"] > 0 for s in cycle[1:])
