@@ -29,7 +29,7 @@ import yaml
 from ltlx.config.registry import load_registry
 from ltlx.eval.evaluate import evaluate_suite
 from ltlx.eval.loaders import load_run_policy
-from ltlx.explorer.policy import EVALUATION_RULES, apply_evaluation_rules
+from ltlx.explorer.policy import EVALUATION_RULES, apply_evaluation_rules, evaluation_rules
 from ltlx.explorer.pursuit import Event
 
 COLUMNS = ("suite", "task", "episode", "attempt", "edge", "goal", "steps", "ended_by")
@@ -152,9 +152,11 @@ def main(argv: list[str]) -> int:
     rules: dict[str, Any] = {}
     for item in args.set:
         key, _, text = item.partition("=")
-        if key.removeprefix("explorer.") not in EVALUATION_RULES:
-            parser.error(f"--set {item!r}: not an evaluation rule ({', '.join(EVALUATION_RULES)})")
         rules[key] = yaml.safe_load(text)
+    try:
+        rules = evaluation_rules(rules)
+    except ValueError as err:
+        parser.error(f"--set: {err}")
     all_rows: list[dict[str, Any]] = []
     texts: list[str] = []
     for suite in args.suite:

@@ -51,8 +51,9 @@ class ReplayConfig:
 
     termination_reward: float = 0.0
     """R of a transition at which the env itself terminated (not a truncation) while the goal was
-    still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 makes it a
-    failure of every goal pursued into it. An env that ends the episode on a mistake no proposition
+    still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 scores it
+    as a failure in the learner's TD targets, for the collected goal and every hindsight goal alike
+    (the explorer's pursuit statistics and GVFs are unchanged). An env that ends the episode on a mistake no proposition
     names (DeepLTL's ZoneEnv variant when the robot leaves the arena, −1 in DeepLTL's own training)
     otherwise teaches the agent nothing against it but the lost future reward."""
 

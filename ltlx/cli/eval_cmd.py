@@ -252,37 +252,49 @@ def print_comparison(console: Console, table_df: pd.DataFrame, suite_name: str, 
 
 
 def _evaluation_rules(items: list[str], method: str | None, out: Path | None) -> dict[str, object]:
-    """--set explorer.RULE=VALUE items as {key: YAML value}; checked against a run once it is loaded."""
+    """--set explorer.RULE=VALUE items as {rule: YAML value}, names and types checked (ranges are
+    checked when a run's explorer takes them)."""
     import yaml
+
+    from ltlx.explorer.policy import evaluation_rules
 
     if not items:
         return {}
     if method is not None:
-        raise CliError("--set changes how a trained explorer evaluates; it does not apply to --method")
+        raise CliError("--set changes how a trained ltlx run evaluates; it does not apply to --method")
     if out is None:
         raise CliError("--set needs --out: rows evaluated under other rules must not join the run's default evaluation file")
     parsed: dict[str, object] = {}
     for item in items:
         key, sep, text = item.partition("=")
-        if not sep or not key:
+        if not sep or not key.strip() or not text.strip():
             raise CliError(f"--set {item!r}: expected explorer.RULE=VALUE, e.g. explorer.forced_edges=false")
         try:
             parsed[key.strip()] = yaml.safe_load(text)
         except yaml.YAMLError:
             raise CliError(f"--set {item!r}: the value is not a YAML scalar") from None
-    return parsed
+    try:
+        return evaluation_rules(parsed)
+    except ValueError as err:
+        raise CliError(f"--set: {err}") from None
 
 
 def _apply_rules(policy: TaskPolicy, rules: dict[str, object], run: Path) -> None:
-    from ltlx.explorer.policy import apply_evaluation_rules
+    """Evaluate an ltlx run's explorer under `rules`; its rows name them in the method column
+    (`ltlx[forced_edges=false]`), so that comparisons keep them apart from the default's."""
+    from ltlx.explorer.policy import LtlxTaskPolicy, apply_evaluation_rules
 
-    explorer = getattr(policy, "explorer", None)
-    if explorer is None:
-        raise CliError(f"--set: run {run} ({policy.method}) has no explorer whose evaluation rules could change")
+    if not isinstance(policy, LtlxTaskPolicy):
+        raise CliError(f"--set: run {run} is a {policy.method} run; evaluation rules apply to ltlx runs")
     try:
-        apply_evaluation_rules(explorer, rules)
+        apply_evaluation_rules(policy.explorer, rules)
     except ValueError as err:
         raise CliError(f"--set: {err}") from None
+    policy.method = f"{policy.method}[{','.join(f'{k}={_yaml_text(v)}' for k, v in rules.items())}]"
+
+
+def _yaml_text(value: object) -> str:
+    return "null" if value is None else str(value).lower() if isinstance(value, bool) else str(value)
 
 
 def eval_command(
@@ -304,7 +316,7 @@ def eval_command(
     confidence: float = typer.Option(0.95, "--confidence", min=0.5, max=0.999, help="Confidence level of the intervals."),
     per_task: bool | None = typer.Option(None, "--per-task/--overall-only", help=f"Per-task summary rows (default: only when every task has ≥ {PER_TASK_MIN_EPISODES} episodes).", show_default=False),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
-    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained explorer (ltlx, protogoal) under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, mastered_controllable; needs --out."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, mastered_controllable; needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 
@@ -320,6 +332,8 @@ def eval_command(
 
     check_device(device)
     if compare:
+        if rules:
+            raise CliError("--set is for evaluations; --compare reads rows that are already evaluated")
         if runs or method:
             raise CliError("--compare takes run folders or CSVs as arguments, not --run/--method")
         if fmt is OutputFormat.json:

@@ -89,8 +89,9 @@ def planning_weight(explorer: Explorer, compiled: CompiledFormula, learned: Edge
     seen in training (`where()`: the pursuit's node and current label; a node that is no node of
     the graph, e.g. -1, judges every edge by its source's entry labels)."""
     forced = None
-    if compiled.task_graph.infinite and explorer.config.forced_edges:
-        forced = ForcedEdges(compiled, explorer.tracker.observed_labels())
+    labels = explorer.tracker.observed_labels()
+    if compiled.task_graph.infinite and explorer.config.forced_edges and labels:  # no label seen: nothing to judge by
+        forced = ForcedEdges(compiled, labels)
     return with_forced_edges(forced, learned, where)
 
 
@@ -273,9 +274,10 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
 the task policy's own rules, and `mastered_controllable`, which re-judges the run's goal statistics."""
 
 
-def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None:
-    """Evaluate `explorer` under `rules` ({name: value}, names as in `EVALUATION_RULES`, optionally
-    prefixed `explorer.`); ValueError naming the rule for an unknown name or a value of the wrong type."""
+def evaluation_rules(rules: Mapping[str, Any]) -> dict[str, Any]:
+    """`rules` ({name: value}, names as in `EVALUATION_RULES`, optionally prefixed `explorer.`) as
+    {name: value}; ValueError naming the rule for an unknown name or a value of the wrong type
+    (the ranges are the config's own, checked when the rules are applied)."""
     plain: dict[str, Any] = {}
     for key, value in rules.items():
         name = key.removeprefix("explorer.")
@@ -286,6 +288,12 @@ def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None
             wanted = " or ".join("null" if t is type(None) else t.__name__ for t in types)
             raise ValueError(f"explorer.{name}: expected {wanted}, got {value!r}")
         plain[name] = value
+    return plain
+
+
+def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None:
+    """Evaluate `explorer` under `rules` (see `evaluation_rules`); ValueError for a bad rule or value."""
+    plain = evaluation_rules(rules)
     if not plain:
         return
     explorer.config = replace(explorer.config, **plain)

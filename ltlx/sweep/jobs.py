@@ -142,8 +142,19 @@ class TrainJob:
         return newest_run(self.plan.layout.archive_root(self.trial.id), self.trial.spec.experiment)
 
     def run_dir(self) -> Path | None:
-        """The run folder whose files tell the trial's state: the live one, else the archived one."""
-        return self.live_run() or self.archived_run()
+        """The run folder whose files tell the trial's state: a live run that reached the budget,
+        else an archived one that did (an interrupted live run next to a finished archive, e.g. one
+        pulled from another machine, is not the trial's result), else whichever exists."""
+        live, archived = self.live_run(), self.archived_run()
+        if live is not None and run_complete(live, self.trial.target_steps):
+            return live
+        if archived is not None and logged_steps(archived) >= self.trial.target_steps:
+            return archived
+        return live or archived
+
+    def is_archived(self, run: Path) -> bool:
+        """`run` is an archived copy: no checkpoint, no policy to evaluate."""
+        return run.is_relative_to(self.plan.layout.archive_root(self.trial.id))
 
     def command(self) -> list[str]:
         run = self.live_run()  # an archive has no checkpoint to resume: without a live run, train anew
@@ -164,16 +175,16 @@ class TrainJob:
         return argv
 
     def complete(self) -> bool:
-        run, archived = self.live_run(), self.archived_run()
-        if run is not None and run_complete(run, self.trial.target_steps):
-            return True
-        return archived is not None and logged_steps(archived) >= self.trial.target_steps
+        run = self.run_dir()
+        if run is None:
+            return False
+        return logged_steps(run) >= self.trial.target_steps if self.is_archived(run) else run_complete(run, self.trial.target_steps)
 
     def archive(self) -> Path | None:
-        """Copy the finished live run's small files into the sweep's archive (atomically, file by
-        file); returns the archived run folder (None without a live run)."""
+        """Copy the live run's small files into the sweep's archive (atomically, file by file) once
+        it reached the budget; returns the archived run folder (None if there is nothing to archive)."""
         run = self.live_run()
-        if run is None:
+        if run is None or not run_complete(run, self.trial.target_steps):
             return None
         target = runs_root(self.plan.layout.archive_root(self.trial.id)) / self.trial.spec.experiment / run.name
         sources = [run / name for name in ARCHIVED_FILES] + sorted((run / "eval").glob("*.csv"))
@@ -215,6 +226,11 @@ class FinalEvalJob:
         run = self.train.run_dir()
         if run is None:
             raise FileNotFoundError(f"trial {self.train.trial.id} has no run folder under {self.train.root}")
+        if self.train.is_archived(run):
+            raise FileNotFoundError(
+                f"trial {self.train.trial.id} is archived without its weights ({run}); its final evaluation can only run "
+                "where its run folder is, or after training it anew with a larger --steps"
+            )
         suite = str(self.train.trial.suite)
         return ["eval", "--tasks", suite, "--run", str(run), "--episodes", str(self.episodes), "--out", str(self.out),
                 "--no-published", "--overall-only"]  # fmt: skip

@@ -56,6 +56,7 @@ def run_sweep(
         statuses = run_jobs(jobs, backend, plan.layout.status, settings, observer)
     finally:
         backend.close()
+        _archive(jobs)  # also when the sweep is stopped: what finished survives a lost trials/ folder
     comparisons = compare_sweep(plan, _finished(jobs), _references(jobs), dict(suites), threshold=threshold)
     return SweepOutcome(tuple(statuses), tuple(comparisons))
 
@@ -65,10 +66,15 @@ def _finished(jobs: Sequence[Job]) -> list[FinishedTrial]:
     out = []
     for job in jobs:
         if isinstance(job, TrainJob) and job.status.state == FINISHED:
-            job.archive()
             if (run := job.run_dir()) is not None:
                 out.append(FinishedTrial(job.trial, run, job.status.wall_s, finals.get(job.trial.id)))
     return out
+
+
+def _archive(jobs: Sequence[Job]) -> None:
+    for job in jobs:
+        if isinstance(job, TrainJob):
+            job.archive()
 
 
 def _references(jobs: Sequence[Job]) -> list[Path]:

@@ -251,6 +251,12 @@ def test_n_step_returns_discount_the_termination_reward_and_stop_there() -> None
     batch = buffer.sample(100, np.random.default_rng(0))
     by_index = {int(i): (float(r), bool(t), int(k)) for i, r, t, k in zip(batch.index, batch.reward, batch.terminal, batch.steps, strict=True)}
     assert by_index == {0: (-0.25, True, 3), 1: (-0.5, True, 2), 2: (-1.0, True, 1)}
+    # A goal reached inside the span ends the return there: the later termination does not count.
+    buffer.add_segment(obs=three, actions=three, next_obs=three, labels=np.array([nothing, layout.encode_label(("a",)), nothing]),
+                       start_label=nothing, goal=goal, env_terminated=True)  # fmt: skip
+    batch = buffer.sample(300, np.random.default_rng(1))
+    by_index = {int(i): (float(r), bool(t), int(k)) for i, r, t, k in zip(batch.index, batch.reward, batch.terminal, batch.steps, strict=True)}
+    assert by_index[3] == (0.5, True, 2) and by_index[4] == (1.0, True, 1) and by_index[5] == (-1.0, True, 1)
 
 
 def test_termination_reward_outside_minus_one_to_zero_is_refused() -> None:

@@ -32,21 +32,25 @@ def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_
     cols = ["task", "episode", "success", "violation", "steps"]
     assert random[cols].equals(again[cols])
     assert not random[cols].equals(greedy[cols])
+    # The rows say which rule they were evaluated under, so --compare keeps them apart.
+    assert set(greedy["method"]) == {"ltlx"} and set(random["method"]) == {"ltlx[eval_epsilon=1.0]"}
+    assert set(again["method"]) == {"ltlx[eval_epsilon=1]"}
     assert not (run_dir / "eval").exists() or not list((run_dir / "eval").glob("toy.step*.csv"))
 
 
 @pytest.mark.parametrize(
-    ("rules", "extra", "message"),
+    ("rules", "message"),
     [
-        (["explorer.nope=1"], [], "'explorer.nope' is not an evaluation rule"),
-        (["explorer.forced_edges=maybe"], [], "explorer.forced_edges: expected bool, got 'maybe'"),
-        (["explorer.eval_retries=true"], [], "explorer.eval_retries: expected int or null, got True"),
-        (["explorer.eval_epsilon=2"], [], "eval_epsilon: must be in [0, 1], got 2"),
-        (["no-equals-sign"], [], "expected explorer.RULE=VALUE"),
+        (["explorer.nope=1"], "'explorer.nope' is not an evaluation rule"),
+        (["explorer.forced_edges=maybe"], "explorer.forced_edges: expected bool, got 'maybe'"),
+        (["explorer.eval_retries=true"], "explorer.eval_retries: expected int or null, got True"),
+        (["explorer.eval_epsilon=2"], "eval_epsilon: must be in [0, 1], got 2"),
+        (["explorer.eval_retries="], "expected explorer.RULE=VALUE"),
+        (["no-equals-sign"], "expected explorer.RULE=VALUE"),
     ],
 )
-def test_bad_rules_are_one_line_errors(run_dir: Path, tmp_path: Path, capsys, rules: list[str], extra: list[str], message: str) -> None:
-    assert main(_eval(run_dir, tmp_path / "x.csv", *rules) + extra) == 2
+def test_bad_rules_are_one_line_errors(run_dir: Path, tmp_path: Path, capsys, rules: list[str], message: str) -> None:
+    assert main(_eval(run_dir, tmp_path / "x.csv", *rules)) == 2
     err = capsys.readouterr().err
     assert err.count("error:") == 1 and message in err and "Traceback" not in err
     assert not (tmp_path / "x.csv").exists()
@@ -57,3 +61,17 @@ def test_a_rule_needs_its_own_file_and_a_trained_explorer(run_dir: Path, tmp_pat
     assert "--set needs --out" in capsys.readouterr().err
     assert main(["eval", "--tasks", "toy", "--method", "random", "--set", "explorer.forced_edges=false", "--out", "r.csv"]) == 2
     assert "does not apply to --method" in capsys.readouterr().err
+    assert main(["eval", "--compare", str(tmp_path), "--set", "explorer.forced_edges=false"]) == 2
+    assert "--set is for evaluations" in capsys.readouterr().err
+
+
+def test_rules_apply_to_ltlx_runs_only(run_dir: Path) -> None:
+    import gymnasium as gym
+
+    from ltlx.cli.errors import CliError
+    from ltlx.cli.eval_cmd import _apply_rules
+    from ltlx.eval.policies import RandomPolicy
+
+    policy = RandomPolicy(gym.spaces.Discrete(4))
+    with pytest.raises(CliError, match="is a random run; evaluation rules apply to ltlx runs"):
+        _apply_rules(policy, {"eval_epsilon": 0.5}, run_dir)

@@ -249,8 +249,16 @@ def test_a_committed_sweep_on_a_machine_without_its_trials_keeps_what_finished(t
     # trains nothing and evaluates nothing again, and compares the archived trial as before.
     there = tmp_path / "there"
     shutil.copytree(here, there, ignore=shutil.ignore_patterns("trials"))
+    # There, an interrupted attempt of the same trial (half its budget, no checkpoint) lies beside
+    # the pulled archive: the archive is the trial's result, and the stale run is not archived.
+    stale = there / "trials" / "toy_seed0" / "runs" / "toy" / "toy__ltlx__seed0__20990101T000000Z"
+    shutil.copytree(archived, stale)
+    metrics = (stale / "metrics.csv").read_text().splitlines()
+    (stale / "metrics.csv").write_text("\n".join(metrics[: len(metrics) // 2]) + "\n")
     capsys.readouterr()
     assert main([*argv, "--out", str(there)]) == 0
+    assert sorted(p.name for p in (there / "archive" / "toy_seed0" / "runs" / "toy").iterdir()) == [run.name]
+    shutil.rmtree(there / "trials")
     status = _status(there)
     assert (status["state"] == "finished").all() and status.loc["toy_seed0", "attempts"] == 1
     assert not (there / "trials").exists()

@@ -35,10 +35,7 @@ def test_the_wrapped_weight_plans_a_patrol_whose_plain_weights_prune_every_exit(
     compiled = compile_formula("GF a & GF b & GF c", infinite=True)
     graph = compiled.task_graph
     (accepting,) = graph.accepting_nodes
-    calls: list[TaskEdge] = []
-
     def plain(edge: TaskEdge, goal: Goal) -> float:
-        calls.append(edge)
         return math.inf if edge.src == accepting else 1.0  # what a learner that never saw two at once says
 
     assert lasso_path(graph, weight=plain) is None
