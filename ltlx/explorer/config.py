@@ -86,6 +86,11 @@ class ExplorerConfig:
     """A mastered goal (recent pursuit success above tau_mastered) is controllable whatever the GVF gap
     says. The gap of an often-achieved goal hovers near tau_controllable and can flip below it,
     pruning every edge that needs the goal while its pursuits succeed; false: the paper's rule."""
+    tau_proven: float | None = None
+    """With mastered_controllable: the recent pursuit success above which a goal counts as brought
+    about when pursued, and so controllable (over at least min_attempts pursuits); None: tau_mastered.
+    An often-achieved goal's success also dips: in three 750k `zones` runs, every goal pruned after
+    the first 100k steps had recent success 0.55–0.7, just under τ3, and took every chain plan with it."""
     passive_fraction: float = 0.5
     """Edge pruning only: a goal whose condition holds in at least this fraction of buffer states
     (e.g. reach(!J), maintain(!Y)) is satisfied without control, so controllability does not prune
@@ -211,3 +216,5 @@ class ExplorerConfig:
             raise ValueError("evidence_memory and precondition_window must be >= 1")
         if not 0.0 <= self.tau_mastered <= 1.0:
             raise ValueError(f"tau_mastered: must be in [0, 1], got {self.tau_mastered}")
+        if self.tau_proven is not None and not 0.0 <= self.tau_proven <= 1.0:
+            raise ValueError(f"tau_proven: must be in [0, 1] or null, got {self.tau_proven}")

@@ -119,7 +119,8 @@ class Explorer:
         self.memory = StateMemory(layout.propositions, cfg.memory_per_label)
         self.rules = PlausibilityRules(
             cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction,
-            mastered_controllable=cfg.mastered_controllable, tau_mastered=cfg.tau_mastered, min_attempts=cfg.min_attempts,
+            mastered_controllable=cfg.mastered_controllable, min_attempts=cfg.min_attempts,
+            tau_proven=cfg.tau_mastered if cfg.tau_proven is None else cfg.tau_proven,
         )  # fmt: skip
         self.evaluator = EdgeEvaluator(
             layout=layout,

@@ -96,10 +96,10 @@ class PlausibilityRules:
     controllable_rule: str = "gap-above"
     passive_fraction: float = 0.5
     mastered_controllable: bool = False
-    """A goal whose condition is that of a mastered goal (recent pursuits succeed above tau_mastered,
+    """A goal whose condition is that of a proven goal (recent pursuits succeed above tau_proven,
     over at least min_attempts) is controllable whatever the GVF gap says: the record shows the
     agent brings the condition about when it tries."""
-    tau_mastered: float = 0.7
+    tau_proven: float = 0.7
     min_attempts: int = 5
 
 
@@ -109,7 +109,7 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
     proven: set[tuple[tuple[str, bool], ...]] = set()
     if rules.mastered_controllable:
         rate, attempts = tracker.success_rate(), tracker.attempts()
-        proven = {condition(g) for k, g in enumerate(tracker.goals) if attempts[k] >= rules.min_attempts and rate[k] > rules.tau_mastered}
+        proven = {condition(g) for k, g in enumerate(tracker.goals) if attempts[k] >= rules.min_attempts and rate[k] > rules.tau_proven}
     verdicts = {}
     for k, g in enumerate(tracker.goals):
         reachable = controllable = None

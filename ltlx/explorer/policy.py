@@ -269,9 +269,11 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
     "eval_epsilon": (float, int),
     "forced_edges": (bool,),
     "mastered_controllable": (bool,),
+    "tau_proven": (float, int, type(None)),
 }
 """Explorer settings a trained run's weights can be evaluated under, with the YAML types each takes:
-the task policy's own rules, and `mastered_controllable`, which re-judges the run's goal statistics."""
+the task policy's own rules, and `mastered_controllable` and `tau_proven`, which re-judge the run's
+goal statistics."""
 
 
 def evaluation_rules(rules: Mapping[str, Any]) -> dict[str, Any]:
@@ -296,7 +298,8 @@ def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None
     plain = evaluation_rules(rules)
     if not plain:
         return
-    explorer.config = replace(explorer.config, **plain)
-    if "mastered_controllable" in plain:
-        explorer.rules = replace(explorer.rules, mastered_controllable=plain["mastered_controllable"])
+    explorer.config = cfg = replace(explorer.config, **plain)
+    if {"mastered_controllable", "tau_proven"} & set(plain):
+        proven = cfg.tau_mastered if cfg.tau_proven is None else float(cfg.tau_proven)
+        explorer.rules = replace(explorer.rules, mastered_controllable=cfg.mastered_controllable, tau_proven=proven)
         explorer.refresh_verdicts_only()

@@ -33,6 +33,9 @@ experiments:
       # paper's rule alone the gap of the often-reached zones dips under tau2 and every long task
       # loses its plans (BENCHMARKS.md "ZoneEnv: long tasks").
       mastered_controllable: true
+      # ... and so is one whose recent pursuits succeed more than half the time: the success of an
+      # often-reached zone dips under tau_mastered too (0.55-0.7 at every late pruning in three runs).
+      tau_proven: 0.5
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.
       quick:

@@ -105,8 +105,28 @@ def test_a_mastered_condition_is_controllable_whatever_the_gap_with_the_option()
     low_gap = summary({A: (0.9, 0.06, 0.03), keep_a: (0.9, 0.04, 0.03)})  # gaps 0.03 and 0.01 < τ2 0.1
     paper = judge(t, low_gap, RULES)
     assert paper[A].controllable is False and paper[keep_a].controllable is False
-    proven = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_mastered=0.7, min_attempts=5))
+    proven = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_proven=0.7, min_attempts=5))
     assert proven[A].controllable and proven[keep_a].controllable  # reach(a) mastered: condition a is proven
     assert edge_goal_failure(Goal.of(reach={"a": True, "b": False}), t, proven) == ""
-    few = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_mastered=0.7, min_attempts=20))
+    few = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_proven=0.7, min_attempts=20))
     assert few[A].controllable is False  # ten pursuits are not enough evidence at min_attempts 20
+
+
+def test_tau_proven_keeps_a_goal_reached_most_times_controllable_below_tau_mastered() -> None:
+    t = tracker_with("", "a", "", "a", "")
+    for k in range(10):  # reach(a) pursued ten times, six achieved: 0.6, just under τ3 = 0.7
+        t.record_pursuit(A, labels("", "a" if k < 6 else ""), 1.0 if k < 6 else 0.0)
+    low_gap = summary({A: (0.9, 0.06, 0.03)})
+    at_mastery = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_proven=0.7, min_attempts=5))
+    assert at_mastery[A].controllable is False
+    at_half = judge(t, low_gap, PlausibilityRules(0.2, 0.1, mastered_controllable=True, tau_proven=0.5, min_attempts=5))
+    assert at_half[A].controllable is True
+
+
+def test_tau_proven_is_a_rate() -> None:
+    import pytest
+
+    from ltlx.explorer.config import ExplorerConfig
+
+    with pytest.raises(ValueError, match="tau_proven"):
+        ExplorerConfig(tau_proven=1.5)

@@ -153,3 +153,23 @@ def test_a_three_zone_patrol_plans_its_cycle_through_the_edges_the_automaton_tak
     accepting = compiled.task_graph.accepting_nodes
     exits = [step for step in plan.cycle if step.src in accepting]
     assert exits and all(step.weight == 0.0 for step in exits)
+
+
+@pytest.mark.parametrize(("overrides", "proven"), [({}, 0.7), ({"tau_mastered": 0.6}, 0.6), ({"tau_proven": 0.5}, 0.5)])
+def test_the_explorer_judges_proven_goals_at_tau_proven_else_tau_mastered(overrides: dict[str, float], proven: float) -> None:
+    agent = make_dqn((4,), LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    ex = Explorer(config=ExplorerConfig(**overrides), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    assert ex.rules.tau_proven == proven
+
+
+def test_evaluation_rules_re_judge_with_a_new_proof_threshold() -> None:
+    from ltlx.explorer.policy import apply_evaluation_rules
+
+    agent = make_dqn((4,), LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    ex = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    before = ex.evaluator.version
+    apply_evaluation_rules(ex, {"explorer.mastered_controllable": True, "tau_proven": 0.4})
+    assert ex.rules.mastered_controllable and ex.rules.tau_proven == 0.4 and ex.config.tau_proven == 0.4
+    assert ex.evaluator.version > before  # the verdicts were made anew
+    apply_evaluation_rules(ex, {"tau_proven": None})
+    assert ex.rules.tau_proven == ex.config.tau_mastered
