@@ -16,7 +16,6 @@ on each cause, and timeouts per episode.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from collections import Counter
 from dataclasses import dataclass
@@ -31,6 +30,7 @@ from ltlx.eval.evaluate import evaluate_suite
 from ltlx.eval.loaders import load_run_policy
 from ltlx.explorer.policy import EVALUATION_RULES, apply_evaluation_rules, evaluation_rules
 from ltlx.explorer.pursuit import Event
+from ltlx.files import write_csv_atomic
 
 COLUMNS = ("suite", "task", "episode", "attempt", "edge", "goal", "steps", "ended_by")
 """`task` is the formula; `episode` numbers the traced episodes in the order they started."""
@@ -167,11 +167,7 @@ def main(argv: list[str]) -> int:
     if args.summary is not None:
         args.summary.parent.mkdir(parents=True, exist_ok=True)
         args.summary.write_text("\n".join(texts) + "\n")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    with args.out.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(all_rows)
+    write_csv_atomic(args.out, COLUMNS, all_rows)
     print(args.out)
     return 0
 

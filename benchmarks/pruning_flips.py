@@ -15,11 +15,12 @@ that needs it, so on ZoneEnv one such point is enough for every `chain` plan to 
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 
 import pandas as pd
+
+from ltlx.files import write_csv_atomic
 
 
 def flips(run: Path, after: int, thresholds: list[float], min_attempts: int) -> list[dict[str, object]]:
@@ -50,12 +51,8 @@ def main(argv: list[str]) -> int:
         points = len({r["step"] for r in mine})
         kept = ", ".join(f"tau_proven {t:g}: {len({r['step'] for r in mine if not r[f'kept_at_{t:g}']})}" for t in args.thresholds)
         print(f"{run.name}: {points} logged points with a single-literal reach goal pruned after {args.after:,} steps; still pruned with {kept}")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     columns = ["run", "step", "goal", "success_rate", "recent_attempts", "gap"] + [f"kept_at_{t:g}" for t in args.thresholds]
-    with args.out.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
+    write_csv_atomic(args.out, columns, rows)
     print(args.out)
     return 0
 

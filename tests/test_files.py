@@ -1,0 +1,35 @@
+"""`ltlx.files`: whole files or none, and one-line errors for targets that cannot be written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ltlx.files import OutputPathError, atomic_path, write_csv_atomic, write_text_atomic
+
+
+def test_a_csv_is_written_whole_with_its_header_and_replaces_the_old_file(tmp_path: Path) -> None:
+    out = tmp_path / "deep" / "rows.csv"
+    write_csv_atomic(out, ["a", "b"], [{"a": 1, "b": "x,y"}, {"a": 2, "b": ""}])
+    assert out.read_text() == 'a,b\n1,"x,y"\n2,\n'
+    write_csv_atomic(out, ["a"], [])
+    assert out.read_text() == "a\n"
+    assert [p.name for p in out.parent.iterdir()] == ["rows.csv"]  # no temporary file left behind
+
+
+def test_a_failure_inside_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
+    out = tmp_path / "kept.txt"
+    write_text_atomic(out, "old")
+    with pytest.raises(RuntimeError), atomic_path(out) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("crash mid-write")
+    assert out.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["kept.txt"]
+
+
+def test_targets_that_cannot_be_written_are_one_line_errors(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OutputPathError, match="is a file, not a folder"):
+        write_csv_atomic(tmp_path / "file" / "x.csv", ["a"], [])
+    with pytest.raises(OutputPathError, match="it is a directory"):
+        write_text_atomic(tmp_path, "x")
