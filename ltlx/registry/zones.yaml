@@ -15,7 +15,7 @@ experiments:
     extra_eval_suites: [chain, generalization]
     eval_every: 50000
     checkpoint_every: 50000
-    agent:
+    agent: &zones_agent
       # The ZoneEnv low-level recipe (README "Low-level learner"; benchmarks/lowlevel_zones.py):
       # pink exploration noise, 10-step returns, no entropy term in the critic's target.
       sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
@@ -57,3 +57,8 @@ experiments:
     env: {name: zones-deepltl, num_envs: 16}
     eval_suite: deepltl-finite
     extra_eval_suites: []
+    agent:
+      <<: *zones_agent
+      # Leaving the arena ends a DeepLTL episode; scored as a failure the agent learns to stay
+      # inside (BENCHMARKS.md "ZoneEnv: long tasks": out-of-bounds endings 25 % -> 7 % at 200k).
+      replay: {capacity: 1000000, n_step: 10, termination_reward: -1.0}
