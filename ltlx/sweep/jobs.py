@@ -146,11 +146,11 @@ class TrainJob:
         else an archived one that did (an interrupted live run next to a finished archive, e.g. one
         pulled from another machine, is not the trial's result), else whichever exists."""
         live, archived = self.live_run(), self.archived_run()
-        if live is not None and run_complete(live, self.trial.target_steps):
+        if archived is None or live is None:  # the common case: one of them, read nothing more
+            return live or archived
+        if run_complete(live, self.trial.target_steps):
             return live
-        if archived is not None and logged_steps(archived) >= self.trial.target_steps:
-            return archived
-        return live or archived
+        return archived if logged_steps(archived) >= self.trial.target_steps else live
 
     def is_archived(self, run: Path) -> bool:
         """`run` is an archived copy: no checkpoint, no policy to evaluate."""
