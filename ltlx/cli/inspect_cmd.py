@@ -65,7 +65,8 @@ def inspect_command(
         )
     from ltlx.taskgraph.plan import lasso_path
 
-    ann = explorer.evaluator.annotate(compiled)
+    planning = explorer.planning_evaluator()  # as `ltlx eval` judges and values the edges
+    ann = planning.annotate(compiled)
     graph = compiled.task_graph
     # Planned as `ltlx eval` plans it before the first step: forced edges judged by entry labels.
     plan = lasso_path(graph, graph.initial, planning_weight(explorer, compiled, ann.weight, lambda: (-1, frozenset()))) if graph.infinite else ann.plan
@@ -73,7 +74,7 @@ def inspect_command(
     report = {"formula": compiled.formula, "normalized": compiled.normalized, "run": str(run), "step": payload["step"],
               "goals": [], "edges": [], "dropped": [], "unreachable": [], "plan": None}  # fmt: skip
 
-    tracker, verdicts = explorer.tracker, explorer.verdicts
+    tracker, verdicts = explorer.tracker, planning.verdicts
     edge_goals = {g for e in graph.edges if not e.violation for g in e.goals}
     relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
     nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()

@@ -86,8 +86,13 @@ class ExplorerConfig:
     """A mastered goal (recent pursuit success above tau_mastered) is controllable whatever the GVF gap
     says. The gap of an often-achieved goal hovers near tau_controllable and can flip below it,
     pruning every edge that needs the goal while its pursuits succeed; false: the paper's rule."""
+    eval_mastered_controllable: bool | None = None
+    """The same rule for the plans of the trained task policy (`ltlx eval`, `ltlx inspect`, the
+    learning curves); None: as in training (mastered_controllable). Training with the paper's rule
+    and planning with this one keeps the hypotheses the paper's while plans survive a gap that dips
+    under τ2."""
     tau_proven: float | None = None
-    """With mastered_controllable: the recent pursuit success above which a goal counts as brought
+    """With mastered_controllable (or eval_mastered_controllable): the recent pursuit success above which a goal counts as brought
     about when pursued, and so controllable (over at least min_attempts pursuits); None: tau_mastered.
     An often-achieved goal's success also dips: in three 750k `zones` runs, every goal pruned after
     the first 100k steps had recent success 0.55–0.7, just under τ3, and took every chain plan with it."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -117,22 +117,11 @@ class Explorer:
             precondition_window=cfg.precondition_window if cfg.precondition_rate > 0 else 0,
         )  # fmt: skip
         self.memory = StateMemory(layout.propositions, cfg.memory_per_label)
-        self.rules = PlausibilityRules(
-            cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction,
-            mastered_controllable=cfg.mastered_controllable, min_attempts=cfg.min_attempts,
-            tau_proven=cfg.tau_mastered if cfg.tau_proven is None else cfg.tau_proven,
-        )  # fmt: skip
-        self.evaluator = EdgeEvaluator(
-            layout=layout,
-            memory=self.memory,
-            tracker=self.tracker,
-            values=lambda obs, goals: goal_values(self.agent, obs, goals),
-            rules=WeightRules(
-                cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
-                cfg.evidence_strength,
-            ),  # fmt: skip
-            gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
-        )
+        self.rules, self.planning_rules = plausibility_rules(cfg)
+        """The plausibility rules of training (hypotheses, their pursuit) and of the trained task
+        policy's plans (`planning_evaluator`)."""
+        self.evaluator = self._edge_evaluator()
+        self._planning: EdgeEvaluator | None = None
         self.sampler = HypothesisSampler(
             layout=layout, templates=templates, novel_max=cfg.novel_max, l_max=cfg.l_max,
             max_resamples=cfg.max_resamples, use_cache=cfg.use_compile_cache, precondition_rate=cfg.precondition_rate,
@@ -212,9 +201,41 @@ class Explorer:
                 return np.clip(state_values(self.fit.w_seek[k : k + 1], psi)[:, 0], 0.0, 1.0)
         return None
 
+    def _edge_evaluator(self) -> EdgeEvaluator:
+        cfg = self.config
+        return EdgeEvaluator(
+            layout=self.layout,
+            memory=self.memory,
+            tracker=self.tracker,
+            values=lambda obs, goals: goal_values(self.agent, obs, goals),
+            rules=WeightRules(
+                cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
+                cfg.evidence_strength,
+            ),  # fmt: skip
+            gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
+        )
+
+    def planning_evaluator(self) -> EdgeEvaluator:
+        """The edge values the trained task policy plans with: training's own evaluator, or, where
+        `eval_mastered_controllable` judges plausibility otherwise, one of its own on the same
+        statistics (rebuilt after every refresh, so training never sees its verdicts)."""
+        if self.planning_rules == self.rules:
+            return self.evaluator
+        if self._planning is None:
+            self._planning = self._edge_evaluator()
+            self._planning.refresh(judge(self.tracker, self.summary, self.planning_rules))
+        return self._planning
+
+    def reconfigure(self, config: ExplorerConfig) -> None:
+        """Judge plausibility by `config`'s rules from now on (an evaluation under other rules)."""
+        self.config = config
+        self.rules, self.planning_rules = plausibility_rules(config)
+        self.refresh_verdicts_only()
+
     def refresh(self, step: int) -> None:
         """Re-judge plausibility, recombine mastered goals, drop cached edge values."""
         cfg = self.config
+        self._planning = None
         self.verdicts = judge(self.tracker, self.summary, self.rules)
         if cfg.recombination.enabled:
             added = recombine(
@@ -423,8 +444,21 @@ class Explorer:
 
     def refresh_verdicts_only(self) -> None:
         """Re-judge without recombining (after loading a checkpoint or policy)."""
+        self._planning = None
         self.verdicts = judge(self.tracker, self.summary, self.rules)
         self.evaluator.refresh(self.verdicts)
+
+
+def plausibility_rules(cfg: ExplorerConfig) -> tuple[PlausibilityRules, PlausibilityRules]:
+    """(training's rules, the trained task policy's planning rules) from the explorer settings."""
+    training = PlausibilityRules(
+        cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction,
+        mastered_controllable=cfg.mastered_controllable, min_attempts=cfg.min_attempts,
+        tau_proven=cfg.tau_mastered if cfg.tau_proven is None else cfg.tau_proven,
+    )  # fmt: skip
+    if cfg.eval_mastered_controllable is None:
+        return training, training
+    return training, replace(training, mastered_controllable=cfg.eval_mastered_controllable)
 
 
 def _goal(record: list[Any]) -> Goal:

@@ -106,7 +106,7 @@ class PlannedPursuit:
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
         pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
-        learned = self.explorer.evaluator.weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
+        learned = self.explorer.planning_evaluator().weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
         return pursuit, planning_weight(self.explorer, compiled, learned, lambda: (pursuit.node, env.label))
 
     def refresh(self, previous: PursuitStep | None, step: PursuitStep) -> bool:
@@ -273,7 +273,8 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
 }
 """Explorer settings a trained run's weights can be evaluated under, with the YAML types each takes:
 the task policy's own rules, and `mastered_controllable` and `tau_proven`, which re-judge the run's
-goal statistics."""
+goal statistics for its plans (`mastered_controllable` sets the planning rule,
+`eval_mastered_controllable`: at evaluation the training rule has nothing left to judge)."""
 
 
 def evaluation_rules(rules: Mapping[str, Any]) -> dict[str, Any]:
@@ -298,8 +299,8 @@ def apply_evaluation_rules(explorer: Explorer, rules: Mapping[str, Any]) -> None
     plain = evaluation_rules(rules)
     if not plain:
         return
-    explorer.config = cfg = replace(explorer.config, **plain)
-    if {"mastered_controllable", "tau_proven"} & set(plain):
-        proven = cfg.tau_mastered if cfg.tau_proven is None else float(cfg.tau_proven)
-        explorer.rules = replace(explorer.rules, mastered_controllable=cfg.mastered_controllable, tau_proven=proven)
-        explorer.refresh_verdicts_only()
+    if "mastered_controllable" in plain:
+        plain["eval_mastered_controllable"] = plain.pop("mastered_controllable")
+    if "tau_proven" in plain and plain["tau_proven"] is not None:
+        plain["tau_proven"] = float(plain["tau_proven"])
+    explorer.reconfigure(replace(explorer.config, **plain))

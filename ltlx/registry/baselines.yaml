@@ -10,7 +10,7 @@ experiments:
     total_steps: 1000000
     eval_suite: avoidance
     eval_every: 50000
-  zones-gcrl:
+  zones-gcrl: &zones_gcrl
     description: "GCRL-LTL (reach(p) policy without LTL, value-cost planning, run-time avoidance); avoidance suite."
     method: gcrl-ltl
     env: {name: zones, num_envs: 16}
@@ -18,7 +18,7 @@ experiments:
     total_steps: 1000000
     eval_suite: avoidance
     eval_every: 50000
-    agent:
+    agent: &zones_gcrl_agent
       # ltlx's ZoneEnv SAC recipe (as `zones`: noise, n-step, alpha, batch, updates per step), so both
       # methods get the same low-level learner and update budget; no HER (GCRL-LTL's training has none).
       sac: {gamma: 0.998, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false}
@@ -31,6 +31,17 @@ experiments:
       # the reach-primitive check in metrics.csv (up to 1000 steps an episode); the LTL-suite curve
       # in RUN/eval/ is the comparison
       eval_episodes: 20
+  # GCRL-LTL on DeepLTL's variant, beside `zones-deepltl`: the baseline on the same suites
+  # (`deepltl-finite`, and `deepltl-infinite` with its Büchi loops via ltlx eval --tasks).
+  zones-deepltl-gcrl:
+    <<: *zones_gcrl
+    description: "GCRL-LTL on DeepLTL's ZoneEnv variant (reach(p) policy, value-cost planning, Büchi loops); deepltl-finite suite."
+    env: {name: zones-deepltl, num_envs: 16}
+    eval_suite: deepltl-finite
+    agent:
+      <<: *zones_gcrl_agent
+      # leaving the arena scored as a failure, as in `zones-deepltl`
+      replay: {capacity: 1000000, relabel_ratio: 0.0, n_step: 10, termination_reward: -1.0}
   # Small versions on the toy grids, for tests and quick looks (`ltlx train toy-ltl2action`).
   toy-ltl2action:
     description: "LTL2Action on the toy grid (PPO + R-GCN), trained on Until_1_1_1_1 tasks; evaluated on the toy suite."

@@ -29,12 +29,11 @@ experiments:
       refresh_every: 5000
       log_every: 10000
       lspi: {every: 20000, warmup: 10000, samples: 5000}
-      # A goal a mastered goal brings about is controllable whatever its GVF gap says: with the
-      # paper's rule alone the gap of the often-reached zones dips under tau2 and every long task
-      # loses its plans (BENCHMARKS.md "ZoneEnv: long tasks").
-      mastered_controllable: true
-      # ... and so is one whose recent pursuits succeed more than half the time: the success of an
-      # often-reached zone dips under tau_mastered too (0.55-0.7 at every late pruning in three runs).
+      # Training judges plausibility by the paper's rule (the GVF gap). The trained policy's plans
+      # also count a goal as controllable when its recent pursuits succeed more than half the time:
+      # the gap of an often-reached zone dips under tau2 and every long task would lose its plans,
+      # while the same proof in training slowed early learning (BENCHMARKS.md "ZoneEnv: long tasks").
+      eval_mastered_controllable: true
       tau_proven: 0.5
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -20,6 +21,17 @@ def test_every_experiment_is_valid(name: str) -> None:
     assert exp.name == name and exp.env.name in ENVS
     if exp.eval_suite:
         assert REGISTRY.suite(exp.eval_suite).env == exp.env.name
+
+
+@pytest.mark.parametrize(("variant", "base"), [("zones-deepltl", "zones"), ("zones-deepltl-gcrl", "zones-gcrl")])
+def test_deepltl_variants_change_only_env_suites_and_the_termination_score(variant: str, base: str) -> None:
+    """A method on DeepLTL's variant learns as on the faithful env: same learner, explorer and
+    budget; only the env, its suites and the score of leaving the arena differ."""
+    a, b = REGISTRY.experiments[variant], REGISTRY.experiments[base]
+    assert a.method == b.method and a.env.name == "zones-deepltl" and a.eval_suite == "deepltl-finite"
+    assert a.agent.replay.termination_reward == -1.0 and b.agent.replay.termination_reward == 0.0
+    assert replace(a.agent, replay=b.agent.replay) == b.agent
+    assert a.explorer == b.explorer and a.task_graph == b.task_graph and a.total_steps == b.total_steps
 
 
 @pytest.mark.spot

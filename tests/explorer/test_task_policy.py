@@ -13,6 +13,7 @@ from ltlx.agents.dqn import make_dqn
 from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy
 from ltlx.explorer.config import ExplorerConfig
 from ltlx.explorer.explorer import ActionSpec, Explorer
+from ltlx.explorer.plausibility import GvfSummary
 from ltlx.explorer.policy import LtlxTaskPolicy, PursuitTaskPolicy, SubEnvPursuit
 from ltlx.explorer.pursuit import Event
 from ltlx.taskgraph.compile import compile_formula
@@ -169,7 +170,38 @@ def test_evaluation_rules_re_judge_with_a_new_proof_threshold() -> None:
     ex = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
     before = ex.evaluator.version
     apply_evaluation_rules(ex, {"explorer.mastered_controllable": True, "tau_proven": 0.4})
-    assert ex.rules.mastered_controllable and ex.rules.tau_proven == 0.4 and ex.config.tau_proven == 0.4
+    assert ex.planning_rules.mastered_controllable and ex.planning_rules.tau_proven == 0.4 and ex.config.tau_proven == 0.4
+    assert ex.config.eval_mastered_controllable is True and not ex.rules.mastered_controllable  # plans only
     assert ex.evaluator.version > before  # the verdicts were made anew
     apply_evaluation_rules(ex, {"tau_proven": None})
-    assert ex.rules.tau_proven == ex.config.tau_mastered
+    assert ex.planning_rules.tau_proven == ex.rules.tau_proven == ex.config.tau_mastered
+
+
+def _proven_but_low_gap(**config: object) -> Explorer:
+    """An explorer whose reach(b) succeeded in all ten pursuits while its GVF gap (0.01) is under τ2."""
+    agent = make_dqn((4,), LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    ex = Explorer(config=ExplorerConfig(**config), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    rows = np.stack([_label(), _label("b"), *[_label()] * 6])  # b rare: not satisfied without control
+    ex.observe(np.zeros((7, 4), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    reach_b = Goal.of(reach={"b": True})
+    for _ in range(10):
+        ex.tracker.record_pursuit(reach_b, np.stack([_label(), _label("b")]), 1.0)
+    goals = tuple(ex.tracker.goals)
+    ex.summary = GvfSummary(step=1, reach_value=dict.fromkeys(goals, 0.9), seek_mean=dict.fromkeys(goals, 0.5), forced_mean=dict.fromkeys(goals, 0.49))
+    ex.refresh(1)
+    return ex
+
+
+def test_plans_judge_by_the_evaluation_rule_while_training_keeps_the_papers() -> None:
+    reach_b = Goal.of(reach={"b": True})
+    same = _proven_but_low_gap()
+    assert same.planning_evaluator() is same.evaluator and same.verdicts[reach_b].controllable is False
+    ex = _proven_but_low_gap(eval_mastered_controllable=True)
+    planning = ex.planning_evaluator()
+    assert planning is not ex.evaluator and planning is ex.planning_evaluator()  # one per refresh
+    assert ex.verdicts[reach_b].controllable is False  # training: the gap decides
+    assert planning.verdicts[reach_b].controllable is True  # plans: ten successes prove it
+    compiled = compile_formula("F b", GoalSpace.FULL, propositions=PROPS)
+    assert ex.evaluator.annotate(compiled).plan is None and planning.annotate(compiled).plan is not None
+    ex.refresh(2)
+    assert ex.planning_evaluator() is not planning  # the statistics may have moved: judged anew

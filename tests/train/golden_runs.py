@@ -54,7 +54,7 @@ RUNS: dict[str, list[str]] = {
         "--set", "explorer.lspi.warmup=1000", "--set", "explorer.lspi.every=2000", "--set", "explorer.refresh_every=1000",
         "--set", "explorer.log_every=1000", "--set", "extra_eval_suites=[]",
         # the plausibility rule the recording was made with (the paper's), whatever `zones` sets
-        "--set", "explorer.mastered_controllable=false",
+        "--set", "explorer.mastered_controllable=false", "--set", "explorer.eval_mastered_controllable=null",
     ],
 }  # fmt: skip
 """Golden run name -> `ltlx train` arguments."""
