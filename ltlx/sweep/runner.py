@@ -4,7 +4,7 @@
   is how a rerun of a killed sweep skips what finished, and starts the rest again (a trial resumes
   from its checkpoint).
 - Jobs start in order as slots free up; one that needs another job (a final evaluation needs its
-  trial) waits for it, and is skipped if that one failed.
+  trial) waits for it, starts before the rest once it has finished, and is skipped if it failed.
 - A process that exits non-zero is started again (a trial resumes) up to `retries` times in this
   invocation, then the job is failed, with the last line of its log in the table. Rerunning the
   sweep gives failed jobs a fresh set of retries.
@@ -144,16 +144,22 @@ class _Schedule:
             self.observer.event(job.status, message)
 
     def _next(self) -> Job | None:
+        """The next job to start: one whose job it needs has finished (a final evaluation: short,
+        and it makes a trial's result whole, so a sweep stopped part-way leaves no trial without
+        one), else the first ready job in order."""
+        ready: Job | None = None
         for job in self.jobs:
             if job.status.state != PENDING:
                 continue
             needed = self.by_id.get(job.depends_on) if job.depends_on else None
-            if needed is None or needed.status.state == FINISHED:
+            if needed is not None and needed.status.state == FINISHED:
                 return job
-            if needed.status.state in (FAILED, SKIPPED):
+            if needed is None and ready is None:
+                ready = job
+            if needed is not None and needed.status.state in (FAILED, SKIPPED):
                 job.status.state, job.status.error = SKIPPED, f"{needed.status.job} did not finish"
                 self._event(job, "skipped: " + job.status.error)
-        return None
+        return ready
 
     def _waiting(self) -> bool:
         return any(j.status.state == PENDING for j in self.jobs)

@@ -117,3 +117,42 @@ def test_a_stopped_sweep_stops_its_jobs_and_marks_them_interrupted(tmp_path: Pat
     assert launch.header.endswith("attempt 1: $ ltlx compile F a --out " + str(tmp_path / "a.json"))
     table = read_status(tmp_path / "status.csv")
     assert table["good"].state == INTERRUPTED and table["good"].attempts == 1 and table["broken"].state == "pending"
+
+
+class InstantBackend:
+    """One slot; every submitted job exits 0 at the next wait, in submission order."""
+
+    capacity = 1
+
+    def __init__(self) -> None:
+        self.launches: list[str] = []
+        self.pending: list[str] = []
+
+    def submit(self, launch: Launch) -> None:
+        self.launches.append(launch.job)
+        self.pending.append(launch.job)
+
+    def wait(self, timeout: float) -> list[Exit]:
+        done, self.pending = self.pending, []
+        return [Exit(job, 0, 0.0) for job in done]
+
+    def stop(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_final_evaluation_starts_as_soon_as_its_trial_has_finished(tmp_path: Path) -> None:
+    logs = tmp_path / "logs"
+    jobs = [
+        FakeJob("train-a", ["experiments"], logs / "a.log"),
+        FakeJob("train-b", ["experiments"], logs / "b.log"),
+        FakeJob("final-b", ["experiments"], logs / "fb.log", depends_on="train-b"),
+        FakeJob("final-a", ["experiments"], logs / "fa.log", depends_on="train-a"),
+    ]
+    backend = InstantBackend()
+    result = run_jobs(jobs, backend, tmp_path / "status.csv", RunSettings(tick_s=0.01))
+    assert all(s.state == FINISHED for s in result)
+    # each trial's evaluation before the next trial, so a sweep stopped part-way has whole trials
+    assert backend.launches == ["train-a", "final-a", "train-b", "final-b"]
