@@ -24,15 +24,15 @@ experiments:
       batch_size: 256
       learning_starts: 5000
       updates_per_step: 0.25
-    explorer:
+    explorer: &zones_explorer
       edge_step_budget: 300
       refresh_every: 5000
       log_every: 10000
       lspi: {every: 20000, warmup: 10000, samples: 5000}
       # Training judges plausibility by the paper's rule (the GVF gap). The trained policy's plans
       # also count a goal as controllable when its recent pursuits succeed more than half the time:
-      # the gap of an often-reached zone dips under tau2 and every long task would lose its plans,
-      # while the same proof in training slowed early learning (BENCHMARKS.md "ZoneEnv: long tasks").
+      # the gap of an often-reached zone dips under tau2 and every long task would lose its plans
+      # (BENCHMARKS.md "ZoneEnv: long tasks"; `zones-mastered` uses the proof in training too).
       eval_mastered_controllable: true
       tau_proven: 0.5
     presets:
@@ -48,6 +48,14 @@ experiments:
         explorer.log_every: 5000
         explorer.lspi.every: 10000
         explorer.lspi.warmup: 4000
+  # The proof rule in training as well: stronger on long tasks late (chain 0.92 against 0.86 at
+  # 750k), weaker early (avoidance 0.58 against 0.84 at 300k, seed 0); BENCHMARKS.md "ZoneEnv: long tasks".
+  zones-mastered:
+    <<: *zones
+    description: "ltlx explorer on ZoneEnv with the proof rule (mastered_controllable) in training too: for long tasks at 750k+ steps."
+    explorer:
+      <<: *zones_explorer
+      mastered_controllable: true
   # DeepLTL's variant of ZoneEnv (blue, green, magenta, yellow zones), evaluated with DeepLTL's
   # finite-horizon test formulas; DeepLTL's published figures are in published/deepltl_zones.csv.
   zones-deepltl:
@@ -61,3 +69,7 @@ experiments:
       # Leaving the arena ends a DeepLTL episode; scored as a failure the agent learns to stay
       # inside (BENCHMARKS.md "ZoneEnv: long tasks": out-of-bounds endings 25 % -> 7 % at 200k).
       replay: {capacity: 1000000, n_step: 10, termination_reward: -1.0}
+    explorer:
+      <<: *zones_explorer
+      # as its 750k run was trained (BENCHMARKS.md "ZoneEnv: long tasks")
+      mastered_controllable: true

@@ -31,7 +31,14 @@ def test_deepltl_variants_change_only_env_suites_and_the_termination_score(varia
     assert a.method == b.method and a.env.name == "zones-deepltl" and a.eval_suite == "deepltl-finite"
     assert a.agent.replay.termination_reward == -1.0 and b.agent.replay.termination_reward == 0.0
     assert replace(a.agent, replay=b.agent.replay) == b.agent
-    assert a.explorer == b.explorer and a.task_graph == b.task_graph and a.total_steps == b.total_steps
+    assert replace(a.explorer, mastered_controllable=b.explorer.mastered_controllable) == b.explorer
+    assert a.task_graph == b.task_graph and a.total_steps == b.total_steps
+
+
+def test_zones_trains_by_the_papers_rule_and_plans_with_the_proof() -> None:
+    zones, mastered = REGISTRY.experiments["zones"].explorer, REGISTRY.experiments["zones-mastered"].explorer
+    assert not zones.mastered_controllable and zones.eval_mastered_controllable and zones.tau_proven == 0.5
+    assert mastered == replace(zones, mastered_controllable=True)
 
 
 @pytest.mark.spot
