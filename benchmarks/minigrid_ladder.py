@@ -10,12 +10,15 @@
 Rung (a) is trained here, on the run engine (`ltlx.train.lowlevel.train_lowlevel`); every
 `--eval-every` steps it runs greedy episodes on fixed layouts, choosing each next subgoal from the
 state's label as the oracle would, and writes per-subgoal success (how often a subgoal that was
-set got reached) and task success to OUT/oracle_seed{K}.csv. For (b) and (c) the same table comes
+set got reached) and task success to OUT/oracle_seed{K}.csv. `--layout reference` trains and
+evaluates on the paper's one fixed layout instead of a layout drawn per episode (the variant name
+then starts with `reference`). For (b) and (c) the same table comes
 from the run's goals.csv (the pursuits of each subgoal's goal during training, per log row) and its
 eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run name>.csv.
 
     python3 benchmarks/minigrid_ladder.py oracle --steps 300000 --seed 0 --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py oracle --variant onehot --set agent.dqn.encoder=onehot ...
+    python3 benchmarks/minigrid_ladder.py oracle --layout reference ...   # the paper's single layout
     python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
 """
@@ -71,13 +74,18 @@ class OracleSubgoals:
         return [SUBGOALS[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
 
 
+def env_kwargs(layout: str) -> dict[str, object]:
+    """The symbolic env with a layout drawn per episode ("random") or a named fixed one."""
+    return {"observation": "symbolic"} | ({} if layout == "random" else {"layout": layout})
+
+
 def ladder_episodes(
-    agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0
+    agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random"
 ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Episodes on layouts seed .. seed + episodes - 1 with the oracle's subgoals, acting greedily
-    (or uniformly at random with probability `epsilon`, from a generator seeded by `seed`):
-    (attempts per subgoal, successes per subgoal, task success rate)."""
-    env = make_vector_env("minigrid", num_envs, {"observation": "symbolic"})
+    """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
+    oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
+    generator seeded by `seed`): (attempts per subgoal, successes per subgoal, task success rate)."""
+    env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
@@ -125,7 +133,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *args.set])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     seed_everything(args.seed)
-    env = make_vector_env("minigrid", config.env.num_envs, {"observation": "symbolic"})
+    env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
     buffer = SegmentReplayBuffer(
@@ -138,7 +146,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         eval_every=args.eval_every, eval_episodes=8, checkpoint_every=args.eval_every,
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    name = f"oracle{'-' + args.variant if args.variant else ''}_seed{args.seed}"
+    variant = "-".join(v for v in (args.layout if args.layout != "random" else "", args.variant) if v)
+    name = f"oracle{'-' + variant if variant else ''}_seed{args.seed}"
     table = args.out / f"{name}.csv"
     done = set()
     if table.exists():
@@ -149,7 +158,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         if step in done:
             return
         attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
-                                                    epsilon=args.eval_epsilon)  # fmt: skip
+                                                    epsilon=args.eval_epsilon, env_layout=args.layout)  # fmt: skip
         rung = name.rsplit("_seed", 1)[0]
         rows = [
             {"rung": rung, "seed": args.seed, "env_step": step, "subgoal": subgoal, "attempts": int(a), "successes": int(s),
@@ -179,7 +188,8 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
                          sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
     agent.load_state_dict(load_checkpoint(args.run / CHECKPOINT_NAME)["agent"])
     for epsilon in args.eval_epsilon:
-        attempts, successes, task = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon)
+        attempts, successes, task = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
+                                                    env_layout=args.layout)  # fmt: skip
         print(f"eval ε {epsilon}: task {task:.2f}  " + "  ".join(f"{g} {s}/{a}" for (g, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)))
 
 
@@ -200,7 +210,8 @@ def read_run(run: Path, out: Path) -> None:
             rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": name,
                          "attempts": pursuits - previous[name], "successes": "", "success_rate": rate})  # fmt: skip
             previous[name] = pursuits
-    curve = pd.read_csv(run / "eval" / "minigrid-unlock.csv")
+    suite = _run_suite(run)
+    curve = pd.read_csv(run / "eval" / f"{suite}.csv")
     for step, at_step in curve.groupby("env_step"):
         rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": "task", "attempts": len(at_step),
                      "successes": int(at_step["success"].sum()), "success_rate": float(at_step["success"].mean())})  # fmt: skip
@@ -209,6 +220,13 @@ def read_run(run: Path, out: Path) -> None:
     path.unlink(missing_ok=True)
     write_rows(path, rows)
     print(path)
+
+
+def _run_suite(run: Path) -> str:
+    """The evaluation suite a run folder was trained with (its resolved config's `eval_suite`)."""
+    import yaml
+
+    return str(yaml.safe_load((run / "config.resolved.yaml").read_text())["eval_suite"])
 
 
 def main(argv: list[str]) -> int:
@@ -223,11 +241,14 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--set", action="append", default=[], help="override of the `minigrid` experiment, e.g. agent.replay.n_step=5")
     oracle.add_argument("--variant", default="", help="name of the variant (the output is OUT/oracle-VARIANT_seedK.csv)")
     oracle.add_argument("--eval-epsilon", type=float, default=0.0, help="evaluation ε: a uniform action instead of the greedy one this often")
+    oracle.add_argument("--layout", choices=("random", "reference"), default="random",
+                        help="random: a layout drawn per episode (the minigrid-unlock setting); reference: the paper's single layout")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
     check.add_argument("--run", type=Path, required=True, help="the oracle rung's run folder (OUT/oracle_seedK_run)")
     check.add_argument("--eval-epsilon", type=float, nargs="+", default=[0.0])
     check.add_argument("--episodes", type=int, default=40)
     check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")
+    check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

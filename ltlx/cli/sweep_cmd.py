@@ -99,15 +99,22 @@ class _LiveView:
 
 
 class _PlainView:
-    """In a log: a line per event, and every 10 s one progress line over all trials' env steps."""
+    """In a log: a line per event, and every 10 s one progress line over all trials' env steps.
+
+    The count is the steps done before this command plus the steps its trials have trained since,
+    so a trial resumed from a checkpoint older than its last reported step (a kill lands between
+    checkpoints) retrains those steps without ever counting backwards: the rate and ETA stay the
+    sweep's real training speed.
+    """
 
     def __init__(self, console: Console, statuses: Sequence[JobStatus]) -> None:
-
         self.console = console
-        trains = [s for s in statuses if s.kind == TRAIN]
-        total = sum(s.target_steps for s in trains)
+        self._seen = {s.job: _train_steps(s) for s in statuses if s.kind == TRAIN}
+        self._done = sum(self._seen.values())
+        total = sum(s.target_steps for s in statuses if s.kind == TRAIN)
+        self._total = total
         self._reporter = progress_reporter(total, "sweep", console=console, fields=("finished", "running", "failed"),
-                                           start=sum(min(s.steps_done, s.target_steps) for s in trains))  # fmt: skip
+                                           start=self._done)  # fmt: skip
         self.report: Report | None = None
 
     def __enter__(self) -> _PlainView:
@@ -122,9 +129,17 @@ class _PlainView:
         self.console.file.flush()
 
     def tick(self, statuses: Sequence[JobStatus]) -> None:
-        done = sum(min(s.steps_done, s.target_steps) for s in statuses if s.kind == TRAIN)
+        for s in statuses:
+            if s.kind == TRAIN:
+                now = _train_steps(s)
+                self._done += max(0, now - self._seen.get(s.job, now))
+                self._seen[s.job] = now
         if self.report is not None:
-            self.report(done, _counts(statuses))
+            self.report(min(self._done, self._total), _counts(statuses))
+
+
+def _train_steps(status: JobStatus) -> int:
+    return min(status.steps_done, status.target_steps)
 
 
 def _resolver(grid: SweepGrid) -> Resolver:

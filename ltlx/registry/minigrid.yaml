@@ -31,6 +31,12 @@ experiments:
       symbolic:
         env.kwargs: {observation: symbolic}
         agent.dqn.encoder: flat
+      # The symbolic preset on the paper's single fixed layout (training and evaluation), the
+      # setting the paper reports as "too easy"; the default draws a layout per episode.
+      reference:
+        env.kwargs: {observation: symbolic, layout: reference}
+        agent.dqn.encoder: flat
+        eval_suite: minigrid-reference
       # Symbolic observations and a short budget: a few minutes on a 2-core CPU.
       quick:
         total_steps: 20000

@@ -70,6 +70,12 @@ experiments:
       symbolic:
         env.kwargs: {observation: symbolic}
         agent.dqn.encoder: flat
+      # The symbolic preset on the paper's single fixed layout (training and evaluation), the
+      # setting the paper reports as "too easy"; the default draws a layout per episode.
+      reference:
+        env.kwargs: {observation: symbolic, layout: reference}
+        agent.dqn.encoder: flat
+        eval_suite: minigrid-reference
       quick:
         total_steps: 20000
         checkpoint_every: 10000

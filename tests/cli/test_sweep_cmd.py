@@ -271,3 +271,29 @@ def test_a_committed_sweep_on_a_machine_without_its_trials_keeps_what_finished(t
     assert main(["sweep", "toy", "--seeds", "0", "--steps", "600", *TINY, "--jobs", "1", "--reference-episodes", "1", "-q", "--out", str(there)]) == 0
     fresh = Path(_status(there).loc["toy_seed0", "run"])
     assert fresh.parent == there / "trials" / "toy_seed0" / "runs" / "toy" and pd.read_csv(fresh / "metrics.csv")["step"].iloc[-1] == 600
+
+
+def test_the_log_progress_never_counts_backwards_when_a_trial_resumes_from_an_older_checkpoint() -> None:
+    import io
+    import re
+
+    from rich.console import Console
+
+    from ltlx.cli.sweep_cmd import _PlainView
+    from ltlx.sweep.status import INTERRUPTED, RUNNING, TRAIN, JobStatus
+
+    log = io.StringIO()
+    console = Console(file=log, force_terminal=False)
+
+    def trial(steps: int, state: str) -> JobStatus:
+        return JobStatus(job="a_seed1", kind=TRAIN, state=state, steps_done=steps, target_steps=300)
+
+    finished = JobStatus(job="a_seed0", kind=TRAIN, state="finished", steps_done=300, target_steps=300)
+    with _PlainView(console, [finished, trial(90, INTERRUPTED)]) as view:
+        view.tick([finished, trial(50, RUNNING)])  # resumed from its checkpoint at 50
+        view.tick([finished, trial(80, RUNNING)])
+    lines = log.getvalue().strip().splitlines()
+    first, last = lines[0], lines[-1]
+    assert first.startswith("sweep: 390/600 steps")
+    assert last.startswith("sweep: 420/600 steps"), last  # 390 before, plus the 30 steps trained since the resume
+    assert all(not re.search(r"\| -[\d,.]+ steps/s", line) for line in lines)

@@ -97,6 +97,15 @@ def test_layout_seed_pins_the_layout_of_reset_seed() -> None:
         make(layout=REFERENCE_LAYOUT, layout_seed=1)
 
 
+def test_a_config_names_the_reference_layout_and_a_wrong_name_is_refused() -> None:
+    named = make(observation="symbolic", layout="reference")
+    for seed in (0, 5):
+        named.reset(seed=seed)
+        assert named.unwrapped.layout == REFERENCE_LAYOUT
+    with pytest.raises(ValueError, match="unknown layout 'paper'; named layouts: reference"):
+        make(observation="symbolic", layout="paper")
+
+
 def test_sampled_layouts_obey_the_rules_and_cover_the_variants() -> None:
     rng = np.random.default_rng(0)
     layouts = [sample_layout(rng) for _ in range(500)]  # __post_init__ validates each one

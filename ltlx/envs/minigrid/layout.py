@@ -96,7 +96,18 @@ def _require_in(cell: Cell, xs: tuple[int, ...], name: str, where: str) -> None:
 REFERENCE_LAYOUT = TwoKeysLayout(
     red_door_y=3, green_door_y=3, red_key=(1, 1), green_key=(2, 5), agent_pos=(2, 3), agent_dir=0
 )
-"""The fixed layout of `shared/spec/minigrid.md` B.9 (both keys in the left room, doors mid-height)."""
+"""The one fixed layout of the paper's Figure 4 rendering as the benchmark spec gives it: both keys
+in the left room, both doors at mid-height."""
+
+NAMED_LAYOUTS: dict[str, TwoKeysLayout] = {"reference": REFERENCE_LAYOUT}
+"""Layouts a config can name (`env.kwargs: {layout: reference}`), since YAML holds no dataclasses."""
+
+
+def named_layout(name: str) -> TwoKeysLayout:
+    """The layout called `name`; ValueError naming the known ones otherwise."""
+    if name not in NAMED_LAYOUTS:
+        raise ValueError(f"unknown layout {name!r}; named layouts: {', '.join(sorted(NAMED_LAYOUTS))}")
+    return NAMED_LAYOUTS[name]
 
 
 def sample_layout(rng: np.random.Generator) -> TwoKeysLayout:

@@ -21,6 +21,7 @@ from ltlx.envs.minigrid.layout import (
     RED_WALL_X,
     WIDTH,
     TwoKeysLayout,
+    named_layout,
     sample_layout,
 )
 
@@ -108,7 +109,7 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
         observation: str | Observation = Observation.RGB,
         max_steps: int = DEFAULT_MAX_STEPS,
         layout_seed: int | None = None,
-        layout: TwoKeysLayout | None = None,
+        layout: TwoKeysLayout | str | None = None,
         obs_tile_size: int = 8,
         render_mode: str | None = None,
     ) -> None:
@@ -119,7 +120,9 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             max_steps: episode limit (truncation); must be a positive int, as MiniGrid asserts.
             layout_seed: if given, every reset builds the layout sampled from this seed, whatever
                 seed `reset` gets; this is how a task suite pins one layout per task.
-            layout: if given, every reset builds exactly this layout (exclusive with `layout_seed`).
+            layout: if given, every reset builds exactly this layout (exclusive with `layout_seed`):
+                a `TwoKeysLayout`, or the name of one in `NAMED_LAYOUTS` ("reference": the paper's
+                single layout), which is how a YAML config fixes it.
             obs_tile_size: pixels per cell of the RGB observation.
             render_mode: None, "rgb_array" (full grid, 32 px tiles) or "human".
         """
@@ -129,6 +132,8 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
         if obs_tile_size < 1:
             raise ValueError(f"obs_tile_size must be positive, got {obs_tile_size}")
+        if isinstance(layout, str):
+            layout = named_layout(layout)
         self.observation_mode = Observation(observation)
         self.obs_tile_size = obs_tile_size
         if layout_seed is not None:

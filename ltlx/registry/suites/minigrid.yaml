@@ -29,3 +29,14 @@ suites:
       - {name: "unlock-017", formula: "F holding_red_key & F holding_green_key & F red_door_unlocked & F green_door_unlocked", layout_seed: 17}
       - {name: "unlock-018", formula: "F holding_red_key & F holding_green_key & F red_door_unlocked & F green_door_unlocked", layout_seed: 18}
       - {name: "unlock-019", formula: "F holding_red_key & F holding_green_key & F red_door_unlocked & F green_door_unlocked", layout_seed: 19}
+  # The paper's setting as far as its Figure 4 shows it: one fixed layout (both keys in the left
+  # room, both doors at mid-height; `ltlx.envs.minigrid.REFERENCE_LAYOUT`, optimal solution 24
+  # steps). The layout comes from the env (kwarg `layout: reference`, the `reference` preset of
+  # `minigrid` and `minigrid-protogoal`); layout_seed is then only the reset seed.
+  minigrid-reference:
+    description: "The unlock task on the env's fixed layout (kwarg layout: reference, the paper's single layout); max_steps 250."
+    env: minigrid
+    gamma: 0.99
+    generator: ""
+    tasks:
+      - {name: "unlock-reference", formula: "F holding_red_key & F holding_green_key & F red_door_unlocked & F green_door_unlocked", layout_seed: 0}

@@ -1,0 +1,46 @@
+"""benchmarks/minigrid_ladder.py: the oracle high level's subgoal order and its layout settings."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "minigrid_ladder.py"
+_spec = importlib.util.spec_from_file_location("minigrid_ladder_benchmark", SCRIPT)
+assert _spec is not None and _spec.loader is not None
+ladder = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(ladder)
+
+
+@pytest.mark.parametrize("layout_seed", [None, 3, 11])
+def test_the_oracle_names_the_five_subgoals_in_order_along_an_optimal_solution(layout_seed: int | None) -> None:
+    from ltlx.envs.minigrid import TwoKeysTwoDoorsEnv, solve
+
+    kwargs = ladder.env_kwargs("reference") if layout_seed is None else {"observation": "symbolic", "layout_seed": layout_seed}
+    env = TwoKeysTwoDoorsEnv(**kwargs)
+    _, info = env.reset(seed=0)
+    order = [ladder.next_subgoal(frozenset(info["label"]))]
+    for action in solve(env):
+        _, _, terminated, _, info = env.step(int(action))
+        if terminated:
+            break
+        subgoal = ladder.next_subgoal(frozenset(info["label"]))
+        if subgoal != order[-1]:
+            order.append(subgoal)
+    assert terminated
+    assert order == [0, 1, 2, 3, 4]  # red key, red door, drop, green key, green door
+
+
+def test_the_reference_setting_fixes_one_layout_and_random_draws_one_per_episode() -> None:
+    from ltlx.envs.minigrid import REFERENCE_LAYOUT, TwoKeysTwoDoorsEnv
+
+    fixed, free = TwoKeysTwoDoorsEnv(**ladder.env_kwargs("reference")), TwoKeysTwoDoorsEnv(**ladder.env_kwargs("random"))
+    layouts = set()
+    for seed in range(4):
+        fixed.reset(seed=seed)
+        free.reset(seed=seed)
+        assert fixed.layout == REFERENCE_LAYOUT
+        layouts.add(free.layout)
+    assert len(layouts) > 1
