@@ -21,6 +21,11 @@ eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run 
     python3 benchmarks/minigrid_ladder.py oracle --layout reference ...   # the paper's single layout
     python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
+    python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder
+
+`visits` reads a run's replay buffer from its checkpoint and counts the transitions in each stage
+on the way to the task (red key held, red door open, ..., facing the green door with the green
+key, green door open): a learner cannot master a stage its data never reaches.
 """
 
 from __future__ import annotations
@@ -222,6 +227,55 @@ def read_run(run: Path, out: Path) -> None:
     print(path)
 
 
+STAGES: tuple[tuple[str, dict[str, bool]], ...] = (
+    ("holding red key", {"holding_red_key": True}),
+    ("red door unlocked", {"red_door_unlocked": True}),
+    ("red door unlocked, red key dropped", {"red_door_unlocked": True, "holding_red_key": False}),
+    ("red door unlocked, holding green key", {"red_door_unlocked": True, "holding_green_key": True}),
+    ("… and facing the green door", {"red_door_unlocked": True, "holding_green_key": True, "facing_green_door": True}),
+    ("facing the green door", {"facing_green_door": True}),
+    ("green door unlocked", {"green_door_unlocked": True}),
+)
+"""The states on the way to the task, as conditions on the label: how far the data ever got."""
+VISIT_COLUMNS = ("run", "env_step", "replay_steps", "stage", "steps", "share")
+
+
+def stage_visits(labels: np.ndarray) -> list[tuple[str, int]]:
+    """(stage, number of rows of `labels` (N × propositions, in PROPS order) that satisfy it)."""
+    index = {p: k for k, p in enumerate(PROPS)}
+    out = []
+    for name, condition in STAGES:
+        mask = np.ones(len(labels), dtype=bool)
+        for prop, value in condition.items():
+            mask &= labels[:, index[prop]] == value
+        out.append((name, int(mask.sum())))
+    return out
+
+
+def replay_visits(run: Path, out: Path) -> None:
+    """How often the states on the way to the task occur in a run's replay buffer (the labels of
+    the transitions it holds, from RUN/checkpoint.pt): where an exploration problem shows as a
+    stage the data never reaches, which no learner could then be trained on."""
+    import torch
+
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
+
+    state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
+    labels = state["buffer"]["data"]["label"].numpy().astype(bool)
+    step = int(state["buffer"]["total"])
+    rows = [{"run": run.name, "env_step": step, "replay_steps": len(labels), "stage": name, "steps": n,
+             "share": n / len(labels) if len(labels) else float("nan")} for name, n in stage_visits(labels)]  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"visits_{run.name}.csv"
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=VISIT_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    print(path)
+    for row in rows:
+        print(f"  {row['stage']}: {row['steps']:,} of {len(labels):,} replay steps")
+
+
 def _run_suite(run: Path) -> str:
     """The evaluation suite a run folder was trained with (its resolved config's `eval_suite`)."""
     import yaml
@@ -252,11 +306,17 @@ def main(argv: list[str]) -> int:
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    visits = sub.add_parser("visits", help="how often each stage on the way to the task occurs in runs' replay buffers")
+    visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
+    visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
     args = parser.parse_args(argv)
     if args.rung == "oracle":
         train_oracle_rung(args)
     elif args.rung == "evaluate":
         evaluate_checkpoint(args)
+    elif args.rung == "visits":
+        for run in args.runs:
+            replay_visits(run, args.out)
     else:
         for run in args.runs:
             read_run(run, args.out)

@@ -44,3 +44,31 @@ def test_the_reference_setting_fixes_one_layout_and_random_draws_one_per_episode
         assert fixed.layout == REFERENCE_LAYOUT
         layouts.add(free.layout)
     assert len(layouts) > 1
+
+
+def test_stage_visits_count_the_labels_that_satisfy_each_stage() -> None:
+    import numpy as np
+
+    index = {p: k for k, p in enumerate(ladder.PROPS)}
+
+    def label(*true: str) -> list[bool]:
+        return [p in true for p in ladder.PROPS]
+
+    labels = np.array([
+        label("holding_red_key"),
+        label("holding_red_key", "red_door_unlocked"),
+        label("red_door_unlocked"),
+        label("red_door_unlocked", "holding_green_key", "facing_green_door"),
+        label("red_door_unlocked", "green_door_unlocked"),
+    ])  # fmt: skip
+    assert labels[:, index["holding_red_key"]].sum() == 2
+    visits = dict(ladder.stage_visits(labels))
+    assert visits == {
+        "holding red key": 2,
+        "red door unlocked": 4,
+        "red door unlocked, red key dropped": 3,
+        "red door unlocked, holding green key": 1,
+        "… and facing the green door": 1,
+        "facing the green door": 1,
+        "green door unlocked": 1,
+    }
