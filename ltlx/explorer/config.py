@@ -17,6 +17,7 @@ COUNT_MODES = ("onset", "step")
 CONTROLLABLE_RULES = ("gap-above", "as-printed")
 WEIGHT_RULES = ("value", "value+utility")
 EDGE_VALUE_SOURCES = ("critic", "lspi")
+STAY_GOALS = ("maintain", "reach")
 LSPI_FEATURES = ("critic-goal", "critic", "observation")
 
 
@@ -179,6 +180,14 @@ class ExplorerConfig:
     greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's
     egocentric view) can loop between two states for the rest of an episode; a little randomness
     breaks such loops. Continuous-action policies always act with their mean."""
+    stay_goal: str = "maintain"
+    """Evaluation of infinite tasks: the goal a *stay* step (remain in an accepting node, e.g. the
+    loop of `FG y`) gives the policy. "maintain": the stay edge's own goal, maintain(y & !j) — a
+    goal without a reach part, which co-safe training never poses (R scores it +1 at once, so
+    hindsight relabelling never produces one). "reach": its positive literals as reach literals,
+    reach(y) ∧ maintain(!j), the shape training practises and the way GCRL-LTL pursues a stay; it
+    is given as it is, not strengthened (`strengthen_goals` would turn it back into the maintain
+    goal, since y holds wherever the stay is pursued)."""
     forced_edges: bool = True
     """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
     or on every label seen in training that its source can be entered with — costs 0 to plan, and a
@@ -202,6 +211,7 @@ class ExplorerConfig:
             ("controllable_rule", CONTROLLABLE_RULES),
             ("weight_rule", WEIGHT_RULES),
             ("edge_values", EDGE_VALUE_SOURCES),
+            ("stay_goal", STAY_GOALS),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {getattr(self, name)!r}")

@@ -105,7 +105,8 @@ class PlannedPursuit:
         self.explorer = explorer
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
-        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
+        config = self.explorer.config
+        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=config.eval_retries, stay_goal=config.stay_goal)  # type: ignore[arg-type]
         learned = self.explorer.planning_evaluator().weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
         return pursuit, planning_weight(self.explorer, compiled, learned, lambda: (pursuit.node, env.label))
 
@@ -156,7 +157,10 @@ class PursuitTaskPolicy:
         the goal was picked in (no goal: keep acting with the one before)."""
         env.last = step
         if self.style.refresh(previous, step):
-            goal = self.explorer.policy_goal(step.goal, env.label)
+            # A stay's reach form holds already where it is pursued; strengthening would turn it
+            # straight back into the maintain goal the option replaces.
+            keep = step.stay and self.explorer.config.stay_goal == "reach"
+            goal = step.goal if keep else self.explorer.policy_goal(step.goal, env.label)
             if goal is not None:
                 env.goal_vec = self.layout.encode(goal)
 
@@ -268,6 +272,7 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
     "eval_retries": (int, type(None)),
     "eval_epsilon": (float, int),
     "forced_edges": (bool,),
+    "stay_goal": (str,),
     "mastered_controllable": (bool,),
     "tau_proven": (float, int, type(None)),
 }

@@ -35,6 +35,10 @@ experiments:
       # (BENCHMARKS.md "ZoneEnv: long tasks"; `zones-mastered` uses the proof in training too).
       eval_mastered_controllable: true
       tau_proven: 0.5
+      # Infinite tasks: a stay (the loop of FG y) is pursued by its reach form, reach(y) ∧
+      # maintain(!j), the shape training practises; its maintain-only goal is one co-safe training
+      # never poses (BENCHMARKS.md "Infinite-horizon tasks: stays").
+      stay_goal: reach
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.
       quick:

@@ -205,3 +205,21 @@ def test_plans_judge_by_the_evaluation_rule_while_training_keeps_the_papers() ->
     assert ex.evaluator.annotate(compiled).plan is None and planning.annotate(compiled).plan is not None
     ex.refresh(2)
     assert ex.planning_evaluator() is not planning  # the statistics may have moved: judged anew
+
+
+@pytest.mark.parametrize("stay_goal", ["maintain", "reach"])
+def test_a_stay_hands_the_policy_its_maintain_goal_or_its_reach_form_unstrengthened(stay_goal: str) -> None:
+    import dataclasses
+
+    policy = _patrol_policy(forced_edges=True)
+    policy.explorer.config = dataclasses.replace(policy.explorer.config, stay_goal=stay_goal)
+    compiled = compile_formula("FG a & G !b", GoalSpace.FULL, propositions=PROPS, infinite=True)
+    obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
+    policy.reset(0, compiled, obs[0], _label())
+    assert not policy.last[0].stay
+    policy.act(obs, _label()[None])  # the reset state was read already
+    policy.act(obs, _label("a")[None])  # in a: the plan jumps into the accepting part and stays
+    step = policy.last[0]
+    assert step.stay and step.node in compiled.task_graph.accepting_nodes
+    expected = Goal.of(maintain={"a": True, "b": False}) if stay_goal == "maintain" else Goal.of(reach={"a": True}, maintain={"b": False})
+    np.testing.assert_array_equal(policy.envs[0].goal_vec, LAYOUT.encode(expected))
