@@ -316,7 +316,7 @@ def eval_command(
     confidence: float = typer.Option(0.95, "--confidence", min=0.5, max=0.999, help="Confidence level of the intervals."),
     per_task: bool | None = typer.Option(None, "--per-task/--overall-only", help=f"Per-task summary rows (default: only when every task has ≥ {PER_TASK_MIN_EPISODES} episodes).", show_default=False),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
-    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 

@@ -45,6 +45,7 @@ def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_
         (["explorer.forced_edges=maybe"], "explorer.forced_edges: expected bool, got 'maybe'"),
         (["explorer.eval_retries=true"], "explorer.eval_retries: expected int or null, got True"),
         (["explorer.eval_epsilon=2"], "eval_epsilon: must be in [0, 1], got 2"),
+        (["explorer.stay_goal=hold"], "stay_goal: expected one of maintain, reach, got 'hold'"),
         (["explorer.eval_retries="], "expected explorer.RULE=VALUE"),
         (["no-equals-sign"], "expected explorer.RULE=VALUE"),
     ],
