@@ -59,6 +59,11 @@ class Job(Protocol):
         """Update the status fields (steps done, latest success, run folder) from the job's files."""
         ...
 
+    def finished(self) -> None:
+        """Its process exited cleanly: keep at once what must outlive the machine (a trial's small
+        files, in the sweep's archive), not only when the sweep itself ends."""
+        ...
+
 
 class _Watched:
     """Values derived from files, recomputed only when a file's size or mtime changed."""
@@ -210,6 +215,9 @@ class TrainJob:
         if curve is not None:
             self.status.last_success = self._watch.get(curve, latest_success, self.status.last_success)
 
+    def finished(self) -> None:
+        self.archive()
+
 
 class FinalEvalJob:
     """`ltlx eval --run RUN --episodes K` of a finished trial (its own log is the trial's)."""
@@ -248,6 +256,9 @@ class FinalEvalJob:
     def refresh(self) -> None:
         self.status.last_success = self._evaluated()[1]
 
+    def finished(self) -> None:
+        """Its CSV is written in the sweep folder already."""
+
 
 class ReferenceJob:
     """`ltlx eval --method METHOD` on a suite: a level without training."""
@@ -269,6 +280,9 @@ class ReferenceJob:
     def refresh(self) -> None:
         self.status.run = str(self.out)
         self.status.last_success = eval_rows(self.out, self.method)[1]
+
+    def finished(self) -> None:
+        """Its CSV is written in the sweep folder already."""
 
 
 def reference_methods(env: str) -> list[str]:

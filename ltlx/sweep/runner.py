@@ -187,6 +187,7 @@ class _Schedule:
         job.refresh()
         if code == 0:
             status.state, status.error = FINISHED, ""
+            job.finished()
             self._event(job, f"finished in {_took(wall_s)}")
             return
         tail = log_tail(Path(status.log), 1)

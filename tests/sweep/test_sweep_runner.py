@@ -23,6 +23,7 @@ class FakeJob:
         self.status = JobStatus(job=name, kind="train", log=str(log))
         self.argv, self.marker, self.depends_on = argv, marker, depends_on
         self.refreshed = 0
+        self.finished_calls = 0
 
     def command(self) -> list[str]:
         return list(self.argv)
@@ -32,6 +33,9 @@ class FakeJob:
 
     def refresh(self) -> None:
         self.refreshed += 1
+
+    def finished(self) -> None:
+        self.finished_calls += 1
 
 
 class Events:
@@ -156,3 +160,4 @@ def test_a_final_evaluation_starts_as_soon_as_its_trial_has_finished(tmp_path: P
     assert all(s.state == FINISHED for s in result)
     # each trial's evaluation before the next trial, so a sweep stopped part-way has whole trials
     assert backend.launches == ["train-a", "final-a", "train-b", "final-b"]
+    assert [j.finished_calls for j in jobs] == [1, 1, 1, 1]  # each kept its files as it ended
