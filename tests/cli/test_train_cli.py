@@ -80,6 +80,11 @@ def test_every_preset_resolves_to_a_valid_config(experiment: str, preset: str) -
         full = resolve_config(experiment, preset=None, overrides=[], seed=None, steps=None, device=None)
         assert cfg.env.kwargs["observation"] == "symbolic" and cfg.agent.dqn.encoder == "flat"
         assert full.env.kwargs["observation"] == "rgb" and cfg.total_steps == full.total_steps
+    elif preset == "reference":  # the symbolic preset on the paper's single layout, evaluated there
+        full = resolve_config(experiment, preset=None, overrides=[], seed=None, steps=None, device=None)
+        assert dict(cfg.env.kwargs) == {"observation": "symbolic", "layout": "reference"} and cfg.agent.dqn.encoder == "flat"
+        assert cfg.eval_suite == "minigrid-reference" and full.eval_suite == "minigrid-unlock"
+        assert cfg.total_steps == full.total_steps
     else:
         pytest.fail(f"preset {preset!r} has no check here")
 
