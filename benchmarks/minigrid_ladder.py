@@ -42,6 +42,7 @@ import numpy as np
 from ltlx.agents.build import make_learner
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.config.registry import load_registry
+from ltlx.config.run_dir import load_run_config
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.vector import make_vector_env
 from ltlx.ltl.labels import LabelCodec
@@ -215,8 +216,7 @@ def read_run(run: Path, out: Path) -> None:
             rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": name,
                          "attempts": pursuits - previous[name], "successes": "", "success_rate": rate})  # fmt: skip
             previous[name] = pursuits
-    suite = _run_suite(run)
-    curve = pd.read_csv(run / "eval" / f"{suite}.csv")
+    curve = pd.read_csv(run / "eval" / f"{load_run_config(run).eval_suite}.csv")
     for step, at_step in curve.groupby("env_step"):
         rows.append({"rung": method, "seed": run.name, "env_step": int(step), "subgoal": "task", "attempts": len(at_step),
                      "successes": int(at_step["success"].sum()), "success_rate": float(at_step["success"].mean())})  # fmt: skip
@@ -274,13 +274,6 @@ def replay_visits(run: Path, out: Path) -> None:
     print(path)
     for row in rows:
         print(f"  {row['stage']}: {row['steps']:,} of {len(labels):,} replay steps")
-
-
-def _run_suite(run: Path) -> str:
-    """The evaluation suite a run folder was trained with (its resolved config's `eval_suite`)."""
-    import yaml
-
-    return str(yaml.safe_load((run / "config.resolved.yaml").read_text())["eval_suite"])
 
 
 def main(argv: list[str]) -> int:

@@ -35,7 +35,7 @@ from ltlx.agents.build import build_learner
 from ltlx.agents.spec import plain_fields
 from ltlx.explorer.config import ExplorerConfig, LspiConfig, RecombinationConfig
 from ltlx.explorer.explorer import ActionSpec, Explorer
-from ltlx.explorer.pursuit import Pursuit, PursuitStep
+from ltlx.explorer.pursuit import Pursuit, PursuitStep, stay_as_reach
 from ltlx.files import atomic_path
 from ltlx.run_files import RunFileError, read_run_file, rebuilding
 from ltlx.taskgraph.compile import CompiledFormula
@@ -105,8 +105,7 @@ class PlannedPursuit:
         self.explorer = explorer
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
-        config = self.explorer.config
-        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=config.eval_retries, stay_goal=config.stay_goal)  # type: ignore[arg-type]
+        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
         learned = self.explorer.planning_evaluator().weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
         return pursuit, planning_weight(self.explorer, compiled, learned, lambda: (pursuit.node, env.label))
 
@@ -157,10 +156,12 @@ class PursuitTaskPolicy:
         the goal was picked in (no goal: keep acting with the one before)."""
         env.last = step
         if self.style.refresh(previous, step):
-            # A stay's reach form holds already where it is pursued; strengthening would turn it
-            # straight back into the maintain goal the option replaces.
-            keep = step.stay and self.explorer.config.stay_goal == "reach"
-            goal = step.goal if keep else self.explorer.policy_goal(step.goal, env.label)
+            if step.stay and step.goal is not None and self.explorer.config.stay_goal == "reach":
+                # Not strengthened: the reach form holds already where a stay is pursued, and
+                # strengthening would turn it straight back into the maintain goal it replaces.
+                goal: Goal | None = stay_as_reach(step.goal)
+            else:
+                goal = self.explorer.policy_goal(step.goal, env.label)
             if goal is not None:
                 env.goal_vec = self.layout.encode(goal)
 

@@ -30,8 +30,8 @@ rejecting sink (VIOLATED) or running out of plans (NO_PLAN):
   agent is in moves the automaton on at once, by another edge than the planned one, the pursuit
   replans there and then (an accepting node left at once, e.g. after b in `GF a & GF b`);
 - a *stay* step (remain in an accepting node, keeping its self-loop) has no step budget: every
-  step spent there is an accepting visit; leaving the node is a deviation and replans. The policy
-  is given the stay edge's maintain goal, or (`stay_goal="reach"`) its reach form (`stay_as_reach`);
+  step spent there is an accepting visit; leaving the node is a deviation and replans (the goal
+  is the stay edge's maintain goal; `stay_as_reach` gives the reach form a policy may act on);
 - an ε-step of an LDBA is taken at once, when the pursuit reaches its source: the jump is the
   pursuit's own choice, it reads no label. If the jumped run is rejected later (FG a: the robot
   left a), the pursuit falls back to the run that never jumped — the LDBA's deterministic
@@ -49,7 +49,7 @@ from typing import Literal
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge, TaskGraph
-from ltlx.taskgraph.plan import EdgeWeight, Plan, PlanStep, lasso_path, shortest_path, unit_weight
+from ltlx.taskgraph.plan import EdgeWeight, Plan, lasso_path, shortest_path, unit_weight
 
 
 class Event(enum.Enum):
@@ -111,25 +111,19 @@ class Pursuit:
         planner: Planner | None = None,
         exclusions: Literal["episode", "node"] = "episode",
         max_retries: int | None = 1,
-        stay_goal: Literal["maintain", "reach"] = "maintain",
     ) -> None:
         """`exclusions`: how long a timed-out (edge, goal) stays excluded: the rest of the episode,
         or until the automaton moves to another node. `max_retries`: how often, within that scope,
         the exclusions may be cleared when they leave nothing to plan (None: as often as needed,
         so the pursuit ends with NO_PLAN only where the task graph itself has no way on).
-        `planner`: default `shortest_path` for co-safe task graphs, `lasso_path` for infinite ones.
-        `stay_goal`: the goal of a stay step, the stay edge's own maintain goal or its reach form
-        (`stay_as_reach`); plans are weighed with the edge's own goals either way."""
+        `planner`: default `shortest_path` for co-safe task graphs, `lasso_path` for infinite ones."""
         if edge_step_budget < 1:
             raise ValueError("edge_step_budget must be >= 1")
         if exclusions not in ("episode", "node"):
             raise ValueError(f"exclusions must be 'episode' or 'node', got {exclusions!r}")
         if max_retries is not None and max_retries < 0:
             raise ValueError(f"max_retries must be >= 0 or None, got {max_retries}")
-        if stay_goal not in ("maintain", "reach"):
-            raise ValueError(f"stay_goal must be 'maintain' or 'reach', got {stay_goal!r}")
         self.max_retries = max_retries
-        self.stay_goal = stay_goal
         self.compiled = compiled
         self.edge_step_budget = edge_step_budget
         self.infinite = compiled.task_graph.infinite
@@ -152,7 +146,7 @@ class Pursuit:
         if self.plan is None or self.position >= len(self.plan.steps):
             return None, None
         step = self.plan.steps[self.position]
-        return self.compiled.task_graph.edge(step.src, step.dst), self._goal_of(step)
+        return self.compiled.task_graph.edge(step.src, step.dst), step.goal
 
     def reset(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
         """Start an episode: read the first state's label, then plan."""
@@ -264,11 +258,7 @@ class Pursuit:
                 self.position = 0
                 return PursuitStep(Event.NO_PLAN, self.node, None, None)
             step = self.plan.steps[self.position]
-        return PursuitStep(event, self.node, self._goal_of(step), (step.src, step.dst))
-
-    def _goal_of(self, step: PlanStep) -> Goal:
-        """The goal the policy pursues for a plan step."""
-        return stay_as_reach(step.goal) if step.stay and self.stay_goal == "reach" else step.goal
+        return PursuitStep(event, self.node, step.goal, (step.src, step.dst))
 
     def _replan(self, event: Event, weigh: EdgeWeight) -> PursuitStep:
         if event is not Event.STARTED:

@@ -110,20 +110,17 @@ def test_stay_after_a_sequence_and_a_rejecting_sink() -> None:
     assert p.step({"b"}, one_zone).event is Event.VIOLATED
 
 
-def test_a_stay_is_pursued_by_its_reach_form_when_asked_and_planned_the_same_way() -> None:
+def test_a_stay_step_is_marked_and_carries_the_stay_edges_maintain_goal() -> None:
+    from ltlx.explorer.pursuit import stay_as_reach
+
     c = compile_formula("FG a & G !b", infinite=True)
-    goals = {}
-    for stay_goal in ("maintain", "reach"):
-        p = Pursuit(c, stay_goal=stay_goal)
-        p.reset(set(), one_zone)
-        entered = p.step({"a"}, one_zone)
-        assert entered.node in c.automaton.buchi and p.plan is not None and p.plan.steps[p.position].stay
-        goals[stay_goal] = (entered.goal, p.current[1], [s.goal for s in p.plan.steps])
-    assert goals["maintain"][0] == goals["maintain"][1] == Goal.of(maintain={"a": True, "b": False})
-    assert goals["reach"][0] == goals["reach"][1] == Goal.of(reach={"a": True}, maintain={"b": False})
-    assert goals["maintain"][2] == goals["reach"][2]  # the plan itself is the same
-    with pytest.raises(ValueError, match="stay_goal"):
-        Pursuit(c, stay_goal="hold")  # type: ignore[arg-type]
+    p = Pursuit(c)
+    p.reset(set(), one_zone)
+    entered = p.step({"a"}, one_zone)
+    assert entered.node in c.automaton.buchi and p.plan is not None and p.plan.steps[p.position].stay
+    assert entered.stay and entered.goal == p.current[1] == Goal.of(maintain={"a": True, "b": False})
+    assert stay_as_reach(entered.goal) == Goal.of(reach={"a": True}, maintain={"b": False})  # what stay_goal "reach" hands on
+    assert not p.reset(set(), one_zone).stay
 
 
 def test_stay_as_reach_moves_only_the_positive_maintain_literals_of_a_maintain_only_goal() -> None:
