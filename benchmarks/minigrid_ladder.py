@@ -141,7 +141,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     seed_everything(args.seed)
     env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
-                         sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
+                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
     buffer = SegmentReplayBuffer(
         obs_shape=tuple(env.single_observation_space.shape), obs_dtype=env.single_observation_space.dtype, action_shape=(),
         action_dtype=np.int64, layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
@@ -191,7 +191,7 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     env = make_vector_env("minigrid", 1, {"observation": "symbolic"})
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
-                         sac=config.agent.sac, dqn=config.agent.dqn)  # fmt: skip
+                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
     agent.load_state_dict(load_checkpoint(args.run / CHECKPOINT_NAME)["agent"])
     for epsilon in args.eval_epsilon:
         attempts, successes, task = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,

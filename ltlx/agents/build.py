@@ -46,9 +46,10 @@ def resolve_algo(algo: str, action_space: gym.Space[Any]) -> str:
 
 def make_learner(
     algo: str, observation_space: gym.Space[Any], action_space: gym.Space[Any], goal_dim: int, *, sac: SACConfig, dqn: DQNConfig,
-    device: str | torch.device = "cpu", obs_scale: Any = None, env_name: str = "the env",
+    device: str | torch.device = "cpu", obs_scale: Any = None, env_name: str = "the env", reach_mask: Any = None,
 ) -> Learner:
-    """A fresh goal-conditioned learner for an env's spaces (`obs_scale`: SAC's per-feature input scale)."""
+    """A fresh goal-conditioned learner for an env's spaces (`obs_scale`: SAC's per-feature input
+    scale; `reach_mask`: the goal vector's reach entries, `GoalLayout.reach_mask`)."""
     algo = resolve_algo(algo, action_space)
     obs_shape = tuple(observation_space.shape or ())
     if algo == "sac":
@@ -66,5 +67,7 @@ def make_learner(
                 categories = categories_of(getattr(observation_space, "high", None))
             except ValueError as err:
                 raise LearnerMismatch(f"agent.dqn.encoder 'onehot': {env_name}'s observations do not fit ({err}); use flat") from None
-        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories)
+        if dqn.eps_per_goal and dqn.eps_goal_clock == "reach" and reach_mask is None:
+            raise LearnerMismatch("agent.dqn.eps_goal_clock 'reach' needs a goal layout; this learner has none")
+        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories, reach_mask=reach_mask)
     raise LearnerMismatch(f"unknown learner {algo!r} (known: auto, sac, dqn)")

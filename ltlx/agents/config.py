@@ -59,6 +59,13 @@ class DQNConfig:
     goal so far, not with the run's env steps. A goal first pursued late in training (one behind a
     door that is opened late) then starts fully exploratory instead of at eps_end, and the
     goals practised from the start decay as before. False: one schedule over env steps (DQN's)."""
+    eps_goal_clock: str = "goal"
+    """With eps_per_goal, which goals share one ε clock. goal: each distinct goal vector has its
+    own; reach: goals with the same reach literals share one, whatever their maintain literals
+    (those constrain how a goal is reached, not what ε explores for). The explorer hands the
+    policy one reach target with many maintain parts (its edges' constraints, strengthened
+    goals): on MiniGrid one run posed 191 goal vectors whose reach part holds red_door_unlocked,
+    and with a clock each most of their steps were taken at ε near 1."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)
     """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
@@ -76,6 +83,8 @@ class DQNConfig:
     def __post_init__(self) -> None:
         if self.cnn_patch < 0:
             raise ValueError(f"cnn_patch must be >= 0, got {self.cnn_patch}")
+        if self.eps_goal_clock not in ("goal", "reach"):
+            raise ValueError(f"eps_goal_clock: expected goal or reach, got {self.eps_goal_clock!r}")
         if self.encoder not in ("flat", "onehot", "cnn"):
             raise ValueError(f"encoder must be 'flat', 'onehot' or 'cnn', got {self.encoder!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

@@ -74,7 +74,11 @@ class DQNAgent:
     num_updates: int = 0
     goal_steps: dict[bytes, int] = field(default_factory=dict)
     """With `config.eps_per_goal`: exploring steps taken so far under each goal (keyed by its
-    multi-hot vector's bytes), the clock of that goal's ε schedule."""
+    multi-hot vector's bytes, or by its reach entries' with `clock_mask`), the clock of that
+    goal's ε schedule."""
+    clock_mask: np.ndarray | None = None
+    """Bool (goal_dim,): the goal entries that name a goal's ε clock (its reach literals, for
+    `config.eps_goal_clock: reach`); None: every entry."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
     @torch.no_grad()
@@ -96,7 +100,10 @@ class DQNAgent:
 
     def _advance_goal_steps(self, goal: np.ndarray) -> np.ndarray:
         """Each row's goal's exploring steps before this one; then counts this step."""
-        keys = [row.tobytes() for row in np.asarray(goal, dtype=np.float32)]
+        rows = np.asarray(goal, dtype=np.float32)
+        if self.clock_mask is not None:
+            rows = rows * self.clock_mask
+        keys = [row.tobytes() for row in rows]
         before = np.empty(len(keys), dtype=np.int64)
         for k, key in enumerate(keys):
             before[k] = self.goal_steps.get(key, 0)
@@ -186,10 +193,18 @@ class DQNAgent:
 
 def make_dqn(
     obs_shape: tuple[int, ...], goal_dim: int, num_actions: int, config: DQNConfig, device: torch.device | str = "cpu",
-    categories: tuple[int, ...] | None = None,
+    categories: tuple[int, ...] | None = None, reach_mask: np.ndarray | None = None,
 ) -> DQNAgent:
     """Build the Q-network (MLP, one-hot or CNN encoder per `config.encoder`), its target and optimiser.
-    `categories`: the one-hot encoder's per-feature cardinalities (`networks.categories_of`)."""
+    `categories`: the one-hot encoder's per-feature cardinalities (`networks.categories_of`);
+    `reach_mask`: bool (goal_dim,), the goal vector's reach entries (`GoalLayout.reach_mask`), which
+    name the ε clocks under `eps_goal_clock: reach` (a learner rebuilt only to act, from a saved
+    policy's spec, has none and needs none)."""
+    clock_mask = None
+    if config.eps_per_goal and config.eps_goal_clock == "reach" and reach_mask is not None:
+        if np.shape(reach_mask) != (goal_dim,):
+            raise ValueError(f"reach_mask: expected {goal_dim} entries, got shape {np.shape(reach_mask)}")
+        clock_mask = np.asarray(reach_mask, dtype=np.float32)
     dev = torch.device(device)
     encoder: nn.Module
     if config.encoder == "onehot":
@@ -210,4 +225,5 @@ def make_dqn(
         obs_shape=tuple(obs_shape),
         categories=None if categories is None else tuple(categories),
         device=dev,
+        clock_mask=clock_mask,
     )

@@ -49,6 +49,13 @@ class ReplayConfig:
     propositions that were false all along, each a one-step success under R; on MiniGrid's nine
     propositions that leaves about one relabelled goal in nine for what the agent changed."""
 
+    reach_literals: int = 1
+    """Most reach literals in one hindsight goal: each relabelled goal gets m of the candidate
+    literals, m drawn uniformly from 1..min(reach_literals, candidates), e.g. reach(holding_key &
+    door_open). Task-graph edges ask for conjunctions (Table 1 gives F(a & F b) the edge a & b, and
+    recombination adds conjunctions of mastered goals); with 1, the only positive targets such a
+    goal gets are its own rare real successes."""
+
     termination_reward: float = 0.0
     """R of a transition at which the env itself terminated (not a truncation) while the goal was
     still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 scores it
@@ -66,5 +73,7 @@ class ReplayConfig:
             raise ValueError(f"relabel_ratio must be in [0, 1], got {self.relabel_ratio}")
         if not 0.0 <= self.maintain_prob <= 1.0:
             raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
+        if self.reach_literals < 1:
+            raise ValueError(f"reach_literals must be >= 1, got {self.reach_literals}")
         if self.n_step < 1:
             raise ValueError(f"n_step must be >= 1, got {self.n_step}")

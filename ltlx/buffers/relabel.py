@@ -9,11 +9,15 @@ space) and builds a goal that the agent really did satisfy from s_i:
   `changed_only`, only from those that were false at s_i, the literals the segment brought about
   (a literal that already holds at s_i is a one-step success under R, and with reach(!p) in the
   space most literals are such: every proposition that is simply false all along);
+- with `reach_literals` k > 1, a conjunction: a number m drawn uniformly from 1..min(k, number of
+  candidates), and m distinct candidate literals (reach(a & b) when a and b both hold at step j).
+  The task graph's edges ask for such conjunctions (Table 1: F(a & F b) has the edge a & b), and a
+  learner that is only ever relabelled with one reach literal has no positive target for them;
 - maintain literals drawn from those that held at the start state s_i (the default, so that a
   hindsight goal can also end in a violation, R = -1, when the literal broke before step j),
   or, with `hindsight_violations=False`, from those that held at every step i..j (the window
   the goal covers, so the hindsight goal is a success); each kept with probability
-  `maintain_prob`, never on the reach proposition.
+  `maintain_prob`, never on a reach proposition.
 
 Worked example, propositions (a, b, c), space reach+maintain_neg, labels of one segment
 
@@ -54,6 +58,7 @@ def hindsight_goals(
     maintain_prob: float,
     rng: np.random.Generator,
     start_labels: np.ndarray | None = None,
+    reach_literals: int = 1,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Build one hindsight goal per row.
 
@@ -62,6 +67,7 @@ def hindsight_goals(
     window:       int (B,), the number of labels in the maintain window; 0 means "no maintain literals".
     start_labels: bool (B, P), the label of s_i; if given, reach literals that already held there
                   are not candidates (`changed_only` above), so a row may get no goal.
+    reach_literals: the most reach literals in one goal (1: a single reach literal).
     Returns (goals, ok): multi-hot float32 (B, layout.dim), and whether row b got a goal (False
     where l[j] offers no reach literal of the space; that row's goal is all zeros).
     """
@@ -70,8 +76,8 @@ def hindsight_goals(
     num_types = len(types)
     goals = np.zeros((batch, num_props, num_types), dtype=np.float32)
 
-    # Reach: candidate literals as a (B, P, 2) mask over (p, !p); pick one uniformly per row by
-    # taking the argmax of uniform noise restricted to the candidates.
+    # Reach: candidate literals as a (B, P, 2) mask over (p, !p); pick uniformly per row by taking
+    # the largest uniform noise values restricted to the candidates.
     reach_candidates = np.zeros((batch, num_props, 2), dtype=bool)
     if GoalType.REACH_POS in types:
         reach_candidates[:, :, 0] = reach_labels
@@ -81,20 +87,28 @@ def hindsight_goals(
         start = np.asarray(start_labels, dtype=bool)
         reach_candidates &= np.stack([~start, start], axis=-1)
     noise = np.where(reach_candidates, rng.random(reach_candidates.shape), -1.0).reshape(batch, -1)
-    choice = noise.argmax(axis=1)
     ok = reach_candidates.reshape(batch, -1).any(axis=1)
-    reach_prop, reach_neg = choice // 2, choice % 2 == 1
-    rows = np.flatnonzero(ok)
-    for is_neg, goal_type in ((False, GoalType.REACH_POS), (True, GoalType.REACH_NEG)):
+    if reach_literals == 1:
+        chosen = np.zeros((batch, num_props * 2), dtype=bool)
+        chosen[np.arange(batch), noise.argmax(axis=1)] = True
+    else:
+        # The m highest noise values among the candidates: m distinct literals drawn uniformly.
+        available = reach_candidates.reshape(batch, -1).sum(axis=1)
+        size = 1 + np.floor(rng.random(batch) * np.minimum(reach_literals, np.maximum(available, 1))).astype(np.int64)
+        order = np.argsort(-noise, axis=1, kind="stable").argsort(axis=1, kind="stable")
+        chosen = (order < size[:, None]) & (noise >= 0.0)
+    chosen &= ok[:, None]
+    chosen = chosen.reshape(batch, num_props, 2)
+    for column, goal_type in ((0, GoalType.REACH_POS), (1, GoalType.REACH_NEG)):
         if goal_type in types:
-            sel = rows[reach_neg[rows] == is_neg]
-            goals[sel, reach_prop[sel], types.index(goal_type)] = 1.0
+            goals[:, :, types.index(goal_type)] = chosen[:, :, column]
+    reach_props = chosen.any(axis=-1)
 
-    # Maintain: literals constant over the whole window, excluding the reach proposition.
+    # Maintain: literals constant over the whole window, excluding the reach propositions.
     has_window = (window > 0)[:, None]
     always_true = has_window & (true_counts == window[:, None])
     always_false = has_window & (true_counts == 0)
-    not_reach_prop = np.arange(num_props)[None, :] != reach_prop[:, None]
+    not_reach_prop = ~reach_props
     keep = rng.random((batch, num_props)) < maintain_prob
     for mask, goal_type in ((always_true, GoalType.MAINTAIN_POS), (always_false, GoalType.MAINTAIN_NEG)):
         if goal_type in types:

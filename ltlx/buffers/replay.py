@@ -269,6 +269,7 @@ class SegmentReplayBuffer:
         goals, has_goal = hindsight_goals(
             d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng,
             start_labels=d["start_label"][slot] if self.config.relabel_changed else None,
+            reach_literals=self.config.reach_literals,
         )
         return goals, ok & has_goal
 

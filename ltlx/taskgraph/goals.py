@@ -173,6 +173,14 @@ class GoalLayout:
     def dim(self) -> int:
         return len(self.propositions) * len(self.types)
 
+    @property
+    def reach_mask(self) -> Any:
+        """Bool (dim,): the vector's reach entries, reach(p) and reach(!p)."""
+        import numpy as np
+
+        reach = np.array([t in (GoalType.REACH_POS, GoalType.REACH_NEG) for t in self.types])
+        return np.tile(reach, len(self.propositions))
+
     def slot(self, prop: str, goal_type: GoalType) -> int:
         """Index of (prop, goal_type) in the vector; KeyError if the space excludes the type."""
         if goal_type not in self.types:

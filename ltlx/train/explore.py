@@ -92,7 +92,7 @@ def build_components(config: ExperimentConfig) -> Components:
     obs_scale = ENVS[config.env.name].observation_scale(int(np.prod(obs_shape))) if isinstance(act_space, gym.spaces.Box) else None
     try:
         agent = make_learner(config.agent.algo, obs_space, act_space, layout.dim, sac=config.agent.sac, dqn=config.agent.dqn,
-                             device=config.device, obs_scale=obs_scale, env_name=config.env.name)  # fmt: skip
+                             device=config.device, obs_scale=obs_scale, env_name=config.env.name, reach_mask=layout.reach_mask)  # fmt: skip
     except LearnerMismatch as err:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):

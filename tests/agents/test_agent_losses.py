@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 from torch import distributions as D
 
-from ltlx.agents.config import DQNConfig
+from ltlx.agents.build import LearnerMismatch, make_learner
+from ltlx.agents.config import DQNConfig, SACConfig
 from ltlx.agents.dqn import double_q_target, epsilon_at, make_dqn
 from ltlx.agents.networks import CNNEncoder, SquashedGaussianActor
 from ltlx.agents.sac import alpha_loss, polyak_update, soft_td_target
@@ -147,3 +150,37 @@ def test_per_goal_epsilon_runs_one_schedule_per_goal_and_survives_a_checkpoint()
     late = np.stack([plain.act(obs, np.stack([practised, new]), explore=True, step=50) for _ in range(20)])
     assert (late == plain.act(obs, np.stack([practised, new]), explore=False, step=0)).all()
     assert "goal_steps" not in plain.state_dict()
+
+
+def test_reach_clock_shares_one_schedule_among_goals_with_the_same_reach_literals() -> None:
+    torch.manual_seed(0)
+    cfg = DQNConfig(hidden=(16,), eps_start=1.0, eps_end=0.0, eps_decay_steps=50, eps_per_goal=True, eps_goal_clock="reach")
+    reach_mask = np.array([True, True, False, False])  # entries 0-1 reach literals, 2-3 maintain literals
+    agent = make_dqn((4,), goal_dim=4, num_actions=5, config=cfg, reach_mask=reach_mask)
+    obs = np.zeros((3, 4), np.float32)
+    practised = np.array([1, 0, 0, 0], np.float32)
+    constrained = np.array([1, 0, 1, 1], np.float32)  # the same reach literal under maintain literals
+    other = np.array([0, 1, 1, 0], np.float32)
+    for _ in range(50):
+        agent.act(obs[:1], practised[None], explore=True, step=0)
+    goals = np.stack([practised, constrained, other])
+    greedy = agent.act(obs, goals, explore=False, step=0)
+    actions = np.stack([agent.act(obs, goals, explore=True, step=0) for _ in range(60)])
+    assert (actions[:, 1] == greedy[1]).all()  # its clock is the practised goal's: ε is 0
+    assert len(set(actions[:, 2])) > 1  # another reach literal: its own clock, ε starts at 1
+    # One clock per goal vector (the default) treats the constrained goal as new.
+    per_vector = make_dqn((4,), goal_dim=4, num_actions=5, config=replace(cfg, eps_goal_clock="goal"), reach_mask=reach_mask)
+    for _ in range(50):
+        per_vector.act(obs[:1], practised[None], explore=True, step=0)
+    fresh = np.stack([per_vector.act(obs[:2], goals[:2], explore=True, step=0) for _ in range(60)])
+    assert len(set(fresh[:, 1])) > 1
+
+
+def test_reach_clock_is_refused_without_a_goal_layout() -> None:
+    cfg = DQNConfig(hidden=(16,), eps_per_goal=True, eps_goal_clock="reach")
+    obs_space, act_space = gym.spaces.Box(-1.0, 1.0, (4,)), gym.spaces.Discrete(5)
+    with pytest.raises(LearnerMismatch, match="eps_goal_clock"):
+        make_learner("dqn", obs_space, act_space, 4, sac=SACConfig(), dqn=cfg)
+    assert make_learner("dqn", obs_space, act_space, 4, sac=SACConfig(), dqn=cfg, reach_mask=np.ones(4, bool)).clock_mask is not None
+    with pytest.raises(ValueError, match="eps_goal_clock"):
+        DQNConfig(eps_goal_clock="vector")

@@ -58,7 +58,7 @@ def _fill(buffer: SegmentReplayBuffer, rng: np.random.Generator, segments: int, 
 
 def _buffer(
     space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True,
-    changed: bool = False, termination_reward: float = 0.0,
+    changed: bool = False, termination_reward: float = 0.0, reach_literals: int = 1,
 ) -> SegmentReplayBuffer:
     layout = GoalLayout(PROPS, space)
     return SegmentReplayBuffer(
@@ -66,7 +66,7 @@ def _buffer(
         reward_fn=functools.partial(goal_reward, layout=layout),
         config=ReplayConfig(
             capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations,
-            relabel_changed=changed, termination_reward=termination_reward,
+            relabel_changed=changed, termination_reward=termination_reward, reach_literals=reach_literals,
         ),
     )
 
@@ -144,6 +144,34 @@ def test_changed_only_relabelling_picks_literals_false_at_the_start_state(space:
         for p, v in plain.layout.decode(batch_plain.goal[b]).reach
     )
     assert held > 0.5 * batch_plain.relabelled.sum()
+
+
+@pytest.mark.parametrize("changed", [False, True])
+def test_conjunctive_hindsight_goals_hold_together_at_an_achieved_step(changed: bool) -> None:
+    rng = np.random.default_rng(11)
+    buffer = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, ratio=1.0, changed=changed, reach_literals=3)
+    truth = _fill(buffer, rng, segments=300, p_true=0.5)
+    batch = buffer.sample(4000, rng)
+    layout = buffer.layout
+    sizes = []
+    for b in np.flatnonzero(batch.relabelled):
+        i = int(batch.index[b])
+        goal = layout.decode(batch.goal[b])
+        props = [p for p, _ in goal.reach]
+        assert 1 <= len(props) <= 3 and len(set(props)) == len(props)
+        assert not set(props) & {p for p, _ in goal.maintain}  # never a reach and a maintain literal on one proposition
+        if changed:
+            assert all((p in truth.start_labels[i]) != v for p, v in goal.reach)
+        assert _consistent_steps(goal, i, truth, backwards=False, violations=True), f"{goal} never held from step {i}"
+        assert batch.reward[b] == goal.reward(truth.labels[i])
+        sizes.append(len(props))
+    counts = np.bincount(sizes, minlength=4)
+    assert counts[1] > 0 and counts[2] > 0 and counts[3] > 0
+
+
+def test_reach_literals_below_one_is_refused() -> None:
+    with pytest.raises(ValueError, match="reach_literals"):
+        ReplayConfig(reach_literals=0)
 
 
 def test_hindsight_violations_produce_negative_rewards() -> None:
