@@ -1,0 +1,122 @@
+"""Where a run's exploration time went: the goals it collected its replay buffer under.
+
+    python3 benchmarks/replay_goals.py --runs RUN [RUN ...] [--top 15] [--out results/...]
+
+For each run folder with a `checkpoint.pt` (any method that trains on the segment replay buffer:
+ltlx, Proto-goal RL, GCRL-LTL), every stored goal segment is counted under the goal it was
+collected with (the goal the low-level policy was handed, before hindsight relabelling), with
+its length and whether R scored +1 on it (the goal was reached). The table says which goals the
+high level spent the run's steps on and how often they were achieved, e.g. how much practice a
+frontier goal got against the mastered ones around it.
+
+With a per-goal ε schedule (`agent.dqn.eps_per_goal`), the learner's ε clocks are summarised too:
+how many there are and how many distinct reach parts they cover, and the share of exploring
+steps taken while a goal's clock was under `eps_decay_steps` (ε not yet at its floor).
+
+Writes OUT/replay_goals_RUN.csv (run, env_step, goal, segments, steps, share, success_rate,
+mean_length) and prints the top goals by steps.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+COLUMNS = ("run", "env_step", "goal", "segments", "steps", "share", "success_rate", "mean_length")
+
+
+def segment_goals(data: dict[str, np.ndarray], layout: Any) -> list[dict[str, Any]]:
+    """Per collected goal of a replay buffer's stored segments (`data`: the buffer's state_dict
+    columns as arrays, in storage order and not yet wrapped): segments, steps, successes."""
+    from ltlx.taskgraph.goals import goal_reward
+
+    total = len(data["goal"])
+    seg_start, seg_end = data["seg_start"], data["seg_end"]
+    starts = np.flatnonzero(seg_start == np.arange(total))
+    stats: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
+    for i in starts:
+        length = int(seg_end[i] - seg_start[i])
+        if i + length > total:  # the segment's end was overwritten or not stored
+            continue
+        goal = data["goal"][i : i + 1]
+        reward, _ = goal_reward(data["label"][i : i + length], np.repeat(goal, length, axis=0), layout)
+        entry = stats[str(layout.decode(goal[0]))]
+        entry[0] += 1
+        entry[1] += length
+        entry[2] += int((np.asarray(reward) > 0).any())
+    steps = sum(e[1] for e in stats.values())
+    rows = [
+        {"goal": g, "segments": n, "steps": s, "share": s / steps if steps else float("nan"), "success_rate": k / n,
+         "mean_length": s / n}
+        for g, (n, s, k) in stats.items()
+    ]  # fmt: skip
+    return sorted(rows, key=lambda r: -r["steps"])
+
+
+def clock_summary(goal_steps: dict[str, Any], layout: Any, decay_steps: int) -> dict[str, float]:
+    """The per-goal ε clocks of a DQN checkpoint: how many, over how many reach parts, and the
+    share of the exploring steps they counted that were taken before their clock reached
+    `decay_steps` (ε above its floor)."""
+    goals, steps = np.asarray(goal_steps["goals"]), np.asarray(goal_steps["steps"], dtype=np.int64)
+    reach_parts = {layout.decode(g).reach for g in goals}
+    early = np.minimum(steps, decay_steps).sum()
+    return {"clocks": len(steps), "reach_parts": len(reach_parts), "steps": int(steps.sum()),
+            "share_before_floor": float(early / steps.sum()) if steps.sum() else float("nan")}  # fmt: skip
+
+
+def read_run(run: Path, out: Path | None, top: int) -> None:
+    import torch
+
+    from ltlx.config.run_dir import load_run_config
+    from ltlx.envs.catalog import ENVS
+    from ltlx.taskgraph.goals import GoalLayout
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
+
+    config = load_run_config(run)
+    layout = GoalLayout(ENVS[config.env.name].propositions, config.task_graph.goal_space)
+    state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
+    buffer = state["buffer"]
+    if int(buffer["total"]) > len(buffer["data"]["goal"]):
+        raise SystemExit(f"{run}: the replay buffer has wrapped; this count needs the segments in storage order")
+    data = {k: v.numpy() for k, v in buffer["data"].items() if k in ("goal", "label", "seg_start", "seg_end")}
+    rows = segment_goals(data, layout)
+    step = int(buffer["total"])
+    print(f"{run.name}: {len(rows)} collected goals over {sum(r['steps'] for r in rows):,} stored steps")
+    for r in rows[:top]:
+        print(f"  {r['share']:6.1%}  {r['segments']:5d} segments  success {r['success_rate']:.2f}  mean {r['mean_length']:5.1f} steps  {r['goal']}")
+    clocks = state["agent"].get("goal_steps")
+    if clocks is not None:
+        summary = clock_summary(clocks, layout, config.agent.dqn.eps_decay_steps)
+        print(f"  ε clocks: {summary['clocks']} over {summary['reach_parts']} reach parts; "
+              f"{summary['share_before_floor']:.0%} of their {summary['steps']:,} steps before the clock reached its floor")  # fmt: skip
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / f"replay_goals_{run.name}.csv"
+        tmp = path.with_suffix(".csv.tmp")
+        with tmp.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS)
+            writer.writeheader()
+            writer.writerows({"run": run.name, "env_step": step, **r} for r in rows)
+        tmp.replace(path)
+        print(path)
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt")
+    parser.add_argument("--top", type=int, default=15, help="goals printed per run")
+    parser.add_argument("--out", type=Path, default=None, help="folder for the CSVs (none: print only)")
+    args = parser.parse_args(argv)
+    for run in args.runs:
+        read_run(run, args.out, args.top)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

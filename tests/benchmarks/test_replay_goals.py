@@ -1,0 +1,63 @@
+"""benchmarks/replay_goals.py: time and success per collected goal, read from a replay buffer's stored segments."""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ltlx.buffers.config import ReplayConfig
+from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "replay_goals.py"
+_spec = importlib.util.spec_from_file_location("replay_goals_benchmark", SCRIPT)
+assert _spec is not None and _spec.loader is not None
+replay_goals = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(replay_goals)
+
+LAYOUT = GoalLayout(("a", "b"), GoalSpace.FULL)
+REACH_A = Goal.of(reach={"a": True})
+REACH_A_KEEP_B = Goal.of(reach={"a": True}, maintain={"b": False})
+REACH_B = Goal.of(reach={"b": True})
+
+
+def _buffer_data(segments: list[tuple[Goal, list[set[str]]]]) -> dict[str, np.ndarray]:
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(), action_dtype=np.int64, layout=LAYOUT,
+        reward_fn=functools.partial(goal_reward, layout=LAYOUT), config=ReplayConfig(capacity=100),
+    )  # fmt: skip
+    for goal, labels in segments:
+        n = len(labels)
+        buffer.add_segment(
+            obs=np.zeros((n, 1), np.float32), actions=np.zeros(n, np.int64), next_obs=np.zeros((n, 1), np.float32),
+            labels=np.array([[p in lab for p in LAYOUT.propositions] for lab in labels]), start_label=np.zeros(2, bool),
+            goal=LAYOUT.encode(goal), env_terminated=False,
+        )  # fmt: skip
+    return {k: v.numpy() for k, v in buffer.state_dict()["data"].items()}
+
+
+def test_segments_are_counted_under_their_collected_goal_with_their_outcome() -> None:
+    data = _buffer_data([
+        (REACH_A, [set(), set(), {"a"}]),  # reached at its third step
+        (REACH_A, [set(), set(), set(), set()]),  # not reached
+        (REACH_A_KEEP_B, [{"b"}]),  # maintain broken: R = -1, not a success
+        (REACH_B, [{"b"}]),
+    ])  # fmt: skip
+    rows = {r["goal"]: r for r in replay_goals.segment_goals(data, LAYOUT)}
+    assert set(rows) == {str(REACH_A), str(REACH_A_KEEP_B), str(REACH_B)}
+    a = rows[str(REACH_A)]
+    assert (a["segments"], a["steps"], a["success_rate"], a["mean_length"]) == (2, 7, 0.5, 3.5)
+    assert a["share"] == pytest.approx(7 / 9)
+    assert rows[str(REACH_A_KEEP_B)]["success_rate"] == 0.0 and rows[str(REACH_B)]["success_rate"] == 1.0
+    assert [r["goal"] for r in replay_goals.segment_goals(data, LAYOUT)][0] == str(REACH_A)  # most steps first
+
+
+def test_clock_summary_counts_reach_parts_and_steps_before_the_floor() -> None:
+    goals = np.stack([LAYOUT.encode(REACH_A), LAYOUT.encode(REACH_A_KEEP_B), LAYOUT.encode(REACH_B)])
+    summary = replay_goals.clock_summary({"goals": goals, "steps": np.array([300, 50, 10])}, LAYOUT, decay_steps=100)
+    assert summary["clocks"] == 3 and summary["reach_parts"] == 2 and summary["steps"] == 360
+    assert summary["share_before_floor"] == pytest.approx((100 + 50 + 10) / 360)
