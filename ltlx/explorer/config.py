@@ -131,6 +131,14 @@ class ExplorerConfig:
     successes/attempts are the pursuit record of the goal the low-level policy would pursue from
     that state, begun in that state's label pattern; so a goal pursued often without success from
     such states loses value (and gains weight) whatever V_seek says. 0: V_seek alone."""
+    evidence_pooling: bool = False
+    """With evidence_strength > 0: the prior of a (goal, start pattern) record is V_seek already
+    updated with the goal's record over every start pattern, (s·V_seek + S_all) / (s + N_all), and
+    the pattern's own record updates that. Label patterns can be many (MiniGrid: nine propositions,
+    the facing_* ones changing every few steps), so each pattern's record stays thin: 79 pursuits of
+    reach(holding_red_key & red_door_unlocked) without one success, spread over patterns, left the
+    planner preferring that one-edge shortcut to the two edges through holding_red_key. False: each
+    pattern's record alone."""
     evidence_memory: int = 100
     """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,
     start pattern) by 1 − 1/evidence_memory, so about this many recent pursuits count and a goal

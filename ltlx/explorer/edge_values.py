@@ -17,7 +17,9 @@ V_seek(s, g) comes from the low-level critic for any conjunctive goal (`edge_val
 from the LSPI GVF of a tracked goal with the same condition where one exists (`lspi`).
 With `evidence_strength` s > 0, each state's V_seek is a Beta prior worth s pursuits, updated with
 the pursuit record of the goal pursued from that state's label pattern (`evidence_posterior`):
-V_seek can read 1.0 for a goal that thousands of pursuits never reached, the record cannot.
+V_seek can read 1.0 for a goal that thousands of pursuits never reached, the record cannot. With
+`evidence_pooling`, the prior of a pattern's record is V_seek already updated with the goal's
+record over every start pattern, so a pattern pursued from a few times still hears of the rest.
 Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
 plausibility verdicts change).
 """
@@ -155,6 +157,7 @@ class WeightRules:
     current_state_first_edge: bool = True
     strengthen_goals: bool = True
     evidence_strength: float = 0.0
+    evidence_pooling: bool = False
 
 
 def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
@@ -229,8 +232,12 @@ class EdgeEvaluator:
         values = self._row_values(obs, goals, pursued)
         if self.rules.evidence_strength > 0 and labels is not None:
             codes = pattern_codes(np.stack([self._codec.row(lab) for lab in labels])).tolist()
+            strength = self.rules.evidence_strength
+            if self.rules.evidence_pooling:
+                pooled = np.array([[self.tracker.pooled_evidence_of(p) for p in row] for row in pursued])
+                values = evidence_posterior(values, pooled[..., 0], pooled[..., 1], strength)
             record = np.array([[self.tracker.evidence_of(p, c) for p, c in zip(row, codes, strict=True)] for row in pursued])
-            values = evidence_posterior(values, record[..., 0], record[..., 1], self.rules.evidence_strength)
+            values = evidence_posterior(values, record[..., 0], record[..., 1], strength)
         return values.mean(axis=1)
 
     def _pursued(self, goal: Goal, label: frozenset[str]) -> Goal:

@@ -19,7 +19,8 @@ pursued and credited.
   reached +1 before −1 (a maintain-only h: iff it was never violated in the segment). The last `success_window` outcomes give the recent success rate.
 - Pursuit evidence (kept when `evidence_memory` > 0): the pursued goal's own outcome, keyed by the
   goal and the label pattern of the state the segment started in, as forgetting counts
-  (successes, attempts); `ltlx.explorer.edge_values` turns them into an edge value's posterior.
+  (successes, attempts), and the same counts over every start pattern (`pooled_evidence_of`);
+  `ltlx.explorer.edge_values` turns them into an edge value's posterior.
 - Preconditions (kept when `precondition_window` = k > 0): at every onset of a tracked goal g
   inside a pursued segment, the share of the k states before it (the segment's start state
   included) in which each tracked goal h held; `precondition_lifts` compares that with how often h
@@ -139,6 +140,8 @@ class GoalTracker:
         self.precondition_window = precondition_window
         self.evidence: dict[tuple[Goal, int], tuple[float, float]] = {}
         """(pursued goal, start label code) -> forgetting (successes, attempts)."""
+        self.pooled_evidence: dict[Goal, tuple[float, float]] = {}
+        """Pursued goal -> forgetting (successes, attempts) over every start pattern."""
         self.onsets = np.zeros(0, dtype=np.int64)
         """Per tracked goal: onsets inside pursued segments that fed `before`."""
         self.before = np.zeros((0, 0), dtype=np.float64)
@@ -247,6 +250,8 @@ class GoalTracker:
             keep = 1.0 - 1.0 / self.evidence_memory
             succ, att = self.evidence.get(key, (0.0, 0.0))
             self.evidence[key] = (keep * succ + float(won), keep * att + 1.0)
+            succ, att = self.pooled_evidence.get(pursued, (0.0, 0.0))
+            self.pooled_evidence[pursued] = (keep * succ + float(won), keep * att + 1.0)
         if len(labels) and self.precondition_window:
             self._record_onsets(labels if start is None else np.vstack([np.asarray(start, dtype=bool)[None], labels]))
         credited = [k for k, h in enumerate(self.goals) if sub_goal(h, pursued)]
@@ -273,6 +278,10 @@ class GoalTracker:
     def evidence_of(self, goal: Goal, start_code: int) -> tuple[float, float]:
         """(successes, attempts) of pursuits of `goal` begun in label pattern `start_code` (0, 0 if none)."""
         return self.evidence.get((goal, start_code), (0.0, 0.0))
+
+    def pooled_evidence_of(self, goal: Goal) -> tuple[float, float]:
+        """(successes, attempts) of pursuits of `goal` from any start pattern (0, 0 if none)."""
+        return self.pooled_evidence.get(goal, (0.0, 0.0))
 
     def precondition_lifts(self) -> np.ndarray:
         """(G, G): entry [g, h] is h's lift as a precondition of g: the mean share of the k states
@@ -333,6 +342,8 @@ class GoalTracker:
             "evidence_goals": [[list(map(list, g.reach)), list(map(list, g.maintain))] for g, _ in self.evidence],
             "evidence_codes": [c for _, c in self.evidence],
             "evidence_values": [list(v) for v in self.evidence.values()],
+            "pooled_goals": [[list(map(list, g.reach)), list(map(list, g.maintain))] for g in self.pooled_evidence],
+            "pooled_values": [list(v) for v in self.pooled_evidence.values()],
             "onsets": self.onsets.tolist(),
             "before": self.before.tolist(),
         }
@@ -355,6 +366,14 @@ class GoalTracker:
             (g, int(c)): (float(v[0]), float(v[1]))
             for g, c, v in zip(goals, state["evidence_codes"], state["evidence_values"], strict=True)
         }
+        if "pooled_goals" in state:
+            pooled = [Goal.of(reach=[tuple(x) for x in r], maintain=[tuple(x) for x in m]) for r, m in state["pooled_goals"]]
+            self.pooled_evidence = {g: (float(v[0]), float(v[1])) for g, v in zip(pooled, state["pooled_values"], strict=True)}
+        else:  # a checkpoint from before the pooled record: the per-pattern records summed
+            self.pooled_evidence = {}
+            for (goal, _), (succ, att) in self.evidence.items():
+                s0, a0 = self.pooled_evidence.get(goal, (0.0, 0.0))
+                self.pooled_evidence[goal] = (s0 + succ, a0 + att)
         self.onsets = np.array(state["onsets"], dtype=np.int64)
         self.before = np.array(state["before"], dtype=np.float64).reshape(len(self.goals), len(self.goals))
 

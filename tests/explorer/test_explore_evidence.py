@@ -25,13 +25,13 @@ def _labels(rows: str) -> np.ndarray:
     return np.array([[p in r for p in "abc"] for r in rows.split(",")], dtype=bool)
 
 
-def _evaluator(tracker: GoalTracker, rows: str, strength: float) -> EdgeEvaluator:
+def _evaluator(tracker: GoalTracker, rows: str, strength: float, pooling: bool = False) -> EdgeEvaluator:
     tracker.observe(_labels(rows), None)
     memory = StateMemory(LAYOUT.propositions, 4)
     memory.add(np.zeros((len(rows.split(",")), 1), dtype=np.float32), _labels(rows), np.random.default_rng(0))
     ev = EdgeEvaluator(
         layout=LAYOUT, memory=memory, tracker=tracker, values=lambda o, g: np.full(len(o), 0.9),
-        rules=WeightRules(evidence_strength=strength),
+        rules=WeightRules(evidence_strength=strength, evidence_pooling=pooling),
     )  # fmt: skip
     ev.refresh(judge(tracker, None, PlausibilityRules(0.1, 0.05)))
     return ev
@@ -71,6 +71,33 @@ def test_edge_value_falls_with_failed_pursuits_and_recovers_with_successes() -> 
     assert value("") > 0.8  # forgetting: the recent successes dominate the old failures
     with pytest.raises(ValueError, match="start"):
         tracker.record_pursuit(REACH_B, failed, 0.0)  # the record is keyed by the start label
+
+
+@pytest.mark.spot
+def test_pooled_records_carry_failures_from_other_start_patterns() -> None:
+    compiled = compile_formula("F(b)", LAYOUT.space, propositions=LAYOUT.propositions)
+    obs = np.zeros(1, dtype=np.float32)
+    values = {}
+    for pooling in (False, True):
+        tracker = GoalTracker(LAYOUT, evidence_memory=100)
+        ev = _evaluator(tracker, ",a,b,ab", strength=5.0, pooling=pooling)
+        for _ in range(40):  # failures from the empty pattern only
+            tracker.record_pursuit(REACH_B, _labels("c,,c"), 0.0, start=_labels("")[0])
+        ev.refresh(judge(tracker, None, PlausibilityRules(0.1, 0.05)))
+        attempts = tracker.pooled_evidence_of(REACH_B)[1]
+        values[pooling] = {
+            label: [i for i in ev.annotate(compiled, (0, obs), frozenset(label)).goals if i.goal == REACH_B][0].value
+            for label in ("", "a")
+        }
+    assert values[False]["a"] == pytest.approx(0.9)  # another pattern's record alone: V_seek
+    assert attempts == pytest.approx((1 - 0.99**40) / 0.01)  # 40 forgetting counts
+    assert values[True]["a"] == pytest.approx(5 * 0.9 / (5 + attempts))  # the pooled record is its prior
+    # where the pattern has its own record, pooling counts those pursuits twice over the prior
+    assert values[True][""] < values[False][""] < 0.25
+    pooled = GoalTracker(LAYOUT, evidence_memory=100)
+    pooled.record_pursuit(REACH_B, _labels("b"), 0.0, start=_labels("")[0])
+    pooled.record_pursuit(REACH_B, _labels("c"), 0.0, start=_labels("a")[0])
+    assert pooled.pooled_evidence_of(REACH_B) == pytest.approx((0.99, 1.99))  # forgetting as per pattern
 
 
 def test_records_are_kept_only_when_enabled() -> None:
@@ -154,11 +181,19 @@ def test_records_survive_a_state_dict_round_trip() -> None:
     restored = GoalTracker(LAYOUT, precondition_window=3, evidence_memory=10)
     restored.load_state_dict(torch.load(buf, weights_only=True))
     assert restored.evidence == tracker.evidence and len(restored.evidence) == 2
+    assert restored.pooled_evidence == tracker.pooled_evidence and len(restored.pooled_evidence) == 2
     np.testing.assert_array_equal(restored.onsets, tracker.onsets)
     np.testing.assert_array_equal(restored.before, tracker.before)
     for t in (tracker, restored):  # both go on identically
         t.record_pursuit(REACH_B, _labels("a,ab"), 0.0, start=_labels("")[0])
-    assert restored.evidence == tracker.evidence
+    assert restored.evidence == tracker.evidence and restored.pooled_evidence == tracker.pooled_evidence
+    # a checkpoint written before the pooled record rebuilds it from the per-pattern records
+    state = tracker.state_dict()
+    del state["pooled_goals"], state["pooled_values"]
+    older = GoalTracker(LAYOUT, precondition_window=3, evidence_memory=10)
+    older.load_state_dict(state)
+    s_b, a_b = (sum(v[k] for (g, _), v in tracker.evidence.items() if g == REACH_B) for k in (0, 1))
+    assert older.pooled_evidence_of(REACH_B) == pytest.approx((s_b, a_b))
     np.testing.assert_array_equal(restored.precondition_lifts(), tracker.precondition_lifts())
 
 
