@@ -5,7 +5,8 @@
 For each run folder with a `checkpoint.pt` (any method that trains on the segment replay buffer:
 ltlx, Proto-goal RL, GCRL-LTL), every stored goal segment is counted under the goal it was
 collected with (the goal the low-level policy was handed, before hindsight relabelling), with
-its length and whether R scored +1 on it (the goal was reached). The table says which goals the
+its length and whether it was reached (R scored +1 before any −1, the explorer's own
+pursuit outcome, `segment_outcomes`). The table says which goals the
 high level spent the run's steps on and how often they were achieved, e.g. how much practice a
 frontier goal got against the mastered ones around it.
 
@@ -34,7 +35,7 @@ COLUMNS = ("run", "env_step", "goal", "segments", "steps", "share", "success_rat
 def segment_goals(data: dict[str, np.ndarray], layout: Any) -> list[dict[str, Any]]:
     """Per collected goal of a replay buffer's stored segments (`data`: the buffer's state_dict
     columns as arrays, in storage order and not yet wrapped): segments, steps, successes."""
-    from ltlx.taskgraph.goals import goal_reward
+    from ltlx.explorer.goal_stats import segment_outcomes
 
     total = len(data["goal"])
     seg_start, seg_end = data["seg_start"], data["seg_end"]
@@ -44,12 +45,12 @@ def segment_goals(data: dict[str, np.ndarray], layout: Any) -> list[dict[str, An
         length = int(seg_end[i] - seg_start[i])
         if i + length > total:  # the segment's end was overwritten or not stored
             continue
-        goal = data["goal"][i : i + 1]
-        reward, _ = goal_reward(data["label"][i : i + length], np.repeat(goal, length, axis=0), layout)
-        entry = stats[str(layout.decode(goal[0]))]
+        goal = layout.decode(data["goal"][i])
+        (reached,) = segment_outcomes(data["label"][i : i + length], [goal], layout)
+        entry = stats[str(goal)]
         entry[0] += 1
         entry[1] += length
-        entry[2] += int((np.asarray(reward) > 0).any())
+        entry[2] += int(reached)
     steps = sum(e[1] for e in stats.values())
     rows = [
         {"goal": g, "segments": n, "steps": s, "share": s / steps if steps else float("nan"), "success_rate": k / n,

@@ -67,7 +67,7 @@ def make_learner(
                 categories = categories_of(getattr(observation_space, "high", None))
             except ValueError as err:
                 raise LearnerMismatch(f"agent.dqn.encoder 'onehot': {env_name}'s observations do not fit ({err}); use flat") from None
-        if dqn.eps_per_goal and dqn.eps_goal_clock == "reach" and reach_mask is None:
+        if dqn.clock_by_reach and reach_mask is None:
             raise LearnerMismatch("agent.dqn.eps_goal_clock 'reach' needs a goal layout; this learner has none")
         return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories, reach_mask=reach_mask)
     raise LearnerMismatch(f"unknown learner {algo!r} (known: auto, sac, dqn)")

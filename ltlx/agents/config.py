@@ -80,6 +80,11 @@ class DQNConfig:
     is k × k with stride k, one feature vector per k × k patch (later ones keep that resolution),
     for images drawn from k-pixel grid tiles such as MiniGrid's. Must divide the image's sides."""
 
+    @property
+    def clock_by_reach(self) -> bool:
+        """Per-goal ε clocks keyed by the goals' reach literals (eps_per_goal with eps_goal_clock reach)."""
+        return self.eps_per_goal and self.eps_goal_clock == "reach"
+
     def __post_init__(self) -> None:
         if self.cnn_patch < 0:
             raise ValueError(f"cnn_patch must be >= 0, got {self.cnn_patch}")

@@ -201,7 +201,7 @@ def make_dqn(
     name the ε clocks under `eps_goal_clock: reach` (a learner rebuilt only to act, from a saved
     policy's spec, has none and needs none)."""
     clock_mask = None
-    if config.eps_per_goal and config.eps_goal_clock == "reach" and reach_mask is not None:
+    if config.clock_by_reach and reach_mask is not None:
         if np.shape(reach_mask) != (goal_dim,):
             raise ValueError(f"reach_mask: expected {goal_dim} entries, got shape {np.shape(reach_mask)}")
         clock_mask = np.asarray(reach_mask, dtype=np.float32)
