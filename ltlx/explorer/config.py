@@ -139,6 +139,14 @@ class ExplorerConfig:
     reach(holding_red_key & red_door_unlocked) without one success, spread over patterns, left the
     planner preferring that one-edge shortcut to the two edges through holding_red_key. False: each
     pattern's record alone."""
+    relaxation_bound: bool = False
+    """An edge goal's value at a state is at most the value there of each of its reach literals
+    sought alone (V_seek, with the pursuit record when evidence_strength > 0): bringing about
+    a & b, or b while keeping c, brings about b. Hindsight relabelling trains one-literal goals
+    most, while the task graph's shortcut conjunctions (F(a & F b) has the edge a & b) and the
+    maintain literals that strengthening adds make many goal variants, each pursued too rarely
+    for its own record to count (MiniGrid: 148 such conjunctions, 0 of 659 pursuits reached).
+    False: each goal's own value."""
     evidence_memory: int = 100
     """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,
     start pattern) by 1 − 1/evidence_memory, so about this many recent pursuits count and a goal

@@ -20,6 +20,8 @@ the pursuit record of the goal pursued from that state's label pattern (`evidenc
 V_seek can read 1.0 for a goal that thousands of pursuits never reached, the record cannot. With
 `evidence_pooling`, the prior of a pattern's record is V_seek already updated with the goal's
 record over every start pattern, so a pattern pursued from a few times still hears of the rest.
+With `relaxation_bound`, a goal's value at a state is at most that of each of its reach literals
+sought alone there (a conjunction cannot be likelier than its parts).
 Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
 plausibility verdicts change).
 """
@@ -158,6 +160,7 @@ class WeightRules:
     strengthen_goals: bool = True
     evidence_strength: float = 0.0
     evidence_pooling: bool = False
+    relaxation_bound: bool = False
 
 
 def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
@@ -226,34 +229,69 @@ class EdgeEvaluator:
         labels: each row's label; with `strengthen_goals`, each row is valued for the goal the
         low-level policy would pursue from there (`ltlx.explorer.goal_stats.strengthen`), and with
         `evidence_strength` > 0 each row's V_seek is updated with that goal's pursuit record from
-        the row's label pattern (rows without labels keep V_seek).
+        the row's label pattern (rows without labels keep V_seek). With `relaxation_bound`, a
+        row's value is at most that of each of its goal's reach literals sought alone.
         """
         pursued = [[self._pursued(g, lab) for lab in labels] for g in goals] if labels is not None else [[g] * len(obs) for g in goals]
-        values = self._row_values(obs, goals, pursued)
-        if self.rules.evidence_strength > 0 and labels is not None:
-            codes = pattern_codes(np.stack([self._codec.row(lab) for lab in labels])).tolist()
+        codes = None if labels is None else pattern_codes(np.stack([self._codec.row(lab) for lab in labels])).tolist()
+        values = self._believed_values(obs, pursued, codes)
+        if self.rules.relaxation_bound:
+            values = np.minimum(values, self._relaxation_values(obs, pursued, codes))
+        return values.mean(axis=1)
+
+    def _believed_values(self, obs: np.ndarray, pursued: list[list[Goal]], codes: list[int] | None) -> np.ndarray:
+        """(len(pursued), len(obs)): V_seek of row j for pursued[i][j], updated with its pursuit
+        record from row j's label pattern `codes[j]` when `evidence_strength` > 0 (None: V_seek)."""
+        values = self._row_values(obs, pursued)
+        if self.rules.evidence_strength > 0 and codes is not None:
             strength = self.rules.evidence_strength
             if self.rules.evidence_pooling:
                 pooled = np.array([[self.tracker.pooled_evidence_of(p) for p in row] for row in pursued])
                 values = evidence_posterior(values, pooled[..., 0], pooled[..., 1], strength)
             record = np.array([[self.tracker.evidence_of(p, c) for p, c in zip(row, codes, strict=True)] for row in pursued])
             values = evidence_posterior(values, record[..., 0], record[..., 1], strength)
-        return values.mean(axis=1)
+        return values
+
+    def _relaxation_values(self, obs: np.ndarray, pursued: list[list[Goal]], codes: list[int] | None) -> np.ndarray:
+        """(len(pursued), len(obs)): the least value, at row j, of reach(r) alone over the reach
+        literals r of pursued[i][j] (1 where it has no other literal to drop).
+
+        Whatever brings about every reach literal while keeping the maintain ones also brings about
+        each reach literal alone, so P(reach R, maintain M) <= min over r in R of P(reach r): an
+        upper bound from the goals that hindsight relabelling trains most (one reach literal, no
+        constraint), which holds an optimistic V_seek of a conjunction or a constrained variant,
+        each pursued too rarely for its own record to count, to what its parts have shown.
+        """
+        def parts(goal: Goal) -> list[Goal]:
+            if not goal.reach or (len(goal.reach) == 1 and not goal.maintain):
+                return []
+            return [Goal.trusted((literal,), ()) for literal in goal.reach]
+
+        singles = sorted({s for row in pursued for p in row for s in parts(p)}, key=lambda g: g.reach)
+        bound = np.ones((len(pursued), len(obs)))
+        if not singles:
+            return bound
+        single_values = self._believed_values(obs, [[s] * len(obs) for s in singles], codes)
+        index = {s: k for k, s in enumerate(singles)}
+        for i, row in enumerate(pursued):
+            for j, p in enumerate(row):
+                for s in parts(p):
+                    bound[i, j] = min(bound[i, j], single_values[index[s], j])
+        return bound
 
     def _pursued(self, goal: Goal, label: frozenset[str]) -> Goal:
         return strengthen(goal, label, self.layout.space) if self.rules.strengthen_goals else goal
 
-    def _row_values(self, obs: np.ndarray, goals: list[Goal], pursued: list[list[Goal]]) -> np.ndarray:
-        """(len(goals), len(obs)) V_seek of row j for pursued[i][j], edge goal i's goal at that row."""
+    def _row_values(self, obs: np.ndarray, pursued: list[list[Goal]]) -> np.ndarray:
+        """(len(pursued), len(obs)) V_seek of row j for pursued[i][j]."""
         n = len(obs)
-        out = np.zeros((len(goals), n))
+        out = np.zeros((len(pursued), n))
         critic: list[tuple[int, int]] = []  # (goal, row) pairs without a GVF
-        for i, g in enumerate(goals):
-            rows = pursued[i]
+        for i, rows in enumerate(pursued):
             if self.gvf_values is None:
                 critic.extend((i, j) for j in range(n))
-            elif all(p == g for p in rows):  # one goal for every row: one GVF call
-                v = self.gvf_values(obs, g)
+            elif rows and all(p == rows[0] for p in rows):  # one goal for every row: one GVF call
+                v = self.gvf_values(obs, rows[0])
                 if v is None:
                     critic.extend((i, j) for j in range(n))
                 else:
