@@ -1,6 +1,7 @@
 """Where a run's exploration time went: the goals it collected its replay buffer under.
 
     python3 benchmarks/replay_goals.py --runs RUN [RUN ...] [--top 15] [--out results/...]
+    python3 benchmarks/replay_goals.py --summarise CSV [CSV ...] --literal red_door_unlocked
 
 For each run folder with a `checkpoint.pt` (any method that trains on the segment replay buffer:
 ltlx, Proto-goal RL, GCRL-LTL), every stored goal segment is counted under the goal it was
@@ -16,6 +17,11 @@ steps taken while a goal's clock was under `eps_decay_steps` (ε not yet at its 
 
 Writes OUT/replay_goals_RUN.csv (run, env_step, goal, segments, steps, share, success_rate,
 mean_length) and prints the top goals by steps.
+
+`--summarise` reads such CSVs back and prints, for the goals whose reach part names `--literal`:
+all of them, the literal alone, the conjunctions with other reach literals, and the literal alone
+under maintain literals — how many goals, their share of the steps, and their success over their
+segments: how much of the practice of one target the high level split into variants.
 """
 
 from __future__ import annotations
@@ -71,6 +77,50 @@ def clock_summary(goal_steps: dict[str, Any], layout: Any, decay_steps: int) -> 
             "share_before_floor": float(early / steps.sum()) if steps.sum() else float("nan")}  # fmt: skip
 
 
+def reach_literals(goal: str) -> list[str]:
+    """The reach literals of a goal as `Goal.__str__` writes it ("reach(a & !b) ∧ maintain(c)")."""
+    for part in goal.split(" ∧ "):
+        if part.startswith("reach(") and part.endswith(")"):
+            return part[len("reach(") : -1].split(" & ")
+    return []
+
+
+def literal_summary(rows: list[dict[str, Any]], literal: str) -> dict[str, dict[str, float]]:
+    """Of the goals whose reach part names `literal` (rows as `segment_goals` gives them, or read
+    back from its CSV): "all", "alone" (reach(literal) and nothing else), "conjunctions" (with
+    other reach literals) and "constrained" (reach(literal) with maintain literals), each with
+    its number of goals, share of all steps and success over its segments."""
+    total = sum(float(r["steps"]) for r in rows)
+    kinds: dict[str, list[dict[str, Any]]] = {"all": [], "alone": [], "conjunctions": [], "constrained": []}
+    for r in rows:
+        reach = reach_literals(r["goal"])
+        if literal not in reach:
+            continue
+        kinds["all"].append(r)
+        if len(reach) > 1:
+            kinds["conjunctions"].append(r)
+        elif " ∧ maintain(" in r["goal"]:
+            kinds["constrained"].append(r)
+        else:
+            kinds["alone"].append(r)
+    out = {}
+    for kind, chosen in kinds.items():
+        segments = sum(int(r["segments"]) for r in chosen)
+        reached = sum(float(r["success_rate"]) * int(r["segments"]) for r in chosen)
+        out[kind] = {"goals": len(chosen), "share": sum(float(r["steps"]) for r in chosen) / total if total else float("nan"),
+                     "segments": segments, "success": reached / segments if segments else float("nan")}  # fmt: skip
+    return out
+
+
+def summarise(paths: list[Path], literal: str) -> None:
+    for path in paths:
+        with path.open(newline="") as f:
+            rows = list(csv.DictReader(f))
+        print(f"{path.name}: {len(rows)} collected goals; with {literal} in the reach part:")
+        for kind, s in literal_summary(rows, literal).items():
+            print(f"  {kind:13s} {s['goals']:4d} goals  share {s['share']:6.1%}  success {s['success']:6.1%} of {s['segments']} segments")
+
+
 def read_run(run: Path, out: Path | None, top: int) -> None:
     import torch
 
@@ -110,10 +160,18 @@ def read_run(run: Path, out: Path | None, top: int) -> None:
 
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt")
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("--runs", type=Path, nargs="+", help="run folders with a checkpoint.pt")
+    source.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="replay_goals CSVs to summarise for --literal")
+    parser.add_argument("--literal", default=None, help="with --summarise: the reach literal, e.g. red_door_unlocked")
     parser.add_argument("--top", type=int, default=15, help="goals printed per run")
     parser.add_argument("--out", type=Path, default=None, help="folder for the CSVs (none: print only)")
     args = parser.parse_args(argv)
+    if args.summarise:
+        if not args.literal:
+            parser.error("--summarise needs --literal")
+        summarise(args.summarise, args.literal)
+        return 0
     for run in args.runs:
         read_run(run, args.out, args.top)
     return 0

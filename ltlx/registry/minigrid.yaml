@@ -37,6 +37,24 @@ experiments:
         env.kwargs: {observation: symbolic, layout: reference}
         agent.dqn.encoder: flat
         eval_suite: minigrid-reference
+      # The reference layout with the learner and explorer settings that got furthest there
+      # (BENCHMARKS.md "MiniGrid diagnostic ladder"): 4x the updates, hindsight goals from changed
+      # literals, one ε schedule per goal, edge values that hear the pursuit record and the
+      # relaxation bound, precondition hypotheses, a little ε in evaluation. ~25 min per 150k
+      # steps on a free core of a 2-core CPU.
+      reference-tuned:
+        env.kwargs: {observation: symbolic, layout: reference}
+        agent.dqn.encoder: flat
+        eval_suite: minigrid-reference
+        eval_every: 25000
+        agent.updates_per_step: 1.0
+        agent.replay.relabel_changed: true
+        agent.dqn.eps_per_goal: true
+        agent.dqn.eps_decay_steps: 25000
+        explorer.eval_epsilon: 0.05
+        explorer.evidence_strength: 10
+        explorer.precondition_rate: 0.3
+        explorer.relaxation_bound: true
       # Symbolic observations and a short budget: a few minutes on a 2-core CPU.
       quick:
         total_steps: 20000

@@ -61,3 +61,22 @@ def test_clock_summary_counts_reach_parts_and_steps_before_the_floor() -> None:
     summary = replay_goals.clock_summary({"goals": goals, "steps": np.array([300, 50, 10])}, LAYOUT, decay_steps=100)
     assert summary["clocks"] == 3 and summary["reach_parts"] == 2 and summary["steps"] == 360
     assert summary["share_before_floor"] == pytest.approx((100 + 50 + 10) / 360)
+
+
+def test_literal_summary_splits_one_target_into_its_variants() -> None:
+    rows = [
+        {"goal": "reach(b)", "segments": "4", "steps": "40", "success_rate": "0.5"},
+        {"goal": "reach(a & b)", "segments": "2", "steps": "30", "success_rate": "0.0"},
+        {"goal": "reach(b) ∧ maintain(!a)", "segments": "1", "steps": "10", "success_rate": "1.0"},
+        {"goal": "reach(a)", "segments": "2", "steps": "20", "success_rate": "1.0"},
+        {"goal": "reach(a) ∧ maintain(b)", "segments": "1", "steps": "0", "success_rate": "1.0"},  # b only kept
+    ]
+    assert replay_goals.reach_literals("reach(a & !b) ∧ maintain(c)") == ["a", "!b"]
+    assert replay_goals.reach_literals("maintain(c)") == []
+    s = replay_goals.literal_summary(rows, "b")
+    assert s["all"]["goals"] == 3 and s["all"]["share"] == pytest.approx(0.8)
+    assert s["all"]["segments"] == 7 and s["all"]["success"] == pytest.approx(3 / 7)
+    assert (s["alone"]["goals"], s["alone"]["success"]) == (1, pytest.approx(0.5))
+    assert (s["conjunctions"]["goals"], s["conjunctions"]["share"]) == (1, pytest.approx(0.3))
+    assert (s["constrained"]["goals"], s["constrained"]["success"]) == (1, pytest.approx(1.0))
+    assert replay_goals.literal_summary(rows, "!b")["all"]["goals"] == 0  # a negated literal is another literal

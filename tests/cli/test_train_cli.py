@@ -85,6 +85,12 @@ def test_every_preset_resolves_to_a_valid_config(experiment: str, preset: str) -
         assert dict(cfg.env.kwargs) == {"observation": "symbolic", "layout": "reference"} and cfg.agent.dqn.encoder == "flat"
         assert cfg.eval_suite == "minigrid-reference" and full.eval_suite == "minigrid-unlock"
         assert cfg.total_steps == full.total_steps
+    elif preset == "reference-tuned":  # the reference preset plus the settings measured best there
+        reference = resolve_config(experiment, preset="reference", overrides=[], seed=None, steps=None, device=None)
+        assert cfg.env == reference.env and cfg.eval_suite == reference.eval_suite
+        assert cfg.agent.updates_per_step == 4 * reference.agent.updates_per_step and cfg.agent.dqn.eps_per_goal
+        assert cfg.agent.replay.relabel_changed and cfg.explorer.relaxation_bound and cfg.explorer.evidence_strength > 0
+        assert not reference.explorer.relaxation_bound and reference.explorer.evidence_strength == 0
     else:
         pytest.fail(f"preset {preset!r} has no check here")
 
