@@ -257,10 +257,10 @@ class EdgeEvaluator:
         literals r of pursued[i][j] (1 where it has no other literal to drop).
 
         Whatever brings about every reach literal while keeping the maintain ones also brings about
-        each reach literal alone, so P(reach R, maintain M) <= min over r in R of P(reach r): an
-        upper bound from the goals that hindsight relabelling trains most (one reach literal, no
-        constraint), which holds an optimistic V_seek of a conjunction or a constrained variant,
-        each pursued too rarely for its own record to count, to what its parts have shown.
+        each reach literal alone, so P(reach R, maintain M) <= min over r in R of P(reach r). The
+        bound is read from the goals that hindsight relabelling trains most (one reach literal, no
+        constraint); it holds the V_seek of a conjunction or a constrained variant, each pursued
+        too rarely for its own record to count, to what its parts have shown.
         """
         def parts(goal: Goal) -> list[Goal]:
             if not goal.reach or (len(goal.reach) == 1 and not goal.maintain):
