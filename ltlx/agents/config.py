@@ -64,7 +64,7 @@ class DQNConfig:
     own; reach: goals with the same reach literals share one, whatever their maintain literals
     (those constrain how a goal is reached, not what ε explores for). The explorer hands the
     policy one reach target with many maintain parts (its edges' constraints, strengthened
-    goals): on MiniGrid one run posed 191 goal vectors whose reach part holds red_door_unlocked,
+    goals): on MiniGrid one run posed 184 goal vectors whose reach part holds red_door_unlocked,
     and with a clock each most of their steps were taken at ε near 1."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)

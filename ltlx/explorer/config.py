@@ -145,7 +145,7 @@ class ExplorerConfig:
     a & b, or b while keeping c, brings about b. Hindsight relabelling trains one-literal goals
     most, while the task graph's shortcut conjunctions (F(a & F b) has the edge a & b) and the
     maintain literals that strengthening adds make many goal variants, each pursued too rarely
-    for its own record to count (MiniGrid: 148 such conjunctions, 0 of 659 pursuits reached).
+    for its own record to count (MiniGrid: 143 such conjunctions of red_door_unlocked, 0 of 650 pursuits reached).
     False: each goal's own value."""
     evidence_memory: int = 100
     """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,

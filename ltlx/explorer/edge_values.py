@@ -267,16 +267,17 @@ class EdgeEvaluator:
                 return []
             return [Goal.trusted((literal,), ()) for literal in goal.reach]
 
-        singles = sorted({s for row in pursued for p in row for s in parts(p)}, key=lambda g: g.reach)
+        relaxed = [[parts(p) for p in row] for row in pursued]
+        singles = sorted({s for row in relaxed for ps in row for s in ps}, key=lambda g: g.reach)
         bound = np.ones((len(pursued), len(obs)))
         if not singles:
             return bound
         single_values = self._believed_values(obs, [[s] * len(obs) for s in singles], codes)
         index = {s: k for k, s in enumerate(singles)}
-        for i, row in enumerate(pursued):
-            for j, p in enumerate(row):
-                for s in parts(p):
-                    bound[i, j] = min(bound[i, j], single_values[index[s], j])
+        for i, row in enumerate(relaxed):
+            for j, ps in enumerate(row):
+                if ps:
+                    bound[i, j] = min(single_values[index[s], j] for s in ps)
         return bound
 
     def _pursued(self, goal: Goal, label: frozenset[str]) -> Goal:
