@@ -1,6 +1,6 @@
 """Where a run's exploration time went: the goals it collected its replay buffer under.
 
-    python3 benchmarks/replay_goals.py --runs RUN [RUN ...] [--top 15] [--out results/...]
+    python3 benchmarks/replay_goals.py --runs RUN [RUN ...] [--top 15] [--out results/...] [--from LITERAL ...]
     python3 benchmarks/replay_goals.py --summarise CSV [CSV ...] --literal red_door_unlocked
 
 For each run folder with a `checkpoint.pt` (any method that trains on the segment replay buffer:
@@ -14,6 +14,11 @@ frontier goal got against the mastered ones around it.
 With a per-goal ε schedule (`agent.dqn.eps_per_goal`), the learner's ε clocks are summarised too:
 how many there are and how many distinct reach parts they cover, and the share of exploring
 steps taken while a goal's clock was under `eps_decay_steps` (ε not yet at its floor).
+
+`--from LITERAL …` counts only the segments begun in a state where every given literal held
+(`red_door_unlocked`, `!holding_red_key`): what the high level has the learner practise once it
+stands past a frontier, where the next stage's data has to come from. The CSV is then named
+`replay_goals_RUN_from_LITERALS.csv` and its shares are of the steps so begun.
 
 Writes OUT/replay_goals_RUN.csv (run, env_step, goal, segments, steps, share, success_rate,
 mean_length) and prints the top goals by steps.
@@ -38,14 +43,26 @@ import numpy as np
 COLUMNS = ("run", "env_step", "goal", "segments", "steps", "share", "success_rate", "mean_length")
 
 
-def segment_goals(data: dict[str, np.ndarray], layout: Any) -> list[dict[str, Any]]:
+def parse_literal(text: str, propositions: tuple[str, ...]) -> tuple[int, bool]:
+    """(proposition index, value) of `p` or `!p`."""
+    name, value = (text[1:], False) if text.startswith("!") else (text, True)
+    if name not in propositions:
+        raise SystemExit(f"--from: unknown proposition {name!r} (known: {', '.join(propositions)})")
+    return propositions.index(name), value
+
+
+def segment_goals(data: dict[str, np.ndarray], layout: Any, begun_in: tuple[tuple[int, bool], ...] = ()) -> list[dict[str, Any]]:
     """Per collected goal of a replay buffer's stored segments (`data`: the buffer's state_dict
-    columns as arrays, in storage order and not yet wrapped): segments, steps, successes."""
+    columns as arrays, in storage order and not yet wrapped): segments, steps, successes.
+    begun_in: (proposition index, value) literals that held where a counted segment began
+    (its first transition's `start_label`); empty: every segment."""
     from ltlx.explorer.goal_stats import segment_outcomes
 
     total = len(data["goal"])
     seg_start, seg_end = data["seg_start"], data["seg_end"]
     starts = np.flatnonzero(seg_start == np.arange(total))
+    for index, value in begun_in:
+        starts = starts[data["start_label"][starts, index] == value]
     stats: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
     for i in starts:
         length = int(seg_end[i] - seg_start[i])
@@ -121,7 +138,7 @@ def summarise(paths: list[Path], literal: str) -> None:
             print(f"  {kind:13s} {s['goals']:4d} goals  share {s['share']:6.1%}  success {s['success']:6.1%} of {s['segments']} segments")
 
 
-def read_run(run: Path, out: Path | None, top: int) -> None:
+def read_run(run: Path, out: Path | None, top: int, begun_in: tuple[str, ...] = ()) -> None:
     import torch
 
     from ltlx.config.run_dir import load_run_config
@@ -135,10 +152,12 @@ def read_run(run: Path, out: Path | None, top: int) -> None:
     buffer = state["buffer"]
     if int(buffer["total"]) > len(buffer["data"]["goal"]):
         raise SystemExit(f"{run}: the replay buffer has wrapped; this count needs the segments in storage order")
-    data = {k: v.numpy() for k, v in buffer["data"].items() if k in ("goal", "label", "seg_start", "seg_end")}
-    rows = segment_goals(data, layout)
+    data = {k: v.numpy() for k, v in buffer["data"].items() if k in ("goal", "label", "start_label", "seg_start", "seg_end")}
+    literals = tuple(parse_literal(t, layout.propositions) for t in begun_in)
+    rows = segment_goals(data, layout, literals)
     step = int(buffer["total"])
-    print(f"{run.name}: {len(rows)} collected goals over {sum(r['steps'] for r in rows):,} stored steps")
+    where = f" begun where {' & '.join(begun_in)} held" if begun_in else ""
+    print(f"{run.name}: {len(rows)} collected goals over {sum(r['steps'] for r in rows):,} stored steps{where}")
     for r in rows[:top]:
         print(f"  {r['share']:6.1%}  {r['segments']:5d} segments  success {r['success_rate']:.2f}  mean {r['mean_length']:5.1f} steps  {r['goal']}")
     clocks = state["agent"].get("goal_steps")
@@ -148,7 +167,8 @@ def read_run(run: Path, out: Path | None, top: int) -> None:
               f"{summary['share_before_floor']:.0%} of their {summary['steps']:,} steps before the clock reached its floor")  # fmt: skip
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        path = out / f"replay_goals_{run.name}.csv"
+        suffix = "_from_" + "_".join(t.replace("!", "not_") for t in begun_in) if begun_in else ""
+        path = out / f"replay_goals_{run.name}{suffix}.csv"
         tmp = path.with_suffix(".csv.tmp")
         with tmp.open("w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=COLUMNS)
@@ -164,6 +184,8 @@ def main(argv: list[str]) -> int:
     source.add_argument("--runs", type=Path, nargs="+", help="run folders with a checkpoint.pt")
     source.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="replay_goals CSVs to summarise for --literal")
     parser.add_argument("--literal", default=None, help="with --summarise: the reach literal, e.g. red_door_unlocked")
+    parser.add_argument("--from", dest="begun_in", nargs="+", default=(), metavar="LITERAL",
+                        help="with --runs: count only segments begun where these literals held (p or !p)")
     parser.add_argument("--top", type=int, default=15, help="goals printed per run")
     parser.add_argument("--out", type=Path, default=None, help="folder for the CSVs (none: print only)")
     args = parser.parse_args(argv)
@@ -173,7 +195,7 @@ def main(argv: list[str]) -> int:
         summarise(args.summarise, args.literal)
         return 0
     for run in args.runs:
-        read_run(run, args.out, args.top)
+        read_run(run, args.out, args.top, tuple(args.begun_in))
     return 0
 
 

@@ -18,6 +18,7 @@ CONTROLLABLE_RULES = ("gap-above", "as-printed")
 WEIGHT_RULES = ("value", "value+utility")
 EDGE_VALUE_SOURCES = ("critic", "lspi")
 STAY_GOALS = ("maintain", "reach")
+PICK_RULES = ("first-edge", "first-edge-utility")
 LSPI_FEATURES = ("critic-goal", "critic", "observation")
 
 
@@ -168,6 +169,18 @@ class ExplorerConfig:
     queue_pick: int = 5
     """Hypotheses taken from the queue per task; the one whose first edge has the highest value is pursued."""
     queue_refill: int = 10
+    pick_rule: str = "first-edge"
+    """Which of the queue_pick hypotheses is pursued. first-edge (§3.2): the one whose first planned
+    edge, from the agent's current state, has the highest value v. first-edge-utility: the highest
+    v · Σ u(g) over the hypothesis's goals (u = R + novel, the desirability its goals were drawn
+    by): the chance of getting under way times what the hypothesis promises. With first-edge a
+    rare goal that has just become reachable loses the pick to any hypothesis over goals already
+    mastered, whose first edge is near certain: in a MiniGrid run whose red door was unlocked in
+    14 % of the steps, reach(facing_green_door), the next stage, was pursued in a tenth of those
+    steps and reached in 2 of 27 tries. Under first-edge-utility a hypothesis over such a goal
+    wins while its first edge is plausible at all, so the agent walks to the frontier and
+    practises there; the evidence record (evidence_strength) stops a goal that keeps failing
+    from the agent's current situation from winning for ever."""
     """Hypotheses sampled whenever the queue holds fewer than queue_pick."""
     precondition_rate: float = 0.0
     """Share of Algorithm 3's draws that are precondition sequences: a target goal drawn ∝ u(g)
@@ -228,6 +241,7 @@ class ExplorerConfig:
             ("weight_rule", WEIGHT_RULES),
             ("edge_values", EDGE_VALUE_SOURCES),
             ("stay_goal", STAY_GOALS),
+            ("pick_rule", PICK_RULES),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {getattr(self, name)!r}")

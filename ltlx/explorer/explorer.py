@@ -290,6 +290,14 @@ class Explorer:
         info = ann.info(first.src, first.dst, first.goal)
         return None if info is None else info.value
 
+    def pick_score(self, h: Hypothesis, obs: np.ndarray, label: frozenset[str]) -> float | None:
+        """What `pick_best` ranks `h` by under `pick_rule`: its first edge's value v, or
+        v · Σ u(g) over its goals (None: no plan, or done already)."""
+        v = self.first_edge_value(h, obs, label)
+        if v is None or self.config.pick_rule == "first-edge":
+            return v
+        return v * hypothesis_utility(h, self.tracker)
+
     def start_task(self, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task:
         """Pick the next hypothesis for sub-env `env` at state (obs, label) and start pursuing it
         (or let the injected high level pick the task)."""
@@ -303,7 +311,7 @@ class Explorer:
             if not candidates:
                 break
             tick = time.perf_counter()
-            best = pick_best(candidates, lambda h: self.first_edge_value(h, obs, names))
+            best = pick_best(candidates, lambda h: self.pick_score(h, obs, names))
             self.timings["hypotheses_s"] += time.perf_counter() - tick
             for i, h in enumerate(candidates):
                 if i == best:
@@ -447,6 +455,12 @@ class Explorer:
         self._planning = None
         self.verdicts = judge(self.tracker, self.summary, self.rules)
         self.evaluator.refresh(self.verdicts)
+
+
+def hypothesis_utility(h: Hypothesis, tracker: GoalTracker) -> float:
+    """Σ u(g) = R(g) + novel(g) over the hypothesis's goals (a goal no longer tracked counts 0)."""
+    u = tracker.utility()
+    return float(sum(max(u[tracker.index(g)], 0.0) for g in h.goals if g in tracker))
 
 
 def plausibility_rules(cfg: ExplorerConfig) -> tuple[PlausibilityRules, PlausibilityRules]:

@@ -20,7 +20,8 @@ goal is proposed together with what held shortly before it was achieved:
 F(holding_key & F(door_unlocked)). Steps 3–4 are shared.
 
 At run time `pick_best` takes `queue_pick` (5) hypotheses from the queue and pursues the one whose
-first planned edge, from the agent's current state, has the highest value v.
+first planned edge, from the agent's current state, has the highest value v (with
+`pick_rule: first-edge-utility`, the highest v · Σ u(g) over its goals).
 """
 
 from __future__ import annotations

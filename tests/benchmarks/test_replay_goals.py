@@ -25,16 +25,18 @@ REACH_A_KEEP_B = Goal.of(reach={"a": True}, maintain={"b": False})
 REACH_B = Goal.of(reach={"b": True})
 
 
-def _buffer_data(segments: list[tuple[Goal, list[set[str]]]]) -> dict[str, np.ndarray]:
+def _buffer_data(segments: list[tuple[Goal, list[set[str]]]], starts: list[set[str]] | None = None) -> dict[str, np.ndarray]:
     buffer = SegmentReplayBuffer(
         obs_shape=(1,), obs_dtype=np.float32, action_shape=(), action_dtype=np.int64, layout=LAYOUT,
         reward_fn=functools.partial(goal_reward, layout=LAYOUT), config=ReplayConfig(capacity=100),
     )  # fmt: skip
-    for goal, labels in segments:
+    for k, (goal, labels) in enumerate(segments):
         n = len(labels)
+        start = set() if starts is None else starts[k]
         buffer.add_segment(
             obs=np.zeros((n, 1), np.float32), actions=np.zeros(n, np.int64), next_obs=np.zeros((n, 1), np.float32),
-            labels=np.array([[p in lab for p in LAYOUT.propositions] for lab in labels]), start_label=np.zeros(2, bool),
+            labels=np.array([[p in lab for p in LAYOUT.propositions] for lab in labels]),
+            start_label=np.array([p in start for p in LAYOUT.propositions]),
             goal=LAYOUT.encode(goal), env_terminated=False,
         )  # fmt: skip
     return {k: v.numpy() for k, v in buffer.state_dict()["data"].items()}
@@ -54,6 +56,24 @@ def test_segments_are_counted_under_their_collected_goal_with_their_outcome() ->
     assert a["share"] == pytest.approx(7 / 9)
     assert rows[str(REACH_A_KEEP_B)]["success_rate"] == 0.0 and rows[str(REACH_B)]["success_rate"] == 1.0
     assert [r["goal"] for r in replay_goals.segment_goals(data, LAYOUT)][0] == str(REACH_A)  # most steps first
+
+
+def test_from_counts_only_segments_begun_where_the_literals_held() -> None:
+    segments = [
+        (REACH_A, [{"b"}, {"a", "b"}]),  # begun with b: counted under --from b
+        (REACH_A, [set(), set()]),  # begun without b (b never held before it)
+        (REACH_B, [{"a"}]),  # begun with a only
+    ]
+    data = _buffer_data(segments, starts=[{"b"}, set(), {"a"}])
+    b = replay_goals.parse_literal("b", LAYOUT.propositions)
+    rows = replay_goals.segment_goals(data, LAYOUT, (b,))
+    assert [(r["goal"], r["segments"], r["steps"], r["success_rate"], r["share"]) for r in rows] == [(str(REACH_A), 1, 2, 1.0, 1.0)]
+    not_b = replay_goals.parse_literal("!b", LAYOUT.propositions)
+    assert {r["goal"]: r["segments"] for r in replay_goals.segment_goals(data, LAYOUT, (not_b,))} == {str(REACH_A): 1, str(REACH_B): 1}
+    a = replay_goals.parse_literal("a", LAYOUT.propositions)
+    assert replay_goals.segment_goals(data, LAYOUT, (a, not_b))[0]["goal"] == str(REACH_B)
+    with pytest.raises(SystemExit, match="unknown proposition 'c'"):
+        replay_goals.parse_literal("!c", LAYOUT.propositions)
 
 
 def test_clock_summary_counts_reach_parts_and_steps_before_the_floor() -> None:
