@@ -148,6 +148,14 @@ class ExplorerConfig:
     maintain literals that strengthening adds make many goal variants, each pursued too rarely
     for its own record to count (MiniGrid: 143 such conjunctions of red_door_unlocked, 0 of 650 pursuits reached).
     False: each goal's own value."""
+    event_observed: bool = False
+    """§3.2's Observed criterion for the event a reach goal asks for: at a state where one of its
+    reach literals is false, a goal whose literal no observed transition has ever made true is
+    valued 0 there. The criterion as printed looks at conditions, and a literal that holds in
+    every episode's first state is observed without ever having been brought about: MiniGrid's
+    doors start locked and are never locked again, yet goals such as
+    reach(facing_green_key & !red_door_unlocked), pursued from states with the red door open, took
+    15 % of a run's steps past the red door (48 tries, none reached). False: conditions only."""
     evidence_memory: int = 100
     """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,
     start pattern) by 1 − 1/evidence_memory, so about this many recent pursuits count and a goal

@@ -21,7 +21,9 @@ V_seek can read 1.0 for a goal that thousands of pursuits never reached, the rec
 `evidence_pooling`, the prior of a pattern's record is V_seek already updated with the goal's
 record over every start pattern, so a pattern pursued from a few times still hears of the rest.
 With `relaxation_bound`, a goal's value at a state is at most that of each of its reach literals
-sought alone there (a conjunction cannot be likelier than its parts).
+sought alone there (a conjunction cannot be likelier than its parts). With `event_observed`, a
+goal's value is 0 at a state where one of its reach literals is false and no observed transition
+has ever made it true.
 Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
 plausibility verdicts change).
 """
@@ -161,6 +163,7 @@ class WeightRules:
     evidence_strength: float = 0.0
     evidence_pooling: bool = False
     relaxation_bound: bool = False
+    event_observed: bool = False
 
 
 def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
@@ -237,7 +240,27 @@ class EdgeEvaluator:
         values = self._believed_values(obs, pursued, codes)
         if self.rules.relaxation_bound:
             values = np.minimum(values, self._relaxation_values(obs, pursued, codes))
+        if self.rules.event_observed and labels is not None:
+            values = np.where(self._unobserved_events(pursued, labels), 0.0, values)
         return values.mean(axis=1)
+
+    def _unobserved_events(self, pursued: list[list[Goal]], labels: list[frozenset[str]]) -> np.ndarray:
+        """bool (len(pursued), len(labels)): pursued[i][j] has a reach literal, false in labels[j],
+        that no observed transition has brought about (a door seen unlocked and never locked
+        again: reach(!door_unlocked) from where it is unlocked). §3.2's Observed criterion asks
+        that a goal's condition was seen; a reach goal from a state outside it asks for an event."""
+        seen: dict[tuple[str, bool], bool] = {}
+        out = np.zeros((len(pursued), len(labels)), dtype=bool)
+        for i, row in enumerate(pursued):
+            for j, (goal, label) in enumerate(zip(row, labels, strict=True)):
+                for literal in goal.reach:
+                    if (literal[0] in label) != literal[1]:
+                        if literal not in seen:
+                            seen[literal] = self.tracker.event_observed(literal)
+                        if not seen[literal]:
+                            out[i, j] = True
+                            break
+        return out
 
     def _believed_values(self, obs: np.ndarray, pursued: list[list[Goal]], codes: list[int] | None) -> np.ndarray:
         """(len(pursued), len(obs)): V_seek of row j for pursued[i][j], updated with its pursuit

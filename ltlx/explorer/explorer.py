@@ -210,7 +210,7 @@ class Explorer:
             values=lambda obs, goals: goal_values(self.agent, obs, goals),
             rules=WeightRules(
                 cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
-                cfg.evidence_strength, cfg.evidence_pooling, cfg.relaxation_bound,
+                cfg.evidence_strength, cfg.evidence_pooling, cfg.relaxation_bound, cfg.event_observed,
             ),  # fmt: skip
             gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
         )

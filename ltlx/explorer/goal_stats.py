@@ -159,6 +159,9 @@ class GoalTracker:
         self.recent: list[list[int]] = []
         self.pattern_counts: dict[int, int] = {}
         self.steps_observed = 0
+        self.literal_events = np.zeros((num_props, 2), dtype=np.int64)
+        """[p, v]: transitions observed in which proposition p became v (1: true, 0: false); an
+        episode's first state is no transition."""
         for g in single_literal_goals(layout):
             self.add(g, recombined=False)
 
@@ -213,12 +216,22 @@ class GoalTracker:
         """
         labels = np.asarray(labels, dtype=bool)
         now = self.achieved(labels)
-        if self.count_mode == "onset" and previous is not None:
-            now = now & ~self.achieved(np.asarray(previous, dtype=bool))
+        if previous is not None:
+            before = np.asarray(previous, dtype=bool)
+            changed = labels != before
+            self.literal_events[:, 1] += (changed & labels).sum(axis=0)
+            self.literal_events[:, 0] += (changed & ~labels).sum(axis=0)
+            if self.count_mode == "onset":
+                now = now & ~self.achieved(before)
         self.counts += now.sum(axis=0)
         for code in pattern_codes(labels).tolist():
             self.pattern_counts[code] = self.pattern_counts.get(code, 0) + 1
         self.steps_observed += len(labels)
+
+    def event_observed(self, literal: tuple[str, bool]) -> bool:
+        """Some observed transition brought `literal` (p, v) about: p went from not v to v."""
+        p, v = literal
+        return bool(self.literal_events[self.layout.propositions.index(p), int(v)] > 0)
 
     def observed_labels(self) -> tuple[frozenset[str], ...]:
         """The label of every pattern a visited state has had (in code order): the world's possible
@@ -346,6 +359,7 @@ class GoalTracker:
             "pooled_values": [list(v) for v in self.pooled_evidence.values()],
             "onsets": self.onsets.tolist(),
             "before": self.before.tolist(),
+            "literal_events": self.literal_events.tolist(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -376,6 +390,10 @@ class GoalTracker:
                 self.pooled_evidence[goal] = (s0 + succ, a0 + att)
         self.onsets = np.array(state["onsets"], dtype=np.int64)
         self.before = np.array(state["before"], dtype=np.float64).reshape(len(self.goals), len(self.goals))
+        if "literal_events" in state:
+            self.literal_events = np.array(state["literal_events"], dtype=np.int64).reshape(self.literal_events.shape)
+        else:  # a checkpoint from before the record: count every event as seen, so that nothing is ruled out
+            self.literal_events = np.ones_like(self.literal_events)
 
 
 def goal_text(goal: Goal) -> str:

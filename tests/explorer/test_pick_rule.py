@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 
 import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.agents.config import DQNConfig
@@ -30,6 +31,7 @@ def _explorer(pick_rule: str) -> tuple[Explorer, tuple[int, ...]]:
     shape = env.observation_space.shape
     env.close()
     assert shape is not None
+    torch.manual_seed(0)  # the untrained critic's values, whatever ran before
     agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
     ex = Explorer(config=ExplorerConfig(pick_rule=pick_rule), layout=LAYOUT, templates=("sequence-1",), agent=agent,
                   actions=ActionSpec(num_actions=4))  # fmt: skip
