@@ -151,7 +151,8 @@ class ExplorerConfig:
     event_observed: bool = False
     """§3.2's Observed criterion for the event a reach goal asks for: at a state where one of its
     reach literals is false, a goal whose literal no observed transition has ever made true is
-    valued 0 there. The criterion as printed looks at conditions, and a literal that holds in
+    valued 0 there, and pruned where every state it is valued at is such a state (the current
+    state, for the first edge). The criterion as printed looks at conditions, and a literal that holds in
     every episode's first state is observed without ever having been brought about: MiniGrid's
     doors start locked and are never locked again, yet goals such as
     reach(facing_green_key & !red_door_unlocked), pursued from states with the red door open, took

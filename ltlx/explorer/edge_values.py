@@ -23,7 +23,8 @@ record over every start pattern, so a pattern pursued from a few times still hea
 With `relaxation_bound`, a goal's value at a state is at most that of each of its reach literals
 sought alone there (a conjunction cannot be likelier than its parts). With `event_observed`, a
 goal's value is 0 at a state where one of its reach literals is false and no observed transition
-has ever made it true.
+has ever made it true, and the goal is pruned where every state it is valued at asks for such an
+event (the agent's current state, for the first edge).
 Values are cached per (l_n(n), goal) until `refresh` (called whenever the critic or the
 plausibility verdicts change).
 """
@@ -200,7 +201,7 @@ class EdgeEvaluator:
         self.verdicts: Mapping[Goal, Verdict] = {}
         self.version = 0
         self._failure: dict[Goal, str] = {}
-        self._node_value: dict[tuple[tuple[Cube, ...], Goal], tuple[float, int]] = {}
+        self._node_value: dict[tuple[tuple[Cube, ...], Goal], tuple[float, int, str]] = {}
         self._node_states: dict[tuple[Cube, ...], tuple[np.ndarray, list[frozenset[str]]] | None] = {}
 
     def refresh(self, verdicts: Mapping[Goal, Verdict]) -> None:
@@ -226,23 +227,29 @@ class EdgeEvaluator:
         subs = [float(u[k]) for k, h in enumerate(self.tracker.goals) if sub_goal(h, goal)]
         return max(subs, default=0.0)
 
-    def _value_batch(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]] | None = None) -> np.ndarray:
-        """(len(goals),) mean value over the rows of `obs` for each goal.
+    def _value_batch(self, obs: np.ndarray, goals: list[Goal], labels: list[frozenset[str]] | None = None) -> tuple[np.ndarray, list[str]]:
+        """(len(goals),) mean value over the rows of `obs` for each goal, and why each goal cannot
+        be planned on from any row ('' if it can).
 
         labels: each row's label; with `strengthen_goals`, each row is valued for the goal the
         low-level policy would pursue from there (`ltlx.explorer.goal_stats.strengthen`), and with
         `evidence_strength` > 0 each row's V_seek is updated with that goal's pursuit record from
         the row's label pattern (rows without labels keep V_seek). With `relaxation_bound`, a
-        row's value is at most that of each of its goal's reach literals sought alone.
+        row's value is at most that of each of its goal's reach literals sought alone. With
+        `event_observed`, a row whose goal asks for an event never observed is worth 0, and a goal
+        that asks for one from every row is pruned.
         """
         pursued = [[self._pursued(g, lab) for lab in labels] for g in goals] if labels is not None else [[g] * len(obs) for g in goals]
         codes = None if labels is None else pattern_codes(np.stack([self._codec.row(lab) for lab in labels])).tolist()
         values = self._believed_values(obs, pursued, codes)
         if self.rules.relaxation_bound:
             values = np.minimum(values, self._relaxation_values(obs, pursued, codes))
+        why = [""] * len(goals)
         if self.rules.event_observed and labels is not None:
-            values = np.where(self._unobserved_events(pursued, labels), 0.0, values)
-        return values.mean(axis=1)
+            unobserved = self._unobserved_events(pursued, labels)
+            values = np.where(unobserved, 0.0, values)
+            why = ["asks for an event never observed" if row.all() else "" for row in unobserved]
+        return values.mean(axis=1), why
 
     def _unobserved_events(self, pursued: list[list[Goal]], labels: list[frozenset[str]]) -> np.ndarray:
         """bool (len(pursued), len(labels)): pursued[i][j] has a reach literal, false in labels[j],
@@ -337,17 +344,18 @@ class EdgeEvaluator:
             self._node_states[node.label_cubes] = self.memory.labelled_states_for(node.label_cubes, self.rules.states_per_node)
         return self._node_states[node.label_cubes]
 
-    def _node_values(self, node: TaskNode, goals: list[Goal]) -> dict[Goal, tuple[float, int]]:
+    def _node_values(self, node: TaskNode, goals: list[Goal]) -> dict[Goal, tuple[float, int, str]]:
         missing = [g for g in goals if (node.label_cubes, g) not in self._node_value]
         if missing:
             found = self._states(node)
             if found is None:
                 for g in missing:
-                    self._node_value[(node.label_cubes, g)] = (self.rules.value_floor, 0)
+                    self._node_value[(node.label_cubes, g)] = (self.rules.value_floor, 0, "")
             else:
                 states, labels = found
-                for g, v in zip(missing, self._value_batch(states, missing, labels), strict=True):
-                    self._node_value[(node.label_cubes, g)] = (float(v), len(states))
+                means, why = self._value_batch(states, missing, labels)
+                for g, v, w in zip(missing, means, why, strict=True):
+                    self._node_value[(node.label_cubes, g)] = (float(v), len(states), w)
         return {g: self._node_value[(node.label_cubes, g)] for g in goals}
 
     # ---- the whole graph -------------------------------------------------------------------------
@@ -367,13 +375,14 @@ class EdgeEvaluator:
                     by_src.setdefault(e.src, [])
                     if g not in by_src[e.src]:
                         by_src[e.src].append(g)
-        values: dict[tuple[int, Goal], tuple[float, int]] = {}
+        values: dict[tuple[int, Goal], tuple[float, int, str]] = {}
         for src, goals in by_src.items():
             if current is not None and self.rules.current_state_first_edge and src == current[0]:
                 obs = np.asarray(current[1])[None]
                 labels = None if current_label is None else [current_label]
-                for g, v in zip(goals, self._value_batch(obs, goals, labels), strict=True):
-                    values[(src, g)] = (float(v), 1)
+                means, why = self._value_batch(obs, goals, labels)
+                for g, v, w in zip(goals, means, why, strict=True):
+                    values[(src, g)] = (float(v), 1, w)
             else:
                 for g, vn in self._node_values(graph.node(src), goals).items():
                     values[(src, g)] = vn
@@ -384,7 +393,10 @@ class EdgeEvaluator:
                 if why:
                     infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, why, 0))
                     continue
-                v, n = values[(e.src, g)]
+                v, n, impossible = values[(e.src, g)]
+                if impossible:
+                    infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, impossible, n))
+                    continue
                 u = self.utility(g) if self.rules.weight_rule == "value+utility" else 0.0
                 infos.append(EdgeGoalInfo(e.src, e.dst, g, v, edge_weight(v, u, self.rules), "", n))
         usable = {(i.src, i.dst) for i in infos if not math.isinf(i.weight)}

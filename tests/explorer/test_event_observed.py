@@ -57,37 +57,45 @@ def _evaluator(rule: bool) -> EdgeEvaluator:
     return ev
 
 
-def _first_edge(ev: EdgeEvaluator, formula: str, goal: Goal, label: str) -> float:
+def _first_edge(ev: EdgeEvaluator, formula: str, goal: Goal, label: str) -> tuple[float, str]:
+    """(value, why pruned) of `goal` on the first edge, valued at a state labelled `label`."""
     compiled = compile_formula(formula, LAYOUT.space, propositions=LAYOUT.propositions)
     ann = ev.annotate(compiled, (compiled.task_graph.initial, np.zeros(1, np.float32)), frozenset(label) - {""})
-    return next(i.value for i in ann.goals if i.goal == goal and i.src == compiled.task_graph.initial)
+    info = next(i for i in ann.goals if i.goal == goal and i.src == compiled.task_graph.initial)
+    return info.value, info.pruned
+
+
+NEVER = "asks for an event never observed"
 
 
 @pytest.mark.spot
-def test_a_goal_asking_to_undo_what_was_never_undone_is_worth_nothing_from_where_it_holds() -> None:
-    assert _first_edge(_evaluator(False), "F(!a)", REACH_NOT_A, "a") == pytest.approx(0.6)  # the critic's word
-    assert _first_edge(_evaluator(True), "F(!a)", REACH_NOT_A, "a") == 0.0
-    assert _first_edge(_evaluator(True), "F(b)", REACH_B, "a") == pytest.approx(0.6)  # b has been brought about
+def test_a_goal_asking_to_undo_what_was_never_undone_is_pruned_where_it_holds() -> None:
+    assert _first_edge(_evaluator(False), "F(!a)", REACH_NOT_A, "a") == (pytest.approx(0.6), "")  # the critic's word
+    value, why = _first_edge(_evaluator(True), "F(!a)", REACH_NOT_A, "a")
+    assert np.isnan(value) and why == NEVER
+    assert _first_edge(_evaluator(True), "F(b)", REACH_B, "a") == (pytest.approx(0.6), "")  # b has been brought about
 
 
 @pytest.mark.spot
 def test_a_literal_that_already_holds_asks_for_no_event() -> None:
     # from a state without a, !a holds: reach(!a & b) is pursued as reach(b) keeping !a
     goal = Goal.of(reach={"a": False, "b": True})
-    assert _first_edge(_evaluator(True), "F(!a & b)", goal, "") == pytest.approx(0.6)
-    # from a state with a, the same goal needs a locked again: 0
-    assert _first_edge(_evaluator(True), "F(!a & b)", goal, "a") == 0.0
+    assert _first_edge(_evaluator(True), "F(!a & b)", goal, "") == (pytest.approx(0.6), "")
+    # from a state with a, the same goal needs a locked again
+    assert _first_edge(_evaluator(True), "F(!a & b)", goal, "a")[1] == NEVER
 
 
 @pytest.mark.spot
-def test_a_later_edge_is_valued_zero_at_the_stored_states_that_need_the_event() -> None:
+def test_a_later_edge_is_pruned_when_every_stored_state_of_its_node_needs_the_event() -> None:
     # F(b & F(!a)): b & !a accepts at once, so the middle node is entered with a holding; its
     # stored states ("a", "ab") have a, and !a was never brought about
     compiled = compile_formula("F(b & F(!a))", LAYOUT.space, propositions=LAYOUT.propositions)
-    values = {}
+    found = {}
     for rule in (False, True):
         ann = _evaluator(rule).annotate(compiled)
         later = [i for i in ann.goals if i.src != compiled.task_graph.initial and i.goal == REACH_NOT_A]
         assert len(later) == 1 and later[0].states == 2
-        values[rule] = later[0].value
-    assert values == {False: pytest.approx(0.6), True: 0.0}
+        assert ann.plan is not None
+        found[rule] = (later[0].pruned, [step.goal for step in ann.plan.steps])
+    # the shortcut reach(b & !a), pursued from a stored state without a, is what remains
+    assert found[False][0] == "" and found[True] == (NEVER, [Goal.of(reach={"a": False, "b": True})])
