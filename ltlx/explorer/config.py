@@ -152,9 +152,9 @@ class ExplorerConfig:
     """§3.2's Observed criterion for the event a reach goal asks for: at a state where one of its
     reach literals is false, a goal whose literal no observed transition has ever made true is
     valued 0 there, and pruned where every state it is valued at is such a state (the current
-    state, for the first edge). The criterion as printed looks at conditions, and a literal that holds in
-    every episode's first state is observed without ever having been brought about: MiniGrid's
-    doors start locked and are never locked again, yet goals such as
+    state, for the first edge). The criterion as printed looks at conditions, and a literal that
+    holds in every episode's first state is observed without ever having been brought about:
+    MiniGrid's doors start locked and are never locked again, yet goals such as
     reach(facing_green_key & !red_door_unlocked), pursued from states with the red door open, took
     15 % of a run's steps past the red door (48 tries, none reached). False: conditions only."""
     evidence_memory: int = 100
@@ -178,19 +178,18 @@ class ExplorerConfig:
     queue_pick: int = 5
     """Hypotheses taken from the queue per task; the one whose first edge has the highest value is pursued."""
     queue_refill: int = 10
+    """Hypotheses sampled whenever the queue holds fewer than queue_pick."""
     pick_rule: str = "first-edge"
     """Which of the queue_pick hypotheses is pursued. first-edge (§3.2): the one whose first planned
     edge, from the agent's current state, has the highest value v. first-edge-utility: the highest
     v · Σ u(g) over the hypothesis's goals (u = R + novel, the desirability its goals were drawn
-    by): the chance of getting under way times what the hypothesis promises. With first-edge a
-    rare goal that has just become reachable loses the pick to any hypothesis over goals already
-    mastered, whose first edge is near certain: in a MiniGrid run whose red door was unlocked in
-    14 % of the steps, reach(facing_green_door), the next stage, was pursued in a tenth of those
-    steps and reached in 2 of 27 tries. Under first-edge-utility a hypothesis over such a goal
-    wins while its first edge is plausible at all, so the agent walks to the frontier and
-    practises there; the evidence record (evidence_strength) stops a goal that keeps failing
-    from the agent's current situation from winning for ever."""
-    """Hypotheses sampled whenever the queue holds fewer than queue_pick."""
+    by), the chance of getting under way times what the hypothesis promises. Under first-edge a
+    goal that has just become reachable loses the pick to hypotheses over mastered goals, whose
+    first edges are near certain (MiniGrid, past the red door: reach(facing_green_door) got 13 %
+    of those steps, reached 2 times in 36). Under first-edge-utility it wins wherever its value is
+    not tiny, also from states where it cannot be reached, until the evidence record
+    (evidence_strength) brings its value down; measured on MiniGrid, it tripled the practice past
+    the door and cost practice before it (BENCHMARKS.md, "Past the red door")."""
     precondition_rate: float = 0.0
     """Share of Algorithm 3's draws that are precondition sequences: a target goal drawn ∝ u(g)
     among the candidates with a recorded precondition, then, while |G| < l_max and the

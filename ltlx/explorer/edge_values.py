@@ -393,9 +393,9 @@ class EdgeEvaluator:
                 if why:
                     infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, why, 0))
                     continue
-                v, n, impossible = values[(e.src, g)]
-                if impossible:
-                    infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, impossible, n))
+                v, n, pruned = values[(e.src, g)]
+                if pruned:
+                    infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, pruned, n))
                     continue
                 u = self.utility(g) if self.rules.weight_rule == "value+utility" else 0.0
                 infos.append(EdgeGoalInfo(e.src, e.dst, g, v, edge_weight(v, u, self.rules), "", n))
