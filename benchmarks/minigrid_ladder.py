@@ -32,9 +32,11 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import functools
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +47,7 @@ from ltlx.config.registry import load_registry
 from ltlx.config.run_dir import load_run_config
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.vector import make_vector_env
+from ltlx.files import write_csv_atomic
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
 from ltlx.train.lowlevel import LowLevelConfig, train_lowlevel
@@ -85,17 +88,30 @@ def env_kwargs(layout: str) -> dict[str, object]:
     return {"observation": "symbolic"} | ({} if layout == "random" else {"layout": layout})
 
 
+@dataclass(frozen=True)
+class LadderOutcome:
+    attempts: np.ndarray
+    """Per subgoal: how often it was set."""
+    successes: np.ndarray
+    """Per subgoal: how often it was reached."""
+    task_success: float
+    self_loop_share: float
+    """Share of the steps (those that did not end an episode) after which the observation was the
+    same as before: an action that changed nothing. In a deterministic env a greedy policy that
+    takes one takes it again, so a high share means pursuits stalled in place until they timed out."""
+
+
 def ladder_episodes(
     agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random"
-) -> tuple[np.ndarray, np.ndarray, float]:
+) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
-    generator seeded by `seed`): (attempts per subgoal, successes per subgoal, task success rate)."""
+    generator seeded by `seed`)."""
     env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
-    solved = 0
+    solved, steps, unchanged = 0, 0, 0
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
         obs, info = env.reset(seed=[seed + start + k for k in range(num_envs)])
@@ -108,8 +124,12 @@ def ladder_episodes(
             actions = agent.act(obs, goals, explore=False, step=0)  # type: ignore[attr-defined]
             random = rng.random(num_envs) < epsilon
             actions[random] = rng.integers(env.single_action_space.n, size=int(random.sum()))
+            before = obs
             obs, _, terminated, truncated, info = env.step(actions)
             labels = codec.matrix(info["label"], num_envs)
+            going = active & ~terminated & ~truncated
+            steps += int(going.sum())
+            unchanged += int((going & (obs == before).reshape(num_envs, -1).all(axis=1)).sum())
             for i in np.flatnonzero(active):
                 reward, _ = goal_reward(labels[i : i + 1], goals[i : i + 1], layout)
                 if terminated[i]:  # the env ends the episode when the whole task holds
@@ -123,7 +143,7 @@ def ladder_episodes(
                     current[i] = next_subgoal(codec.names(labels[i]))
                     attempts[current[i]] += 1
     env.close()
-    return attempts, successes, solved / episodes
+    return LadderOutcome(attempts, successes, solved / episodes, unchanged / steps if steps else float("nan"))
 
 
 def write_rows(path: Path, rows: Sequence[dict[str, object]]) -> None:
@@ -163,8 +183,9 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     def on_evaluate(step: int, learner: object) -> None:
         if step in done:
             return
-        attempts, successes, task = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
-                                                    epsilon=args.eval_epsilon, env_layout=args.layout)  # fmt: skip
+        outcome = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
+                                  epsilon=args.eval_epsilon, env_layout=args.layout)  # fmt: skip
+        attempts, successes, task = outcome.attempts, outcome.successes, outcome.task_success
         rung = name.rsplit("_seed", 1)[0]
         rows = [
             {"rung": rung, "seed": args.seed, "env_step": step, "subgoal": subgoal, "attempts": int(a), "successes": int(s),
@@ -182,21 +203,51 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     )  # fmt: skip
 
 
-def evaluate_checkpoint(args: argparse.Namespace) -> None:
-    """Rung (a)'s evaluation of a saved checkpoint at several evaluation ε: what a little
-    randomness does to the same weights."""
+EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgoal", "attempts", "successes", "success_rate", "self_loop_share")
+
+
+def ladder_learner(run: Path, overrides: Sequence[str]) -> tuple[object, int]:
+    """The low-level learner saved in a run folder and the env step it was saved at: an explorer
+    run's task policy (RUN/policy.pt) or the oracle rung's checkpoint (trained with `overrides`)."""
+    from ltlx.explorer.policy import POLICY_NAME, load_task_policy
     from ltlx.train.checkpoint import CHECKPOINT_NAME, load_checkpoint
 
-    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *args.set])
+    if (run / POLICY_NAME).is_file():
+        policy = load_task_policy(run)
+        return policy.explorer.agent, int(policy.env_step)
+    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *overrides])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     env = make_vector_env("minigrid", 1, {"observation": "symbolic"})
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
-    agent.load_state_dict(load_checkpoint(args.run / CHECKPOINT_NAME)["agent"])
+    state = load_checkpoint(run / CHECKPOINT_NAME)
+    agent.load_state_dict(state["agent"])
+    return agent, int(state.get("step", 0))
+
+
+def evaluate_checkpoint(args: argparse.Namespace) -> None:
+    """Rung (a)'s evaluation of a saved learner at several evaluation ε: what a little randomness
+    does to the same weights. The learner may be an explorer run's: then this is its low-level
+    policy handed the oracle's subgoals, which separates a learner that cannot reach the subgoals
+    from a high level that does not pose them."""
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    agent, step = ladder_learner(args.run, args.set)
+    if args.self_loop_guard is not None:
+        agent.config = dataclasses.replace(agent.config, self_loop_guard=args.self_loop_guard)  # type: ignore[attr-defined]
+    rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
-        attempts, successes, task = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
-                                                    env_layout=args.layout)  # fmt: skip
-        print(f"eval ε {epsilon}: task {task:.2f}  " + "  ".join(f"{g} {s}/{a}" for (g, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)))
+        outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
+                                  env_layout=args.layout)  # fmt: skip
+        named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), strict=True),
+                 ("task", args.episodes, round(outcome.task_success * args.episodes))]  # fmt: skip
+        guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
+        rows += [{"run": args.run.name, "env_step": step, "self_loop_guard": guard, "eval_epsilon": epsilon, "subgoal": g, "attempts": a, "successes": s,
+                  "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share} for g, a, s in named]  # fmt: skip
+        print(f"eval ε {epsilon}: task {outcome.task_success:.2f}  self-loop steps {outcome.self_loop_share:.0%}  "
+              + "  ".join(f"{g} {s}/{a}" for g, a, s in named[:-1]))
+    if args.out is not None:
+        write_csv_atomic(args.out, EVALUATE_COLUMNS, rows)
+        print(args.out)
 
 
 def read_run(run: Path, out: Path) -> None:
@@ -291,7 +342,11 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--layout", choices=("random", "reference"), default="random",
                         help="random: a layout drawn per episode (the minigrid-unlock setting); reference: the paper's single layout")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
-    check.add_argument("--run", type=Path, required=True, help="the oracle rung's run folder (OUT/oracle_seedK_run)")
+    check.add_argument("--run", type=Path, required=True,
+                       help="the oracle rung's run folder (OUT/oracle_seedK_run) or an explorer run folder (its policy.pt's learner)")  # fmt: skip
+    check.add_argument("--out", type=Path, help="CSV to write the per-subgoal table to")
+    check.add_argument("--self-loop-guard", action=argparse.BooleanOptionalAction, default=None,
+                       help="act with agent.dqn.self_loop_guard on (or off) whatever the learner was trained with")  # fmt: skip
     check.add_argument("--eval-epsilon", type=float, nargs="+", default=[0.0])
     check.add_argument("--episodes", type=int, default=40)
     check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")

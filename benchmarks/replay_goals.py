@@ -83,15 +83,23 @@ def segment_goals(data: dict[str, np.ndarray], layout: Any, begun_in: tuple[tupl
     return sorted(rows, key=lambda r: -r["steps"])
 
 
-def clock_summary(goal_steps: dict[str, Any], layout: Any, decay_steps: int) -> dict[str, float]:
-    """The per-goal ε clocks of a DQN checkpoint: how many, over how many reach parts, and the
-    share of the exploring steps they counted that were taken before their clock reached
-    `decay_steps` (ε above its floor)."""
+def clock_summary(goal_steps: dict[str, Any], layout: Any, dqn: Any) -> dict[str, float]:
+    """The per-goal ε clocks of a DQN checkpoint: how many, over how many reach parts, the share of
+    the exploring steps they counted that were taken before their clock reached
+    `dqn.eps_decay_steps` (ε above its floor), and the mean ε of those steps (`dqn`: the run's
+    DQNConfig): how much of training was uniform random actions."""
+    from ltlx.agents.dqn import epsilons_at
+
     goals, steps = np.asarray(goal_steps["goals"]), np.asarray(goal_steps["steps"], dtype=np.int64)
     reach_parts = {layout.decode(g).reach for g in goals}
-    early = np.minimum(steps, decay_steps).sum()
-    return {"clocks": len(steps), "reach_parts": len(reach_parts), "steps": int(steps.sum()),
-            "share_before_floor": float(early / steps.sum()) if steps.sum() else float("nan")}  # fmt: skip
+    early = np.minimum(steps, dqn.eps_decay_steps).sum()
+    # a clock at n has taken its steps at ε(0), ..., ε(n − 1); past the decay ε is the floor
+    capped = np.minimum(steps, dqn.eps_decay_steps)
+    epsilon_sum = sum(float(epsilons_at(np.arange(n), dqn).sum()) for n in capped.tolist()) + float((steps - capped).sum()) * dqn.eps_end
+    total = int(steps.sum())
+    return {"clocks": len(steps), "reach_parts": len(reach_parts), "steps": total,
+            "share_before_floor": float(early / total) if total else float("nan"),
+            "mean_epsilon": epsilon_sum / total if total else float("nan")}  # fmt: skip
 
 
 def reach_literals(goal: str) -> list[str]:
@@ -162,9 +170,10 @@ def read_run(run: Path, out: Path | None, top: int, begun_in: tuple[str, ...] = 
         print(f"  {r['share']:6.1%}  {r['segments']:5d} segments  success {r['success_rate']:.2f}  mean {r['mean_length']:5.1f} steps  {r['goal']}")
     clocks = state["agent"].get("goal_steps")
     if clocks is not None:
-        summary = clock_summary(clocks, layout, config.agent.dqn.eps_decay_steps)
+        summary = clock_summary(clocks, layout, config.agent.dqn)
         print(f"  ε clocks: {summary['clocks']} over {summary['reach_parts']} reach parts; "
-              f"{summary['share_before_floor']:.0%} of their {summary['steps']:,} steps before the clock reached its floor")  # fmt: skip
+              f"{summary['share_before_floor']:.0%} of their {summary['steps']:,} steps before the clock reached its floor, "
+              f"at a mean ε of {summary['mean_epsilon']:.2f}")  # fmt: skip
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         suffix = "_from_" + "_".join(t.replace("!", "not_") for t in begun_in) if begun_in else ""

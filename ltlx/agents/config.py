@@ -66,6 +66,12 @@ class DQNConfig:
     policy one reach target with many maintain parts (its edges' constraints, strengthened
     goals): on MiniGrid one run posed 184 goal vectors whose reach part holds red_door_unlocked,
     and with a clock each most of their steps were taken at ε near 1."""
+    self_loop_guard: bool = False
+    """Do not take an action again in a sub-env whose observation it just left unchanged, until the
+    observation changes (`ltlx.agents.self_loops`). A greedy Q-policy in a deterministic env stalls
+    on such an action (a step into a wall, a pickup with nothing in front) once function
+    approximation ranks it first, since its value is within (1 − γ)·V of the best action's. Exact
+    where an unchanged observation means an unchanged state; false: plain ε-greedy."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)
     """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""

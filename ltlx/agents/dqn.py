@@ -17,6 +17,7 @@ from torch import nn
 
 from ltlx.agents.config import DQNConfig
 from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder
+from ltlx.agents.self_loops import SelfLoopGuard
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -79,24 +80,40 @@ class DQNAgent:
     clock_mask: np.ndarray | None = None
     """Bool (goal_dim,): the goal entries that name a goal's ε clock (its reach literals, for
     `config.eps_goal_clock: reach`); None: every entry."""
+    self_loops: SelfLoopGuard | None = None
+    """With `config.self_loop_guard`: the actions each sub-env's current observation rules out."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
-        """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones."""
+        """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones; with
+        `config.self_loop_guard`, greedy and random actions alike among those not ruled out."""
         o = torch.as_tensor(obs, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
-        greedy = self.q_net(o, g).argmax(dim=-1)
+        q = self.q_net(o, g)
+        banned = None
+        if self.config.self_loop_guard:
+            if self.self_loops is None:
+                self.self_loops = SelfLoopGuard(self.num_actions)
+            banned = torch.as_tensor(self.self_loops.banned(obs), device=self.device)
+            q = q.masked_fill(banned, -torch.inf)
+        greedy = q.argmax(dim=-1)
         if explore:
             # torch's RNG, so seeding and checkpoints cover exploration noise in one place
             n = greedy.shape[0]
-            random_actions = torch.randint(self.num_actions, (n,), device=self.device)
+            if banned is None:
+                random_actions = torch.randint(self.num_actions, (n,), device=self.device)
+            else:
+                random_actions = torch.multinomial((~banned).float(), 1).squeeze(-1)
             epsilon: float | torch.Tensor = epsilon_at(step, self.config)
             if self.config.eps_per_goal:
                 epsilon = torch.as_tensor(epsilons_at(self._advance_goal_steps(goal), self.config), device=self.device)
             explore_mask = torch.rand(n, device=self.device) < epsilon
             greedy = torch.where(explore_mask, random_actions, greedy)
-        return greedy.cpu().numpy()
+        actions = greedy.cpu().numpy()
+        if self.self_loops is not None and self.config.self_loop_guard:
+            self.self_loops.record(obs, actions)
+        return actions
 
     def _advance_goal_steps(self, goal: np.ndarray) -> np.ndarray:
         """Each row's goal's exploring steps before this one; then counts this step."""
@@ -178,6 +195,8 @@ class DQNAgent:
                 "goals": torch.from_numpy(np.stack(keys) if keys else np.zeros((0, goal_dim), np.float32)),
                 "steps": torch.tensor(list(self.goal_steps.values()), dtype=torch.int64),
             }
+        if self.self_loops is not None:
+            state["self_loops"] = self.self_loops.state_dict()
         return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -189,6 +208,9 @@ class DQNAgent:
         self.goal_steps = {} if saved is None else {
             goal.numpy().astype(np.float32).tobytes(): int(n) for goal, n in zip(saved["goals"], saved["steps"], strict=True)
         }
+        if "self_loops" in state:
+            self.self_loops = SelfLoopGuard(self.num_actions)
+            self.self_loops.load_state_dict(state["self_loops"])
 
 
 def make_dqn(

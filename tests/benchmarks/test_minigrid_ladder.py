@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "minigrid_ladder.py"
 _spec = importlib.util.spec_from_file_location("minigrid_ladder_benchmark", SCRIPT)
 assert _spec is not None and _spec.loader is not None
 ladder = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = ladder  # its dataclasses look their module up there
 _spec.loader.exec_module(ladder)
 
 
@@ -72,3 +75,26 @@ def test_stage_visits_count_the_labels_that_satisfy_each_stage() -> None:
         "facing the green door": 1,
         "green door unlocked": 1,
     }
+
+
+class _Always:
+    """A fixed policy: the same action in every state."""
+
+    def __init__(self, action: int) -> None:
+        self.action = action
+
+    def act(self, obs, goal, explore, step):  # type: ignore[no-untyped-def]
+        return np.full(len(obs), self.action)
+
+
+def test_ladder_episodes_measure_the_share_of_steps_that_changed_nothing() -> None:
+    from ltlx.envs.minigrid.actions import Action
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    walker = ladder.ladder_episodes(_Always(Action.FORWARD), layout, episodes=2, seed=0, num_envs=2, env_layout="reference")
+    turner = ladder.ladder_episodes(_Always(Action.TURN_LEFT), layout, episodes=2, seed=0, num_envs=2, env_layout="reference")
+    assert walker.self_loop_share > 0.95  # into the first wall, then nothing changes
+    assert turner.self_loop_share == 0.0  # every turn shows another view
+    assert walker.task_success == turner.task_success == 0.0
+    assert walker.attempts.tolist() == [2, 0, 0, 0, 0] and walker.successes.sum() == 0

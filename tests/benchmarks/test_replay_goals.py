@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ltlx.agents.config import DQNConfig
 from ltlx.buffers.config import ReplayConfig
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
@@ -78,9 +79,13 @@ def test_from_counts_only_segments_begun_where_the_literals_held() -> None:
 
 def test_clock_summary_counts_reach_parts_and_steps_before_the_floor() -> None:
     goals = np.stack([LAYOUT.encode(REACH_A), LAYOUT.encode(REACH_A_KEEP_B), LAYOUT.encode(REACH_B)])
-    summary = replay_goals.clock_summary({"goals": goals, "steps": np.array([300, 50, 10])}, LAYOUT, decay_steps=100)
+    dqn = DQNConfig(eps_start=1.0, eps_end=0.0, eps_decay_steps=100)
+    summary = replay_goals.clock_summary({"goals": goals, "steps": np.array([300, 50, 10])}, LAYOUT, dqn)
     assert summary["clocks"] == 3 and summary["reach_parts"] == 2 and summary["steps"] == 360
     assert summary["share_before_floor"] == pytest.approx((100 + 50 + 10) / 360)
+    # ε(t) = 1 − t/100: a clock at n ≤ 100 took n steps at mean 1 − (n − 1)/200; past 100, ε = 0
+    expected = 100 * (1 - 99 / 200) + 50 * (1 - 49 / 200) + 10 * (1 - 9 / 200)
+    assert summary["mean_epsilon"] == pytest.approx(expected / 360)
 
 
 def test_literal_summary_splits_one_target_into_its_variants() -> None:

@@ -36,10 +36,12 @@ DQN_TOY = DQNConfig(gamma=0.8, lr=1e-3, hidden=(128, 128), eps_decay_steps=4_000
 SAC_TOY = SACConfig(gamma=0.9, actor_lr=1e-3, critic_lr=1e-3, hidden=(64, 64))
 ZONES_RECIPE = "sac-zones-recipe"
 """SAC as ZoneEnv trains it: colored exploration noise, n-step returns, no entropy backup."""
+DQN_GUARDED = "dqn-self-loop-guard"
+"""DQN with the self-loop guard, whose per-sub-env memory the checkpoint must carry."""
 
 
 def toy_vec(algo: str, num_envs: int, mode: AutoresetMode = AutoresetMode.NEXT_STEP, **kwargs: object) -> gym.vector.VectorEnv:
-    gym_id = "ltlx/Toy-v0" if algo == "dqn" else "ltlx/ToyContinuous-v0"  # sac and the ZoneEnv recipe
+    gym_id = "ltlx/Toy-v0" if algo.startswith("dqn") else "ltlx/ToyContinuous-v0"  # sac and the ZoneEnv recipe
     return gym.vector.SyncVectorEnv([lambda: gym.make(gym_id, **kwargs) for _ in range(num_envs)], autoreset_mode=mode)
 
 
@@ -58,15 +60,16 @@ def run_toy(
     obs_shape = env.single_observation_space.shape
     assert obs_shape is not None
     recipe = algo == ZONES_RECIPE
-    if algo == "dqn":
-        agent = make_dqn(obs_shape, LAYOUT.dim, 4, DQN_TOY)
+    discrete = algo.startswith("dqn")
+    if discrete:
+        agent = make_dqn(obs_shape, LAYOUT.dim, 4, dataclasses.replace(DQN_TOY, self_loop_guard=algo == DQN_GUARDED))
     else:
         agent = make_sac(obs_shape[0], LAYOUT.dim, 2, dataclasses.replace(SAC_TOY, backup_entropy=not recipe))
     buffer = SegmentReplayBuffer(
         obs_shape=obs_shape,
         obs_dtype=np.float32,
-        action_shape=() if algo == "dqn" else (2,),
-        action_dtype=np.int64 if algo == "dqn" else np.float32,
+        action_shape=() if discrete else (2,),
+        action_dtype=np.int64 if discrete else np.float32,
         layout=LAYOUT,
         reward_fn=functools.partial(goal_reward, layout=LAYOUT),
         config=ReplayConfig(capacity=100_000, n_step=5 if recipe else 1),
