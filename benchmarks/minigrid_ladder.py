@@ -222,7 +222,7 @@ def ladder_learner(run: Path, overrides: Sequence[str]) -> tuple[object, int]:
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
     state = load_checkpoint(run / CHECKPOINT_NAME)
     agent.load_state_dict(state["agent"])
-    return agent, int(state.get("step", 0))
+    return agent, int(state["loop"]["step"])
 
 
 def evaluate_checkpoint(args: argparse.Namespace) -> None:

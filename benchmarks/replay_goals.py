@@ -92,9 +92,9 @@ def clock_summary(goal_steps: dict[str, Any], layout: Any, dqn: Any) -> dict[str
 
     goals, steps = np.asarray(goal_steps["goals"]), np.asarray(goal_steps["steps"], dtype=np.int64)
     reach_parts = {layout.decode(g).reach for g in goals}
-    early = np.minimum(steps, dqn.eps_decay_steps).sum()
     # a clock at n has taken its steps at ε(0), ..., ε(n − 1); past the decay ε is the floor
     capped = np.minimum(steps, dqn.eps_decay_steps)
+    early = capped.sum()
     epsilon_sum = sum(float(epsilons_at(np.arange(n), dqn).sum()) for n in capped.tolist()) + float((steps - capped).sum()) * dqn.eps_end
     total = int(steps.sum())
     return {"clocks": len(steps), "reach_parts": len(reach_parts), "steps": total,

@@ -111,7 +111,7 @@ class DQNAgent:
             explore_mask = torch.rand(n, device=self.device) < epsilon
             greedy = torch.where(explore_mask, random_actions, greedy)
         actions = greedy.cpu().numpy()
-        if self.self_loops is not None and self.config.self_loop_guard:
+        if banned is not None and self.self_loops is not None:
             self.self_loops.record(obs, actions)
         return actions
 

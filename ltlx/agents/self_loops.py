@@ -8,7 +8,7 @@ a margin that function approximation easily gets wrong; and once it is the argma
 argmax, because the observation it leads to is the one it was chosen in. Measured on MiniGrid's
 reference layout: the learner of a 600k-step explorer run, handed the optimal subgoals, spent
 every greedy step on such actions and never picked up the first key; with the guard the same
-weights picked it up in 40 of 40 episodes (BENCHMARKS "MiniGrid diagnostic ladder").
+weights picked it up in 40 of 40 episodes (BENCHMARKS "Stalls in place: the self-loop guard").
 
 The rule is exact where an unchanged observation means an unchanged state and the dynamics are
 deterministic (repeating the action cannot do anything else); it is an assumption elsewhere, so
