@@ -72,6 +72,12 @@ class DQNConfig:
     on such an action (a step into a wall, a pickup with nothing in front) once function
     approximation ranks it first, since its value is within (1 − γ)·V of the best action's. Exact
     where an unchanged observation means an unchanged state; false: plain ε-greedy."""
+    random_action_floor: float | None = None
+    """Exploring steps draw their random action among those whose Q(s, g, a) is above this floor
+    (all actions where none is). With R ∈ {-1, 0, 1} and termination, Q near -1 predicts a
+    violation of the goal's maintain literals: -0.5 keeps ε from undoing what the goal keeps
+    (dropping the key it carries to a door), which ε-greedy does at every step with probability
+    ε/|A|, while the actions it explores among stay uniform. None: uniform over all actions."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)
     """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
@@ -94,6 +100,8 @@ class DQNConfig:
     def __post_init__(self) -> None:
         if self.cnn_patch < 0:
             raise ValueError(f"cnn_patch must be >= 0, got {self.cnn_patch}")
+        if self.random_action_floor is not None and not -1.0 <= self.random_action_floor < 1.0:
+            raise ValueError(f"random_action_floor: must be in [-1, 1) or null, got {self.random_action_floor}")
         if self.eps_goal_clock not in ("goal", "reach"):
             raise ValueError(f"eps_goal_clock: expected goal or reach, got {self.eps_goal_clock!r}")
         if self.encoder not in ("flat", "onehot", "cnn"):

@@ -87,7 +87,8 @@ class DQNAgent:
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
         """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones; with
-        `config.self_loop_guard`, greedy and random actions alike among those not ruled out."""
+        `config.self_loop_guard`, greedy and random actions alike among those not ruled out, and
+        with `config.random_action_floor`, random ones among those valued above the floor."""
         o = torch.as_tensor(obs, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
         q = self.q_net(o, g)
@@ -101,10 +102,15 @@ class DQNAgent:
         if explore:
             # torch's RNG, so seeding and checkpoints cover exploration noise in one place
             n = greedy.shape[0]
-            if banned is None:
+            allowed = None if banned is None else ~banned
+            if self.config.random_action_floor is not None:
+                above = q > self.config.random_action_floor  # banned actions are at -inf
+                fallback = ~banned if banned is not None else torch.ones_like(above)
+                allowed = torch.where(above.any(dim=-1, keepdim=True), above, fallback)
+            if allowed is None:
                 random_actions = torch.randint(self.num_actions, (n,), device=self.device)
             else:
-                random_actions = torch.multinomial((~banned).float(), 1).squeeze(-1)
+                random_actions = torch.multinomial(allowed.float(), 1).squeeze(-1)
             epsilon: float | torch.Tensor = epsilon_at(step, self.config)
             if self.config.eps_per_goal:
                 epsilon = torch.as_tensor(epsilons_at(self._advance_goal_steps(goal), self.config), device=self.device)

@@ -19,7 +19,7 @@ from ltlx.buffers.config import ReplayConfig
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import ENVS
 from ltlx.explorer.config import ExplorerConfig
-from ltlx.ltl.templates import TEMPLATES
+from ltlx.ltl.templates import PAPER_TEMPLATES, TEMPLATES
 from ltlx.taskgraph.goals import GoalSpace
 
 METHODS = ("ltlx", "protogoal", "gcrl-ltl", "ltl2action")
@@ -71,7 +71,7 @@ class EnvConfig:
 class TaskGraphConfig:
     goal_space: GoalSpace = GoalSpace.FULL
     """Which goal types the low-level policy can pursue (§3.1): reach, reach+reach_neg, reach+maintain_neg, full."""
-    templates: tuple[str, ...] = tuple(TEMPLATES)
+    templates: tuple[str, ...] = PAPER_TEMPLATES
     """LTL templates the explorer fills with goals (names from `ltlx/ltl/templates.py`)."""
 
     def __post_init__(self) -> None:

@@ -19,6 +19,7 @@ WEIGHT_RULES = ("value", "value+utility")
 EDGE_VALUE_SOURCES = ("critic", "lspi")
 STAY_GOALS = ("maintain", "reach")
 PICK_RULES = ("first-edge", "first-edge-utility")
+EDGE_OBSERVED_RULES = ("condition", "reach")
 LSPI_FEATURES = ("critic-goal", "critic", "observation")
 
 
@@ -157,6 +158,13 @@ class ExplorerConfig:
     MiniGrid's doors start locked and are never locked again, yet goals such as
     reach(facing_green_key & !red_door_unlocked), pursued from states with the red door open, took
     15 % of a run's steps past the red door (48 tries, none reached). False: conditions only."""
+    edge_observed: str = "condition"
+    """What of an edge goal must have been observed at once for the edge to stay. condition: its
+    whole condition, reach and maintain literals together. reach: its reach literals together,
+    each maintain literal on its own (§3.2 judges "the goals on each edge" one by one). An edge
+    such as reach(facing_door) ∧ maintain(holding_key), the second edge of the `hold-2` template
+    F(holding_key & (holding_key U facing_door)), asks for a conjunction that only pursuing it
+    would bring about; under condition it is pruned until chance has brought it about once."""
     evidence_memory: int = 100
     """Forgetting of that pursuit record: each new outcome scales the older ones of its (goal,
     start pattern) by 1 − 1/evidence_memory, so about this many recent pursuits count and a goal
@@ -207,6 +215,12 @@ class ExplorerConfig:
     """Memoise compiled hypotheses (ltlx.taskgraph.compile's cache)."""
     edge_step_budget: int = 200
     """Env steps an edge may take before the pursuit replans without it."""
+    exclude_deviations: bool = False
+    """An edge whose pursuit moved the automaton elsewhere than the edge's end is excluded for the
+    episode as a timed-out one is (`Pursuit`; training and evaluation). With the `hold` templates a
+    lost literal sends the run back to the start, F(a & (a U b)) after dropping a, and the pursuit
+    would otherwise take the same edges again until the episode ends: on MiniGrid such hypotheses
+    averaged 15 replans and took half of a run's steps. False: replan along any edge."""
     eval_retries: int | None = 1
     """Evaluation only: how often per episode the task policy may clear its timed-out edges and try
     them again once they leave nothing to plan; null: as often as needed, so a trained agent keeps
@@ -250,6 +264,7 @@ class ExplorerConfig:
             ("edge_values", EDGE_VALUE_SOURCES),
             ("stay_goal", STAY_GOALS),
             ("pick_rule", PICK_RULES),
+            ("edge_observed", EDGE_OBSERVED_RULES),
         ):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}: expected one of {', '.join(allowed)}, got {getattr(self, name)!r}")

@@ -165,6 +165,8 @@ class WeightRules:
     evidence_pooling: bool = False
     relaxation_bound: bool = False
     event_observed: bool = False
+    edge_observed: str = "condition"
+    """What of an edge goal must have been observed together (`plausibility.edge_goal_failure`)."""
 
 
 def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
@@ -216,7 +218,7 @@ class EdgeEvaluator:
 
     def goal_failure(self, goal: Goal) -> str:
         if goal not in self._failure:
-            self._failure[goal] = edge_goal_failure(goal, self.tracker, self.verdicts)
+            self._failure[goal] = edge_goal_failure(goal, self.tracker, self.verdicts, self.rules.edge_observed)
         return self._failure[goal]
 
     def utility(self, goal: Goal) -> float:

@@ -211,6 +211,7 @@ class Explorer:
             rules=WeightRules(
                 cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
                 cfg.evidence_strength, cfg.evidence_pooling, cfg.relaxation_bound, cfg.event_observed,
+                cfg.edge_observed,
             ),  # fmt: skip
             gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
         )
@@ -333,7 +334,7 @@ class Explorer:
         return task
 
     def _begin(self, h: Hypothesis, env: int, obs: np.ndarray, names: frozenset[str], step: int, *, weighted: bool) -> Task | None:
-        pursuit = Pursuit(h.compiled, edge_step_budget=self.config.edge_step_budget)
+        pursuit = Pursuit(h.compiled, edge_step_budget=self.config.edge_step_budget, exclude_deviations=self.config.exclude_deviations)
         task = Task(hypothesis=h, pursuit=pursuit, last=None, started=step, obs=obs, label=names)  # type: ignore[arg-type]
         if weighted:
             task.weigh = self.evaluator.weigher(h.compiled, lambda: (pursuit.node, task.obs, task.label, task.steps))

@@ -13,7 +13,8 @@ Before the first LSPI fit (and for goals recombined since the last fit) reachabi
 controllability are unknown and do not prune.
 
 An edge goal G (a conjunction of reach and maintain literals) is implausible when its whole
-condition was never observed (from label-pattern counts, so any conjunction can be checked), or
+condition (with `edge_observed: reach`, its reach part) was never observed (from label-pattern
+counts, so any conjunction can be checked), or
 when some tracked goal whose condition is part of G's is unobserved, unreachable, or
 uncontrollable without being *passive* — holding in at least `passive_fraction` of visited states
 (reach(!J), maintain(!Y)): such a goal needs no control to be satisfied, so it is kept out of
@@ -27,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ltlx.explorer.config import EDGE_OBSERVED_RULES
 from ltlx.explorer.goal_stats import GoalTracker, condition, sub_condition
 from ltlx.taskgraph.goals import Goal
 
@@ -136,14 +138,33 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
     return verdicts
 
 
-def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, Verdict]) -> str:
-    """Why edge goal `goal` is implausible, or '' if it is plausible."""
-    if not tracker.condition_observed(goal):
-        lits = " & ".join(p if v else f"!{p}" for p, v in condition(goal))
-        return f"condition {lits} never observed"
+def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, Verdict], observed: str = "condition") -> str:
+    """Why edge goal `goal` is implausible, or '' if it is plausible.
+
+    observed: what of the edge goal must have been seen together. "condition": its whole condition,
+    reach and maintain literals at once. "reach": its reach literals at once; each maintain literal
+    is judged as a goal of its own (§3.2: "if the goals on each edge satisfy the above properties"),
+    and a tracked conjunction that joins a maintain literal to others is not asked to have been
+    observed. Under "condition" an edge such as reach(facing_door) ∧ maintain(holding_key) stays
+    pruned until the agent has once stood at the door with the key, which is what pursuing that
+    edge would bring about."""
+    if observed not in EDGE_OBSERVED_RULES:
+        raise ValueError(f"observed: expected one of {', '.join(EDGE_OBSERVED_RULES)}, got {observed!r}")
+    parts = [goal]
+    if observed == "reach" and goal.reach and goal.maintain:
+        parts = [Goal.trusted(goal.reach, ())] + [Goal.trusted((), (lit,)) for lit in goal.maintain]
+    for part in parts:
+        if not tracker.condition_observed(part):
+            lits = " & ".join(p if v else f"!{p}" for p, v in condition(part))
+            return f"condition {lits} never observed"
+    kept = set(goal.maintain)
     for h, verdict in verdicts.items():
-        if sub_condition(h, goal):
-            why = verdict.failure(for_edge=True)
-            if why:
-                return why
+        if not sub_condition(h, goal):
+            continue
+        spans_maintain = observed == "reach" and len(condition(h)) > 1 and bool(kept & set(condition(h)))
+        if spans_maintain and not verdict.observed:
+            continue
+        why = verdict.failure(for_edge=True)
+        if why:
+            return why
     return ""

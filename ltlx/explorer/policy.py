@@ -105,7 +105,10 @@ class PlannedPursuit:
         self.explorer = explorer
 
     def start(self, compiled: CompiledFormula, env: SubEnvPursuit, edge_step_budget: int) -> tuple[Pursuit, EdgeWeight]:
-        pursuit = Pursuit(compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries)
+        pursuit = Pursuit(
+            compiled, edge_step_budget=edge_step_budget, max_retries=self.explorer.config.eval_retries,
+            exclude_deviations=self.explorer.config.exclude_deviations,
+        )  # fmt: skip
         learned = self.explorer.planning_evaluator().weigher(compiled, lambda: (pursuit.node, env.obs, env.label, env.tick))
         return pursuit, planning_weight(self.explorer, compiled, learned, lambda: (pursuit.node, env.label))
 

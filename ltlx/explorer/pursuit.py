@@ -7,7 +7,8 @@ the low-level policy should pursue next:
 - the automaton stayed put → keep the current edge goal (its step counter grows);
 - it moved along the plan → next edge of the plan;
 - it reached a goal node → ACCEPTED; a rejecting node → VIOLATED (both end the task);
-- it moved somewhere unplanned → replan from there (OFF_PLAN);
+- it moved somewhere unplanned → replan from there (OFF_PLAN; with `exclude_deviations` the edge
+  it left is excluded as a timed-out one is);
 - the current edge used up its step budget → that (edge, goal) is excluded for the rest of the
   episode and the pursuit replans (TIMEOUT); when nothing plannable is left, the exclusions are
   cleared once, so a temporarily unlucky edge can be retried.
@@ -111,11 +112,17 @@ class Pursuit:
         planner: Planner | None = None,
         exclusions: Literal["episode", "node"] = "episode",
         max_retries: int | None = 1,
+        exclude_deviations: bool = False,
     ) -> None:
         """`exclusions`: how long a timed-out (edge, goal) stays excluded: the rest of the episode,
         or until the automaton moves to another node. `max_retries`: how often, within that scope,
         the exclusions may be cleared when they leave nothing to plan (None: as often as needed,
         so the pursuit ends with NO_PLAN only where the task graph itself has no way on).
+        `exclude_deviations`: an (edge, goal) whose pursuit moved the automaton elsewhere than the
+        edge's end (it broke what the edge keeps) is excluded like a timed-out one. Otherwise a
+        formula that lets the agent start over, such as F(a & (a U b)) whose run falls back to
+        the start when a is lost on the way to b, is replanned along the same edge until the
+        episode ends.
         `planner`: default `shortest_path` for co-safe task graphs, `lasso_path` for infinite ones."""
         if edge_step_budget < 1:
             raise ValueError("edge_step_budget must be >= 1")
@@ -124,6 +131,7 @@ class Pursuit:
         if max_retries is not None and max_retries < 0:
             raise ValueError(f"max_retries must be >= 0 or None, got {max_retries}")
         self.max_retries = max_retries
+        self.exclude_deviations = exclude_deviations
         self.compiled = compiled
         self.edge_step_budget = edge_step_budget
         self.infinite = compiled.task_graph.infinite
@@ -201,6 +209,8 @@ class Pursuit:
             if self.position >= len(self.plan.steps) or self._doomed(label):
                 return self._replan(Event.EDGE_DONE, weigh)
             return self._pursuing(Event.EDGE_DONE)
+        if self.exclude_deviations and not planned.stay and not planned.epsilon and previous == planned.src:
+            self._excluded.add((planned.src, planned.dst, planned.goal))
         return self._replan(Event.OFF_PLAN, weigh)
 
     def _doomed(self, label: frozenset[str]) -> bool:

@@ -50,6 +50,13 @@ _PATTERNS: tuple[tuple[str, str, str], ...] = (
     ("chained-until-3", "chained-until", "(!{p2} U {p1}) & (!{p3} U {p2}) & F({p3})"),
     ("chained-until-4", "chained-until", "(!{p2} U {p1}) & (!{p3} U {p2}) & (!{p4} U {p3}) & F({p4})"),
     ("chained-until-5", "chained-until", "(!{p2} U {p1}) & (!{p3} U {p2}) & (!{p4} U {p3}) & (!{p5} U {p4}) & F({p5})"),
+    # Not in the paper: each goal, once reached, is kept until the next one holds. A sequence
+    # F(p1 & F(p2)) lets the agent undo p1 on the way (drop the key it fetched); here the edge
+    # towards p2 is reach(p2) ∧ maintain(p1), the shape of tasks whose later goals need what the
+    # earlier ones brought about (carry the key to its door).
+    ("hold-2", "hold", "F({p1} & ({p1} U {p2}))"),
+    ("hold-3", "hold", "F({p1} & ({p1} U ({p2} & ({p2} U {p3}))))"),
+    ("hold-4", "hold", "F({p1} & ({p1} U ({p2} & ({p2} U ({p3} & ({p3} U {p4}))))))"),
 )
 
 
@@ -62,7 +69,10 @@ def _arity(pattern: str) -> int:
 _ALL = [Template(name, family, _arity(pattern), pattern) for name, family, pattern in _PATTERNS]
 
 TEMPLATES: Mapping[str, Template] = MappingProxyType({t.name: t for t in _ALL})
-"""Every template by name: sequence-1..5, strict-sequence-2..5 (B.1), chained-until-2..5."""
+"""Every template by name: sequence-1..5, strict-sequence-2..5 (B.1), chained-until-2..5, hold-2..4."""
+
+PAPER_TEMPLATES: tuple[str, ...] = tuple(t.name for t in _ALL if t.family != "hold")
+"""The templates the paper names (the default of `task_graph.templates`)."""
 
 
 def template(name: str) -> Template:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from ltlx.explorer.goal_stats import GoalTracker
 from ltlx.explorer.plausibility import GvfSummary, PlausibilityRules, edge_goal_failure, judge
@@ -67,6 +68,25 @@ def test_edge_goal_failures_name_the_reason() -> None:
     assert "unobserved" in edge_goal_failure(Goal.of(reach={"c": True}), t, v) or "never observed" in edge_goal_failure(C, t, v)
     v2 = judge(t, summary({A: (0.05, 0.01, 0.0)}), RULES)
     assert "unreachable" in edge_goal_failure(Goal.of(reach={"a": True}, maintain={"c": False}), t, v2)
+
+
+def test_reach_rule_judges_maintain_literals_one_by_one() -> None:
+    # a and b were each seen, never together: b then a, the way a key is fetched, then a door faced
+    t = tracker_with("", "b", "", "a", "", "")
+    keep_b_reach_a = Goal.of(reach={"a": True}, maintain={"b": True})
+    both = Goal.of(reach={"a": True, "b": True})
+    t.add(both)  # a tracked conjunction, never observed
+    v = judge(t, summary({A: (0.9, 0.5, 0.0), B: (0.9, 0.5, 0.0)}), RULES)
+    assert "never observed" in edge_goal_failure(keep_b_reach_a, t, v)
+    assert edge_goal_failure(keep_b_reach_a, t, v, "reach") == ""
+    # the reach part must still have been seen at once, and each kept literal on its own
+    assert "never observed" in edge_goal_failure(both, t, v, "reach")
+    assert "never observed" in edge_goal_failure(Goal.of(reach={"a": True}, maintain={"c": True}), t, v, "reach")
+    # a kept literal's own verdict still prunes
+    v2 = judge(t, summary({A: (0.9, 0.5, 0.0), B: (0.05, 0.01, 0.0)}), RULES)
+    assert "unreachable" in edge_goal_failure(keep_b_reach_a, t, v2, "reach")
+    with pytest.raises(ValueError, match="observed"):
+        edge_goal_failure(keep_b_reach_a, t, v, "everything")
 
 
 def test_recombination_conjoins_mastered_goals_only() -> None:

@@ -79,3 +79,26 @@ def test_unlimited_retries_never_give_up_while_a_way_on_exists() -> None:
 def test_no_plan_when_every_edge_is_pruned() -> None:
     p = Pursuit(compile_formula("!a U b"))
     assert p.reset(set(), lambda e, g: math.inf).event is Event.NO_PLAN
+
+
+def _no_joint_ab(edge, goal: Goal) -> float:
+    """F(a & (a U b)) with a & b never seen together: only the way through node 1 is plannable."""
+    return math.inf if dict(goal.reach).get("a") and dict(goal.reach).get("b") else 1.0
+
+
+@pytest.mark.parametrize("exclude", [False, True])
+def test_a_deviation_can_exclude_the_edge_it_left(exclude: bool) -> None:
+    p = Pursuit(compile_formula("F(a & (a U b))"), exclude_deviations=exclude)
+    p.reset(set(), _no_joint_ab)
+    assert p.step({"a"}, _no_joint_ab).edge == (1, 2)  # reach b, keep a
+    events = []
+    for _ in range(4):  # lose a on the way to b, then take a again
+        events.append(p.step(set(), _no_joint_ab).event)
+        if events[-1] is Event.NO_PLAN:
+            break
+        events.append(p.step({"a"}, _no_joint_ab).event)
+    if exclude:
+        # the edge is excluded after the first loss; its one retry goes the same way, then no plan
+        assert events == [Event.OFF_PLAN, Event.EDGE_DONE, Event.NO_PLAN]
+    else:
+        assert events == [Event.OFF_PLAN, Event.EDGE_DONE] * 4 and p.replans == 4

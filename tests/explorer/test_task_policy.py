@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -223,3 +225,26 @@ def test_a_stay_hands_the_policy_its_maintain_goal_or_its_reach_form_unstrengthe
     assert step.stay and step.node in compiled.task_graph.accepting_nodes
     expected = Goal.of(maintain={"a": True, "b": False}) if stay_goal == "maintain" else Goal.of(reach={"a": True}, maintain={"b": False})
     np.testing.assert_array_equal(policy.envs[0].goal_vec, LAYOUT.encode(expected))
+
+
+@pytest.mark.parametrize("on", [False, True])
+def test_hold_edges_are_kept_and_deviations_excluded_in_training_and_evaluation_alike(on: bool) -> None:
+    env = gym.make("ltlx/Toy-v0")
+    shape = env.observation_space.shape
+    env.close()
+    assert shape is not None
+    config = ExplorerConfig(edge_observed="reach" if on else "condition", exclude_deviations=on)
+    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
+    ex = Explorer(config=config, layout=LAYOUT, templates=("hold-2",), agent=agent, actions=ActionSpec(num_actions=4))
+    rows = np.stack([_label(), _label("a"), _label(), _label("b"), _label()])  # a and b, never at once
+    ex.observe(np.zeros((4, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    ex.refresh(0)
+    compiled = compile_formula("F(a & (a U b))", GoalSpace.FULL, propositions=PROPS)
+    carry = Goal.of(reach={"b": True}, maintain={"a": True})
+    kept = {(i.src, i.dst, i.goal) for i in ex.evaluator.annotate(compiled).goals if i.goal == carry and math.isfinite(i.weight)}
+    assert bool(kept) is on  # the edge towards b while keeping a: pruned unless judged literal by literal
+    policy = LtlxTaskPolicy(ex, edge_step_budget=10)
+    policy.reset(0, compiled, np.zeros(shape, dtype=np.float32), _label())
+    assert policy.envs[0].pursuit.exclude_deviations is on
+    task = ex._begin(ex.sampler.fallback(_label(), np.random.default_rng(0), step=0, hyp_id=0), 0, np.zeros(shape), frozenset(), 0, weighted=False)
+    assert task is not None and task.pursuit.exclude_deviations is on
