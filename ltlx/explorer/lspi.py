@@ -54,6 +54,9 @@ class _Design:
     gram: torch.Tensor
     num_actions: int
     dim: int
+    live_dim: int
+    """Columns of ψ that are not zero everywhere (`FeatureMap` pads rank-deficient features with
+    zero columns; the ridge is scaled by the mean diagonal over the others)."""
 
     @staticmethod
     def of(psi: np.ndarray, actions: np.ndarray, num_actions: int) -> _Design:
@@ -62,7 +65,8 @@ class _Design:
         rows = tuple(torch.as_tensor(np.flatnonzero(actions == a)) for a in range(num_actions))
         blocks = tuple(psi_t[r] for r in rows)
         gram = torch.block_diag(*(x.T @ x for x in blocks))
-        return _Design(rows, blocks, gram, num_actions, d)
+        live = max(int((psi_t != 0).any(dim=0).sum()), 1)
+        return _Design(rows, blocks, gram, num_actions, d, live)
 
 
 def lstdq(
@@ -95,7 +99,7 @@ def lstdq(
         if len(rows):
             a_mat[a * d : (a + 1) * d] -= x.T @ next_weighted[rows]
             b_vec[a * d : (a + 1) * d] = x.T @ r[rows]
-    lam = ridge * max(float(design.gram.diagonal().sum()), 1e-12) / k
+    lam = ridge * max(float(design.gram.diagonal().sum()), 1e-12) / (num_actions * design.live_dim)
     w = torch.linalg.solve(a_mat + lam * torch.eye(k, dtype=torch.float64), b_vec)
     return w.numpy().reshape(num_actions, d)
 
@@ -180,7 +184,12 @@ def state_values(w: np.ndarray, psi: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, slots=True)
 class FeatureMap:
-    """Whitened principal components of raw state features, plus a bias column: ψ(s) ∈ ℝ^(dim+1)."""
+    """Whitened principal components of raw state features, plus a bias column: ψ(s) ∈ ℝ^(dim+1).
+
+    Where the features span fewer than `dim` directions (a critic whose units have died for some
+    goal's input) the missing components are zero columns, so every goal's ψ has the same width and
+    the per-goal weights stack; with the ridge term a zero column gets weight 0 and leaves the
+    other weights as they are."""
 
     mean: np.ndarray
     projection: np.ndarray
@@ -193,7 +202,9 @@ class FeatureMap:
         s, vt = s_t.numpy(), vt_t.numpy()
         keep = int(min(dim, (s > 1e-8 * max(s.max(initial=0.0), 1e-12)).sum()))
         scale = s[:keep] / np.sqrt(max(len(x) - 1, 1))
-        return FeatureMap(mean=mean, projection=vt[:keep].T / scale)
+        projection = np.zeros((x.shape[1], dim))
+        projection[:, :keep] = vt[:keep].T / scale
+        return FeatureMap(mean=mean, projection=projection)
 
     def __call__(self, raw: np.ndarray) -> np.ndarray:
         centred = torch.as_tensor(np.asarray(raw, dtype=np.float64) - self.mean)

@@ -76,3 +76,22 @@ def test_feature_map_whitens_and_adds_a_bias() -> None:
     assert z.shape == (500, 5) and np.all(z[:, -1] == 1.0)
     np.testing.assert_allclose(z[:, :-1].mean(axis=0), 0.0, atol=1e-9)
     np.testing.assert_allclose(np.cov(z[:, :-1].T), np.eye(4), atol=1e-6)
+
+
+def test_rank_deficient_features_keep_the_full_width_and_the_same_values() -> None:
+    """Goals whose features span fewer directions still get ψ of width dim + 1 (zero columns), so
+    their weights stack with the others', and the zero columns change no value."""
+    rng = np.random.default_rng(1)
+    raw = rng.normal(size=(400, 2)) @ rng.normal(size=(2, 6))  # rank 2 in 6 columns
+    full, narrow = FeatureMap.fit(raw, 4), FeatureMap.fit(raw, 2)
+    psi, psi_narrow = full(raw), narrow(raw)
+    assert psi.shape == (400, 5) and np.all(psi[:, 2:4] == 0.0)
+    np.testing.assert_allclose(psi[:, [0, 1, 4]], psi_narrow, atol=1e-12)
+    actions = rng.integers(0, 3, size=400)
+    order = rng.permutation(400)
+    cumulant = (raw[:, :1] > 1.0).astype(np.float64)
+    terminal = np.zeros((400,), dtype=bool)
+    args = dict(num_actions=3, gamma=0.9, ridge=1e-2, iterations=2)
+    w_full = lspi_seek_avoid(psi, actions, psi[order], cumulant, terminal, **args)[0]
+    w_narrow = lspi_seek_avoid(psi_narrow, actions, psi_narrow[order], cumulant, terminal, **args)[0]
+    np.testing.assert_allclose(state_values(w_full, psi), state_values(w_narrow, psi_narrow), atol=1e-8)
