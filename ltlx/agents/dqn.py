@@ -105,7 +105,7 @@ class DQNAgent:
             allowed = None if banned is None else ~banned
             if self.config.random_action_floor is not None:
                 above = q > self.config.random_action_floor  # banned actions are at -inf
-                fallback = ~banned if banned is not None else torch.ones_like(above)
+                fallback = allowed if allowed is not None else torch.ones_like(above)
                 allowed = torch.where(above.any(dim=-1, keepdim=True), above, fallback)
             if allowed is None:
                 random_actions = torch.randint(self.num_actions, (n,), device=self.device)

@@ -220,7 +220,8 @@ class ExplorerConfig:
     episode as a timed-out one is (`Pursuit`; training and evaluation). With the `hold` templates a
     lost literal sends the run back to the start, F(a & (a U b)) after dropping a, and the pursuit
     would otherwise take the same edges again until the episode ends: on MiniGrid such hypotheses
-    averaged 15 replans and took half of a run's steps. False: replan along any edge."""
+    averaged 15–23 replans each and ran into the time limit in about half of a run's steps.
+    False: replan along any edge."""
     eval_retries: int | None = 1
     """Evaluation only: how often per episode the task policy may clear its timed-out edges and try
     them again once they leave nothing to plan; null: as often as needed, so a trained agent keeps
