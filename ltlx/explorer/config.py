@@ -48,6 +48,15 @@ class LspiConfig:
     action_bins: int = 3
     """Box actions are discretised per dimension into this many values in [-1, 1] (3 → 9 actions in 2-D);
     stored actions map to the nearest grid point. Discrete actions are used as they are."""
+    min_positives: int = 0
+    """k: a fit judges a goal reachable or not, controllable or not, only if the goal's condition
+    held in at least k of the sampled transitions' next states; below that both stay unknown and
+    prune nothing, as before the first fit. A GVF fitted without a positive example reads 0
+    everywhere: it says the goal was not sampled, not that it cannot be brought about. A goal
+    achieved once in a 200k-step buffer is in a 5,000-transition sample 2.5 % of the time, so
+    under k = 0 (the paper's rule) it is pruned as unreachable, kept out of every hypothesis, and
+    no precondition sequence is drawn for it (MiniGrid: the green door, unlocked once in 400k
+    steps, read max V_seek 0.000)."""
 
     def __post_init__(self) -> None:
         if self.every < 1 or self.warmup < 0 or self.iterations < 1 or self.samples < 2:
@@ -58,6 +67,8 @@ class LspiConfig:
             raise ValueError(f"lspi.features: expected one of {', '.join(LSPI_FEATURES)}, got {self.features!r}")
         if self.feature_dim < 1 or self.action_bins < 2:
             raise ValueError("lspi: feature_dim >= 1 and action_bins >= 2 are required")
+        if self.min_positives < 0:
+            raise ValueError(f"lspi.min_positives must be >= 0, got {self.min_positives}")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

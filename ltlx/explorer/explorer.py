@@ -185,7 +185,7 @@ class Explorer:
             w_avoid.append(wa[0])
             v_seek.append(state_values(ws, psi)[:, 0])
             v_avoid.append(state_values(wa, psi)[:, 0])
-        self.summary = GvfSummary.from_values(step, goals, np.stack(v_seek, axis=1), np.stack(v_avoid, axis=1))
+        self.summary = GvfSummary.from_values(step, goals, np.stack(v_seek, axis=1), np.stack(v_avoid, axis=1), achieved.sum(axis=0))
         self.fit = _GvfFit(features, tuple(fmaps), goals, np.stack(w_seek), np.stack(w_avoid))
         self.last_lspi_step = step
         self.timings["lspi_s"] += time.perf_counter() - tick
@@ -399,6 +399,7 @@ class Explorer:
                 "reach_value": [self.summary.reach_value[g] for g in goals],
                 "seek_mean": [self.summary.seek_mean[g] for g in goals],
                 "forced_mean": [self.summary.forced_mean[g] for g in goals],
+                "positives": [self.summary.positives[g] for g in goals if g in self.summary.positives],
             }
         if self.fit is not None:
             state["fit"] = {
@@ -436,6 +437,8 @@ class Explorer:
                 reach_value=dict(zip(goals, map(float, s["reach_value"]), strict=True)),
                 seek_mean=dict(zip(goals, map(float, s["seek_mean"]), strict=True)),
                 forced_mean=dict(zip(goals, map(float, s["forced_mean"]), strict=True)),
+                # checkpoints written before positives were counted judge every goal, as they did
+                positives=dict(zip(goals, map(int, s["positives"]), strict=True)) if s.get("positives") else {},
             )
         self.fit = None
         if "fit" in state:
@@ -469,7 +472,7 @@ def plausibility_rules(cfg: ExplorerConfig) -> tuple[PlausibilityRules, Plausibi
     training = PlausibilityRules(
         cfg.tau_reachable, cfg.tau_controllable, cfg.controllable_rule, cfg.passive_fraction,
         mastered_controllable=cfg.mastered_controllable, min_attempts=cfg.min_attempts,
-        tau_proven=cfg.tau_mastered if cfg.tau_proven is None else cfg.tau_proven,
+        tau_proven=cfg.tau_mastered if cfg.tau_proven is None else cfg.tau_proven, min_positives=cfg.lspi.min_positives,
     )  # fmt: skip
     if cfg.eval_mastered_controllable is None:
         return training, training

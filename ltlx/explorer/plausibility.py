@@ -10,7 +10,10 @@ A tracked goal g is plausible when it is
                 it or not has gap ≈ 0, so the printed inequality would keep exactly those).
 
 Before the first LSPI fit (and for goals recombined since the last fit) reachability and
-controllability are unknown and do not prune.
+controllability are unknown and do not prune. With `min_positives` k > 0 they also stay unknown
+for a goal whose condition held in fewer than k of the fit's sampled transitions: a GVF fitted
+without a positive example reads 0 everywhere, which says the goal was not sampled, not that it
+cannot be brought about.
 
 An edge goal G (a conjunction of reach and maintain literals) is implausible when its whole
 condition (with `edge_observed: reach`, its reach part) was never observed (from label-pattern
@@ -24,7 +27,7 @@ hypotheses but does not prune edges.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -44,10 +47,16 @@ class GvfSummary:
     """E_s[V_seek(s, g)]."""
     forced_mean: Mapping[Goal, float]
     """E_s[−V_avoid(s, g)]."""
+    positives: Mapping[Goal, int] = field(default_factory=dict)
+    """Sampled transitions whose next state satisfied g's condition (the cumulant's positive
+    examples); a goal missing here counts as having enough of them."""
 
     @staticmethod
-    def from_values(step: int, goals: Sequence[Goal], v_seek: np.ndarray, v_avoid: np.ndarray) -> GvfSummary:
-        """v_seek, v_avoid: (n, G) values at n sampled states (clipped to [0, 1] and [-1, 0] here)."""
+    def from_values(
+        step: int, goals: Sequence[Goal], v_seek: np.ndarray, v_avoid: np.ndarray, positives: Sequence[int] | None = None
+    ) -> GvfSummary:
+        """v_seek, v_avoid: (n, G) values at n sampled states (clipped to [0, 1] and [-1, 0] here);
+        positives: (G,) positive examples per goal among the fit's transitions."""
         seek = np.clip(v_seek, 0.0, 1.0)
         forced = -np.clip(v_avoid, -1.0, 0.0)
         return GvfSummary(
@@ -55,6 +64,7 @@ class GvfSummary:
             reach_value={g: float(seek[:, k].max()) for k, g in enumerate(goals)},
             seek_mean={g: float(seek[:, k].mean()) for k, g in enumerate(goals)},
             forced_mean={g: float(forced[:, k].mean()) for k, g in enumerate(goals)},
+            positives={} if positives is None else {g: int(n) for g, n in zip(goals, positives, strict=True)},
         )
 
 
@@ -103,6 +113,9 @@ class PlausibilityRules:
     agent brings the condition about when it tries."""
     tau_proven: float = 0.7
     min_attempts: int = 5
+    min_positives: int = 0
+    """A fit judges reachability and controllability only of goals with at least this many positive
+    examples among its transitions; the others stay unknown (0: every fitted goal is judged)."""
 
 
 def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityRules) -> dict[Goal, Verdict]:
@@ -119,12 +132,13 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
         if summary is not None and g in summary.reach_value:
             reach_value = summary.reach_value[g]
             gap = summary.seek_mean[g] - summary.forced_mean[g]
-            reachable = reach_value > rules.tau_reachable
-            if rules.controllable_rule == "as-printed":
-                controllable = gap < rules.tau_controllable
-            else:
-                controllable = gap > rules.tau_controllable
-            controllable = controllable or condition(g) in proven
+            if summary.positives.get(g, rules.min_positives) >= rules.min_positives:
+                reachable = reach_value > rules.tau_reachable
+                if rules.controllable_rule == "as-printed":
+                    controllable = gap < rules.tau_controllable
+                else:
+                    controllable = gap > rules.tau_controllable
+                controllable = controllable or condition(g) in proven
         verdicts[g] = Verdict(
             goal=g,
             count=int(tracker.counts[k]),

@@ -52,6 +52,28 @@ def test_observed_reachable_controllable() -> None:
     assert unknown[A].plausible and unknown[A].reachable is None and not unknown[C].plausible
 
 
+def test_a_fit_without_enough_positive_examples_of_a_goal_does_not_judge_it() -> None:
+    t = tracker_with("", "a", "", "b", "", "", "", "", "", "")
+    values = {A: (0.9, 0.5, 0.0), B: (0.0, 0.0, 0.0)}  # b was seen once, but no sampled transition reached it
+    goals = list(values)
+    fitted = GvfSummary.from_values(
+        1, goals, np.array([[values[g][0] for g in goals], [0.1, 0.0]]), np.zeros((2, 2)), positives=[40, 0]
+    )
+    assert fitted.positives == {A: 40, B: 0}
+    paper = judge(t, fitted, RULES)  # min_positives 0: a GVF that never saw b reads 0 and prunes it
+    assert paper[B].reachable is False and not paper[B].plausible
+    rules = PlausibilityRules(tau_reachable=0.2, tau_controllable=0.1, min_positives=1)
+    v = judge(t, fitted, rules)
+    assert v[B].reachable is None and v[B].controllable is None and v[B].plausible  # unknown, as before a fit
+    assert v[B].reach_value == 0.0  # the fit's reading is still reported
+    assert v[A].reachable is True and v[A].controllable is True  # enough examples: judged as always
+    enough = judge(t, fitted, PlausibilityRules(tau_reachable=0.2, tau_controllable=0.1, min_positives=41))
+    assert enough[A].reachable is None  # 40 < 41
+    # A summary without counts (older checkpoints, hand-made summaries) judges every goal.
+    legacy = judge(t, summary(values), rules)
+    assert legacy[B].reachable is False
+
+
 def test_as_printed_rule_inverts_the_controllability_test() -> None:
     t = tracker_with("", "a")
     s = summary({A: (0.9, 0.5, 0.0), NOT_A: (1.0, 0.99, 0.98)})
