@@ -56,7 +56,9 @@ class LspiConfig:
     achieved once in a 200k-step buffer is in a 5,000-transition sample 2.5 % of the time, so
     under k = 0 (the paper's rule) it is pruned as unreachable, kept out of every hypothesis, and
     no precondition sequence is drawn for it (MiniGrid: the green door, unlocked once in 400k
-    steps, read max V_seek 0.000)."""
+    steps, read max V_seek 0.000). Such a goal enters hypotheses only as the target of a
+    precondition sequence (`precondition_rate`): its novelty 1/N would otherwise win nearly every
+    draw and send the agent after it from states it cannot be reached from."""
 
     def __post_init__(self) -> None:
         if self.every < 1 or self.warmup < 0 or self.iterations < 1 or self.samples < 2:

@@ -1,7 +1,9 @@
 """Hypothesis sampling (§3.2 "Generating desirable LTL tasks", Appendix B Algorithm 3, B.1 templates).
 
 1. Candidates are the plausible tracked goals with at least one reach literal; p(g) ∝ u(g) =
-   R(g) + novel(g) (negative utilities count as 0; all-zero utilities give a uniform draw).
+   R(g) + novel(g) (negative utilities count as 0; all-zero utilities give a uniform draw). A goal
+   the last GVF fit could not judge for want of positive examples (`lspi.min_positives`) is left
+   out of this draw and may only be a precondition sequence's target (below).
 2. Goals are drawn without replacement while Σ_{g ∈ G} novel(g) < novel_max and |G| < l_max
    (Algorithm 3's inner loop, so at least one goal is drawn).
 3. A configured template of arity |G| is chosen uniformly and filled with the goals' conditions in
@@ -163,9 +165,12 @@ class HypothesisSampler:
         if not cands:
             return None, None
         utility = tracker.utility()[cands]
-        probs = sampling_probabilities(utility)
+        # a goal too rare for the last fit to judge is hopeless from most states: it is proposed only
+        # at the end of a precondition sequence, after what held before it was achieved
+        judged = np.array([g not in verdicts or not verdicts[g].unsampled for g in (tracker.goals[k] for k in cands)], dtype=bool)
+        probs = sampling_probabilities(utility) * judged
         novelty = tracker.novelty()[cands]
-        lifts = tracker.precondition_lifts()[np.ix_(cands, cands)] if self.precondition_rate > 0 else None
+        lifts = tracker.precondition_lifts()[np.ix_(cands, cands)] * judged[None, :] if self.precondition_rate > 0 else None
         for attempt in range(1, self.max_resamples + 1):
             self.attempts_total += 1
             chain = None

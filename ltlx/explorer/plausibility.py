@@ -79,6 +79,9 @@ class Verdict:
     passive: bool
     reach_value: float
     gap: float
+    unsampled: bool = False
+    """The last fit had fewer than `min_positives` positive examples of it, so reachability and
+    controllability are unknown; such a goal is hypothesised only as a precondition sequence's target."""
 
     @property
     def plausible(self) -> bool:
@@ -129,10 +132,12 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
     for k, g in enumerate(tracker.goals):
         reachable = controllable = None
         reach_value = gap = float("nan")
+        unsampled = False
         if summary is not None and g in summary.reach_value:
             reach_value = summary.reach_value[g]
             gap = summary.seek_mean[g] - summary.forced_mean[g]
-            if summary.positives.get(g, rules.min_positives) >= rules.min_positives:
+            unsampled = summary.positives.get(g, rules.min_positives) < rules.min_positives
+            if not unsampled:
                 reachable = reach_value > rules.tau_reachable
                 if rules.controllable_rule == "as-printed":
                     controllable = gap < rules.tau_controllable
@@ -148,6 +153,7 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
             passive=bool(holding[k] >= rules.passive_fraction),
             reach_value=reach_value,
             gap=gap,
+            unsampled=unsampled,
         )
     return verdicts
 

@@ -12,7 +12,7 @@ from ltlx.explorer.config import ExplorerConfig
 from ltlx.explorer.edge_values import EdgeEvaluator, StateMemory, WeightRules, evidence_posterior
 from ltlx.explorer.goal_stats import GoalTracker
 from ltlx.explorer.hypotheses import HypothesisSampler, draw_preconditions
-from ltlx.explorer.plausibility import PlausibilityRules, judge
+from ltlx.explorer.plausibility import GvfSummary, PlausibilityRules, judge
 from ltlx.taskgraph.compile import compile_formula
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 
@@ -168,6 +168,33 @@ def test_sampler_proposes_precondition_sequences_at_the_configured_rate(rate: fl
         assert h.template == "sequence-2+preconditions"
     if rate > 0:
         assert any(h.formula == "F(a & F(b))" for h in pre)
+
+
+@pytest.mark.spot
+def test_a_goal_the_fit_could_not_judge_is_proposed_only_after_its_preconditions() -> None:
+    tracker = _precondition_tracker()
+    ev = _evaluator(tracker, ",a,b,ab,c", strength=0.0)
+    goals = list(tracker.goals)
+    fit = GvfSummary.from_values(
+        1, goals, np.full((2, len(goals)), 0.9), np.zeros((2, len(goals))), positives=[0 if g == REACH_B else 50 for g in goals]
+    )
+    verdicts = judge(tracker, fit, PlausibilityRules(0.1, 0.05, min_positives=1))
+    assert verdicts[REACH_B].unsampled and verdicts[REACH_B].plausible and not verdicts[REACH_A].unsampled
+    ev.refresh(verdicts)
+    sampler = HypothesisSampler(
+        layout=LAYOUT, templates=("sequence-1", "sequence-2"), novel_max=10.0, l_max=2, max_resamples=20, precondition_rate=0.3,
+    )  # fmt: skip
+    rng = np.random.default_rng(1)
+    hyps = [h for h in (sampler.sample(tracker, verdicts, ev, rng, step=0, hyp_id=k)[0] for k in range(300)) if h is not None]
+    ordinary = [h for h in hyps if not h.from_preconditions]
+    chains = [h for h in hyps if h.from_preconditions]
+    assert len(ordinary) > 150 and all(REACH_B not in h.goals for h in ordinary)
+    assert any(h.goals[-1] == REACH_B for h in chains)
+    assert all(REACH_B not in h.goals[:-1] for h in chains)  # never another goal's precondition
+    # judged by the fit (min_positives 0), b's GVF reads 0.9 as the others': ordinary draws take it too
+    plain = judge(tracker, fit, PlausibilityRules(0.1, 0.05))
+    ev.refresh(plain)
+    assert any(REACH_B in h.goals for h in (sampler.sample(tracker, plain, ev, rng, step=0, hyp_id=k)[0] for k in range(100)) if h and not h.from_preconditions)
 
 
 def test_records_survive_a_state_dict_round_trip() -> None:
