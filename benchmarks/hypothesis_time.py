@@ -1,6 +1,6 @@
 """Where a run's pursued hypotheses spent its env steps, by template family and outcome.
 
-    python3 benchmarks/hypothesis_time.py --runs RUN [RUN ...] [--mention holding_green_key facing_green_door] [--out DIR]
+    python3 benchmarks/hypothesis_time.py --runs RUN [RUN ...] [--mention holding_green_key facing_green_door] [--after STEP] [--out DIR]
 
 Reads each run's `hypotheses.csv` (one row per sampled hypothesis; the explorer writes it) and
 counts, over the pursued ones, per template family (`hold-3+preconditions` counts as `hold`) and
@@ -10,7 +10,8 @@ replans is one whose task graph lets the agent start over (F(a & (a U b)) after 
 
 `--mention P …` adds, per run, the pursued hypotheses whose formula names every P as a positive
 literal (`!P` does not count) and how many of them were satisfied: how often the high level posed
-a task about a given conjunction at all.
+a task about a given conjunction at all. `--after STEP` keeps the hypotheses resolved after env
+step STEP (`step_resolved`): the part of a run continued from a checkpoint.
 
 Writes OUT/hypothesis_time_RUN.csv (run, family, outcome, hypotheses, steps, share, mean_replans)
 when --out is given, and prints the table.
@@ -49,6 +50,11 @@ def pursued(rows: Iterable[dict[str, str]]) -> list[dict[str, str]]:
     return [r for r in rows if r["pursued"] == "1"]
 
 
+def resolved_after(rows: Iterable[dict[str, str]], step: int) -> list[dict[str, str]]:
+    """The rows whose hypothesis was resolved (pursued to its end, or dropped) after env step `step`."""
+    return [r for r in rows if int(r["step_resolved"]) > step]
+
+
 def family_time(rows: Sequence[dict[str, str]]) -> list[FamilyTime]:
     """Pursued hypotheses grouped by (family, outcome), largest share of the steps first."""
     groups: dict[tuple[str, str], list[dict[str, str]]] = defaultdict(list)
@@ -82,6 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", nargs="+", type=Path, required=True, help="explorer run folders")
     parser.add_argument("--mention", nargs="*", default=[], help="count pursued hypotheses naming all these propositions")
+    parser.add_argument("--after", type=int, default=None, help="only hypotheses resolved after this env step")
     parser.add_argument("--out", type=Path, help="folder for hypothesis_time_RUN.csv")
     args = parser.parse_args(argv)
     for run in args.runs:
@@ -90,6 +97,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         except FileNotFoundError as err:
             print(f"error: {err}", file=sys.stderr)
             return 2
+        if args.after is not None:
+            rows = resolved_after(rows, args.after)
         table = family_time(rows)
         print(f"{run.name}: {len(pursued(rows))} pursued hypotheses")
         for t in table:

@@ -86,10 +86,10 @@ def inspect_command(
         report["goals"].append({
             "goal": str(g), "mastered": k in master, "count": v.count, "novelty": nov[k], "reward": rew[k], "success": rate[k],
             "observed": v.observed, "reachable": v.reachable, "controllable": v.controllable, "passive": v.passive,
-            "reach_value": v.reach_value, "gap": v.gap, "plausible": v.plausible,
+            "reach_value": v.reach_value, "gap": v.gap, "plausible": v.plausible, "unsampled": v.unsampled,
         })  # fmt: skip
         goals.add_row(
-            str(g) + (" (mastered)" if k in master else ""), str(v.count), f"{nov[k]:.4f}", f"{rew[k]:.3f}",
+            str(g) + (" (mastered)" if k in master else "") + (" (unsampled by the fit)" if v.unsampled else ""), str(v.count), f"{nov[k]:.4f}", f"{rew[k]:.3f}",
             "-" if math.isnan(rate[k]) else f"{rate[k]:.2f}", _flag(v.observed), _flag(v.reachable),
             _flag(v.controllable), "yes" if v.passive else "no",
             "-" if math.isnan(v.reach_value) else f"{v.reach_value:.3f}", "-" if math.isnan(v.gap) else f"{v.gap:.3f}",

@@ -16,7 +16,7 @@ hypothesis_time = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = hypothesis_time  # dataclasses look their module up there
 _spec.loader.exec_module(hypothesis_time)
 
-FIELDS = ("id", "formula", "template", "pursued", "outcome", "satisfied", "steps", "replans")
+FIELDS = ("step_resolved", "id", "formula", "template", "pursued", "outcome", "satisfied", "steps", "replans")
 
 
 def _run(tmp_path: Path, rows: list[tuple[str, str, str, str, str, int, int]]) -> Path:
@@ -26,7 +26,7 @@ def _run(tmp_path: Path, rows: list[tuple[str, str, str, str, str, int, int]]) -
         w = csv.writer(f)
         w.writerow(FIELDS)
         for k, row in enumerate(rows):
-            w.writerow([k, *row])
+            w.writerow([100 * k, k, *row])
     return run
 
 
@@ -49,6 +49,15 @@ def test_steps_are_shared_out_by_family_and_outcome(tmp_path: Path, capsys: pyte
     with (tmp_path / "out" / "hypothesis_time_run_a.csv").open() as f:
         written = list(csv.DictReader(f))
     assert [r["family"] for r in written] == ["hold", "sequence"] and written[0]["share"] == "0.8000"
+
+
+def test_after_keeps_the_hypotheses_resolved_past_a_step(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    run = _run(tmp_path, ROWS)  # resolved at steps 0, 100, 200, ...
+    later = hypothesis_time.resolved_after(hypothesis_time.read(run), 100)
+    assert [r["id"] for r in later] == ["2", "3", "4"]
+    assert hypothesis_time.main(["--runs", str(run), "--after", "100", "--mention", "a", "b"]) == 0
+    out = capsys.readouterr().out
+    assert "run_a: 2 pursued hypotheses" in out and "naming a & b: 1 pursued, 1 satisfied" in out
 
 
 def test_negated_and_longer_names_do_not_count_as_mentions() -> None:

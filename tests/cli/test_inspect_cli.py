@@ -63,7 +63,7 @@ def test_inspect_json_and_uncut_piped_tables(run_dir: Path, capsys: pytest.Captu
     assert report["plan"]["nodes"] == [0, 2, 3] and report["step"] > 0
     assert any(e["status"] == "violation" for e in report["edges"])
     assert any(e["status"].startswith("pruned: condition a & b & !c never observed") for e in report["edges"])
-    assert {"goal", "plausible", "novelty"} <= set(report["goals"][0])
+    assert {"goal", "plausible", "novelty", "unsampled"} <= set(report["goals"][0])
 
 
 def test_inspect_plans_an_infinite_formula_as_a_lasso(run_dir: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
