@@ -399,7 +399,7 @@ class Explorer:
                 "reach_value": [self.summary.reach_value[g] for g in goals],
                 "seek_mean": [self.summary.seek_mean[g] for g in goals],
                 "forced_mean": [self.summary.forced_mean[g] for g in goals],
-                "positives": [self.summary.positives[g] for g in goals if g in self.summary.positives],
+                "positives": [self.summary.positives[g] for g in goals] if self.summary.positives else [],
             }
         if self.fit is not None:
             state["fit"] = {
