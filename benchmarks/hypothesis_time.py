@@ -20,13 +20,14 @@ when --out is given, and prints the table.
 from __future__ import annotations
 
 import argparse
-import csv
 import re
 import sys
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+from ltlx.files import read_csv_rows, write_csv_atomic
 
 COLUMNS = ("run", "family", "outcome", "hypotheses", "steps", "share", "mean_replans")
 
@@ -80,8 +81,7 @@ def read(run: Path) -> list[dict[str, str]]:
     path = run / "hypotheses.csv"
     if not path.is_file():
         raise FileNotFoundError(f"{run}: no hypotheses.csv (is it an explorer run folder?)")
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
+    return read_csv_rows(path)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -110,13 +110,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.out is not None:
             args.out.mkdir(parents=True, exist_ok=True)
             path = args.out / f"hypothesis_time_{run.name}.csv"
-            tmp = path.with_suffix(".csv.tmp")
-            with tmp.open("w", newline="") as f:
-                w = csv.writer(f)
-                w.writerow(COLUMNS)
-                for t in table:
-                    w.writerow([run.name, t.family, t.outcome, t.hypotheses, t.steps, f"{t.share:.4f}", f"{t.mean_replans:.2f}"])
-            tmp.replace(path)
+            values = ([run.name, t.family, t.outcome, t.hypotheses, t.steps, f"{t.share:.4f}", f"{t.mean_replans:.2f}"] for t in table)
+            write_csv_atomic(path, COLUMNS, (dict(zip(COLUMNS, v, strict=True)) for v in values))
             print(f"  -> {path}")
     return 0
 

@@ -17,12 +17,13 @@ Writes OUT/recombined_goals_RUN.csv (run, goal, added_at, step, count, pursuits,
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+from ltlx.files import read_csv_rows, write_csv_atomic
 
 COLUMNS = ("run", "goal", "added_at", "step", "count", "pursuits", "success_rate")
 COMMON = 1_000
@@ -75,8 +76,7 @@ def read(run: Path) -> list[dict[str, str]]:
     path = run / "goals.csv"
     if not path.is_file():
         raise FileNotFoundError(f"{run}: no goals.csv (is it an explorer run folder?)")
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
+    return read_csv_rows(path)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -97,13 +97,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.out is not None:
             args.out.mkdir(parents=True, exist_ok=True)
             path = args.out / f"recombined_goals_{run.name}.csv"
-            tmp = path.with_suffix(".csv.tmp")
-            with tmp.open("w", newline="") as f:
-                w = csv.writer(f)
-                w.writerow(COLUMNS)
-                for g in goals:
-                    w.writerow([run.name, g.goal, g.added_at, g.step, g.count, g.pursuits, g.success_rate])
-            tmp.replace(path)
+            values = ([run.name, g.goal, g.added_at, g.step, g.count, g.pursuits, g.success_rate] for g in goals)
+            write_csv_atomic(path, COLUMNS, (dict(zip(COLUMNS, v, strict=True)) for v in values))
             print(f"  -> {path}")
     return 0
 

@@ -72,3 +72,9 @@ def write_csv_atomic(path: str | os.PathLike[str], columns: Sequence[str], rows:
     writer.writeheader()
     writer.writerows(rows)
     write_text_atomic(path, buffer.getvalue())
+
+
+def read_csv_rows(path: str | os.PathLike[str]) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header line, each a mapping from column to text."""
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
