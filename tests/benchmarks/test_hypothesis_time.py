@@ -3,18 +3,13 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "hypothesis_time.py"
-_spec = importlib.util.spec_from_file_location("hypothesis_time_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-hypothesis_time = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = hypothesis_time  # dataclasses look their module up there
-_spec.loader.exec_module(hypothesis_time)
+from tests.repo_scripts import load_script
+
+hypothesis_time = load_script("benchmarks/hypothesis_time.py")
 
 FIELDS = ("step_resolved", "id", "formula", "template", "pursued", "outcome", "satisfied", "steps", "replans")
 

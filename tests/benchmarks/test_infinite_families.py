@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pandas as pd
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "infinite_families.py"
-_spec = importlib.util.spec_from_file_location("infinite_families_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-families = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(families)
+from tests.repo_scripts import load_script
+
+families = load_script("benchmarks/infinite_families.py")
 
 
 def _rows(method: str, seed: int, visits: dict[str, list[float]], sinks: int = 0) -> pd.DataFrame:

@@ -2,19 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "minigrid_ladder.py"
-_spec = importlib.util.spec_from_file_location("minigrid_ladder_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-ladder = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = ladder  # its dataclasses look their module up there
-_spec.loader.exec_module(ladder)
+from tests.repo_scripts import load_script
+
+ladder = load_script("benchmarks/minigrid_ladder.py")
 
 
 @pytest.mark.parametrize("layout_seed", [None, 3, 11])

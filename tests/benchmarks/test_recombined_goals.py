@@ -3,18 +3,13 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "recombined_goals.py"
-_spec = importlib.util.spec_from_file_location("recombined_goals_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-recombined_goals = importlib.util.module_from_spec(_spec)
-sys.modules[_spec.name] = recombined_goals  # dataclasses look their module up there
-_spec.loader.exec_module(recombined_goals)
+from tests.repo_scripts import load_script
+
+recombined_goals = load_script("benchmarks/recombined_goals.py")
 
 FIELDS = ("step", "goal", "recombined", "count", "pursuits", "success_rate")
 ROWS = [

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import functools
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,12 +11,9 @@ from ltlx.agents.config import DQNConfig
 from ltlx.buffers.config import ReplayConfig
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
+from tests.repo_scripts import load_script
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "replay_goals.py"
-_spec = importlib.util.spec_from_file_location("replay_goals_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-replay_goals = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(replay_goals)
+replay_goals = load_script("benchmarks/replay_goals.py")
 
 LAYOUT = GoalLayout(("a", "b"), GoalSpace.FULL)
 REACH_A = Goal.of(reach={"a": True})

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
 import re
 import shutil
@@ -14,6 +13,7 @@ import pytest
 import yaml
 
 from ltlx.envs.catalog import ENVS
+from tests.repo_scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[2]
 SUITES = ROOT / "ltlx" / "registry" / "suites" / "zones.yaml"
@@ -26,10 +26,7 @@ CHAIN = re.compile(rf"^F\({PROP} & F\({PROP} & F\({PROP} & F {PROP}\)\)\)$")
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("make_zone_suites", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("scripts/make_zone_suites.py")
 
 
 @pytest.fixture(scope="module")

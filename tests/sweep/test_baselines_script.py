@@ -2,16 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "baselines.py"
-_spec = importlib.util.spec_from_file_location("baselines_benchmark", SCRIPT)
-assert _spec is not None and _spec.loader is not None
-baselines = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(baselines)
+from tests.repo_scripts import load_script
+
+baselines = load_script("benchmarks/baselines.py")
 
 
 def test_the_documented_zones_command_is_one_sweep_into_results_baselines() -> None:
