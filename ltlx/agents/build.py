@@ -46,16 +46,23 @@ def resolve_algo(algo: str, action_space: gym.Space[Any]) -> str:
 
 def make_learner(
     algo: str, observation_space: gym.Space[Any], action_space: gym.Space[Any], goal_dim: int, *, sac: SACConfig, dqn: DQNConfig,
-    device: str | torch.device = "cpu", obs_scale: Any = None, env_name: str = "the env", reach_mask: Any = None,
+    device: str | torch.device = "cpu", obs_scale: Any = None, distance_spans: Any = None, env_name: str = "the env",
+    reach_mask: Any = None,
 ) -> Learner:
-    """A fresh goal-conditioned learner for an env's spaces (`obs_scale`: SAC's per-feature input
-    scale; `reach_mask`: the goal vector's reach entries, `GoalLayout.reach_mask`)."""
+    """A fresh goal-conditioned learner for an env's spaces (`obs_scale`, `distance_spans`: SAC's
+    per-feature input scale and distance-coded inputs, `EnvInfo`; `reach_mask`: the goal vector's
+    reach entries, `GoalLayout.reach_mask`)."""
     algo = resolve_algo(algo, action_space)
     obs_shape = tuple(observation_space.shape or ())
     if algo == "sac":
         if not isinstance(action_space, gym.spaces.Box):
             raise LearnerMismatch(f"agent.algo sac needs a Box action space; {env_name} has {action_space}")
-        return make_sac(math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale)
+        if sac.distance_inputs and distance_spans is None:
+            raise LearnerMismatch(f"agent.sac.distance_inputs: {env_name} has no distance-coded inputs; use false")
+        return make_sac(
+            math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale,
+            distance_spans=distance_spans,
+        )  # fmt: skip
     if algo == "dqn":
         if not isinstance(action_space, gym.spaces.Discrete):
             raise LearnerMismatch(f"agent.algo dqn needs a Discrete action space; {env_name} has {action_space}")

@@ -31,6 +31,10 @@ class SACConfig:
     horizon, as much as a success 150 steps away (0.99^150 ≈ 0.22) is worth."""
     hidden: tuple[int, ...] = (256, 256)
     """Hidden layer widths of the actor and of each critic."""
+    distance_inputs: bool = False
+    """Feed the env's distance-coded inputs (`EnvInfo.distance_inputs`: ZoneEnv's lidars, which read
+    exp(−d)) to the networks linear in d instead. Raw, a zone 3 m away reads 0.05 and one 0.5 m
+    away 0.6. False: the readings as the env gives them."""
 
     def __post_init__(self) -> None:
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

@@ -31,19 +31,38 @@ class FlatEncoder(nn.Module):
 
     The scale (ones by default) brings inputs of very different ranges to a common one, e.g.
     ZoneEnv's accelerometer, which reads gravity (9.81) where the lidar reads at most 1
-    (`EnvInfo.input_scale`). It is a buffer, so it travels with the weights in every checkpoint.
+    (`EnvInfo.input_scale`). Features with a `log_span` s > 0 read exp(−k · d) of a distance d and
+    are fed as 1 + log(x) / s, clipped to [0, 1]: linear in d (`EnvInfo.distance_inputs`). Read raw,
+    a zone 3 m away is 0.05 on the lidar beside 0.6 for one 0.5 m away, and a policy that steers by
+    the near ones leaves the far ones unseen. Both are buffers, so they travel with the weights in
+    every checkpoint (one saved without `log_span` loads as all zeros).
     """
 
-    def __init__(self, obs_shape: Sequence[int], scale: Sequence[float] | None = None) -> None:
+    def __init__(self, obs_shape: Sequence[int], scale: Sequence[float] | None = None, log_span: Sequence[float] | None = None) -> None:
         super().__init__()
         self.out_dim = int(math.prod(obs_shape))
         values = torch.ones(self.out_dim) if scale is None else torch.as_tensor(scale, dtype=torch.float32)
-        if values.shape != (self.out_dim,):
-            raise ValueError(f"scale must have {self.out_dim} entries, got {tuple(values.shape)}")
+        spans = torch.zeros(self.out_dim) if log_span is None else torch.as_tensor(log_span, dtype=torch.float32)
+        for name, t in (("scale", values), ("log_span", spans)):
+            if t.shape != (self.out_dim,):
+                raise ValueError(f"{name} must have {self.out_dim} entries, got {tuple(t.shape)}")
+        if (spans < 0).any():
+            raise ValueError("log_span entries must be >= 0")
         self.register_buffer("scale", values)
+        self.register_buffer("log_span", spans)
+        self._distance_coded = bool(spans.any())
+
+    def _load_from_state_dict(self, state_dict: dict[str, Any], prefix: str, *args: Any, **kwargs: Any) -> None:
+        state_dict.setdefault(prefix + "log_span", torch.zeros_like(self.log_span))
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+        self._distance_coded = bool(self.log_span.any())
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return obs.float().flatten(1) * self.scale
+        x = obs.float().flatten(1) * self.scale
+        if not self._distance_coded:
+            return x
+        coded = (1.0 + torch.log(x.clamp_min(1e-6)) / self.log_span.clamp_min(1e-6)).clamp(0.0, 1.0)
+        return torch.where(self.log_span > 0, coded, x)
 
 
 class OneHotEncoder(nn.Module):
@@ -133,10 +152,11 @@ class SquashedGaussianActor(nn.Module):
     log_std_bounds = (-5.0, 2.0)
 
     def __init__(
-        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None
-    ) -> None:
+        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
+        log_span: Sequence[float] | None = None,
+    ) -> None:  # fmt: skip
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale)
+        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span)
         self.body = mlp(obs_dim + goal_dim, hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
@@ -168,10 +188,11 @@ class TwinQCritic(nn.Module):
     """Two independent Q(s, g, a) estimates (clipped double-Q for SAC)."""
 
     def __init__(
-        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None
-    ) -> None:
+        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
+        log_span: Sequence[float] | None = None,
+    ) -> None:  # fmt: skip
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale)
+        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span)
         self.q1 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
         self.q2 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
 

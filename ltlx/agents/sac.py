@@ -202,15 +202,19 @@ def make_sac(
     config: SACConfig,
     device: torch.device | str = "cpu",
     obs_scale: Sequence[float] | None = None,
+    distance_spans: Sequence[float] | None = None,
 ) -> SACAgent:
     """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim).
 
-    `obs_scale` (obs_dim,) multiplies observations inside the networks (`EnvInfo.input_scale`); it
-    is saved with the weights, so a rebuilt agent gets it back from `load_state_dict`.
+    `obs_scale` (obs_dim,) multiplies observations inside the networks (`EnvInfo.input_scale`);
+    with `config.distance_inputs`, `distance_spans` (obs_dim,) marks the distance-coded ones
+    (`EnvInfo.distance_spans`). Both are saved with the weights, so a rebuilt agent gets them back
+    from `load_state_dict`.
     """
     dev = torch.device(device)
-    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale).to(dev)
-    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale).to(dev)
+    spans = distance_spans if config.distance_inputs else None
+    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans).to(dev)
+    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

@@ -27,6 +27,12 @@ class EnvInfo:
     """(start, stop, factor): flat observation features [start, stop) that learners multiply by
     factor, to bring them to the range of the others (the env's observations stay as specified)."""
 
+    distance_inputs: tuple[tuple[int, int, float], ...] = ()
+    """(start, stop, span): flat observation features [start, stop) that read exp(−k · d) of a
+    distance d (ZoneEnv's lidar, k its gain), with k · (the arena's largest distance) = span. With
+    `agent.sac.distance_inputs` the networks read them as 1 + log(x) / span = 1 − d / (largest
+    distance), clipped to [0, 1] (`FlatEncoder`)."""
+
     def observation_scale(self, obs_dim: int) -> tuple[float, ...] | None:
         """The per-feature input scale for a flat observation of `obs_dim` values; None if all ones."""
         if not self.input_scale:
@@ -35,6 +41,16 @@ class EnvInfo:
         for start, stop, factor in self.input_scale:
             scale[start:stop] = [factor] * (stop - start)
         return tuple(scale)
+
+    def distance_spans(self, obs_dim: int) -> tuple[float, ...] | None:
+        """Per feature of a flat observation of `obs_dim` values: the span of a distance-coded
+        input (`distance_inputs`), 0 for the others; None if the env has none."""
+        if not self.distance_inputs:
+            return None
+        spans = [0.0] * obs_dim
+        for start, stop, span in self.distance_inputs:
+            spans[start:stop] = [span] * (stop - start)
+        return tuple(spans)
 
     def canonical(self, name: str) -> str | None:
         """The canonical proposition for `name`, or None if this env has no such proposition."""
@@ -51,6 +67,13 @@ _ZONE_COLOURS = ("J", "R", "W", "Y")
 _ZONE_INPUT_SCALE = ((0, 3, 0.1),)
 """The accelerometer (features 0–2) reads up to ~15, its z being gravity (9.81); the other sensors
 and the lidar read about ±3 at most, so learners see it times 0.1."""
+_ARENA_DIAMETER = 7.0
+"""Metres: about the largest distance between two points of either ZoneEnv arena (±2.5 placement
+square, DeepLTL's ±3.3 bounds), the span of the distance-coded inputs."""
+_ZONE_DISTANCE_INPUTS = ((12, 76, 1.0 * _ARENA_DIAMETER),)
+"""The four lidars (features 12–75), exp(−d) of the distance to a zone centre (gain 1)."""
+_DEEPLTL_DISTANCE_INPUTS = ((12, 76, 0.5 * _ARENA_DIAMETER), (76, 80, _ARENA_DIAMETER))
+"""DeepLTL's lidars read exp(−0.5 d); its wall sensor exp(−d) of the distance to each bound."""
 _DEEPLTL_COLOURS = ("blue", "green", "magenta", "yellow")
 _MINIGRID_PROPS = tuple(
     sorted(
@@ -80,6 +103,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 aliases=_lower_case_aliases(_ZONE_COLOURS),
                 description="ZoneEnv (LTL2Action / GCRL-LTL): point robot, 8 zones, two each of J, W, R, Y.",
                 input_scale=_ZONE_INPUT_SCALE,
+                distance_inputs=_ZONE_DISTANCE_INPUTS,
             ),
             EnvInfo(
                 name="zones-deepltl",
@@ -87,6 +111,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 propositions=_DEEPLTL_COLOURS,
                 description="DeepLTL's ZoneEnv variant: green/yellow/blue/magenta zones, radius 0.4.",
                 input_scale=_ZONE_INPUT_SCALE,
+                distance_inputs=_DEEPLTL_DISTANCE_INPUTS,
             ),
             EnvInfo(
                 name="minigrid",

@@ -303,6 +303,11 @@ class ZoneOracle:
         self._pursuits[i] = pursuit
         self._fresh[i] = True
 
+    def current_goal(self, i: int) -> Goal | None:
+        """The edge goal sub-env i is driven towards now (None before its first episode)."""
+        pursuit = self._pursuits.get(i)
+        return None if pursuit is None else pursuit.current[1]
+
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
         actions = np.zeros((len(obs), 2), dtype=np.float32)
         for i, pursuit in self._pursuits.items():

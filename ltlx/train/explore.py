@@ -89,10 +89,13 @@ def build_components(config: ExperimentConfig) -> Components:
     layout = GoalLayout(ENVS[config.env.name].propositions, config.task_graph.goal_space)
     obs_space, act_space = env.single_observation_space, env.single_action_space
     obs_shape = tuple(obs_space.shape or ())
-    obs_scale = ENVS[config.env.name].observation_scale(int(np.prod(obs_shape))) if isinstance(act_space, gym.spaces.Box) else None
+    continuous, info, obs_dim = isinstance(act_space, gym.spaces.Box), ENVS[config.env.name], int(np.prod(obs_shape))
+    obs_scale = info.observation_scale(obs_dim) if continuous else None
+    distance_spans = info.distance_spans(obs_dim) if continuous else None
     try:
         agent = make_learner(config.agent.algo, obs_space, act_space, layout.dim, sac=config.agent.sac, dqn=config.agent.dqn,
-                             device=config.device, obs_scale=obs_scale, env_name=config.env.name, reach_mask=layout.reach_mask)  # fmt: skip
+                             device=config.device, obs_scale=obs_scale, distance_spans=distance_spans, env_name=config.env.name,
+                             reach_mask=layout.reach_mask)  # fmt: skip
     except LearnerMismatch as err:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):

@@ -50,11 +50,14 @@ def train_gcrl(
     progress: ProgressFn | None = None,
     device: str = "cpu",
     input_scale: Callable[[int], Sequence[float] | None] | None = None,
+    distance_spans: Callable[[int], Sequence[float] | None] | None = None,
     task_hook: Callable[[int, GCRLTaskPolicy], None] | None = None,
 ) -> RunResult:
     """Train GCRL-LTL's reach(p) policy on a continuous-action env (next-step or same-step autoreset).
 
-    `input_scale(obs_dim)` gives the networks' observation scale (`EnvInfo.observation_scale`).
+    `input_scale(obs_dim)` gives the networks' observation scale (`EnvInfo.observation_scale`),
+    `distance_spans(obs_dim)` the distance-coded inputs (`EnvInfo.distance_spans`, used with
+    `agent.sac.distance_inputs`).
     `task_hook(env_step, policy)` gets the test-time LTL policy over the live networks at every
     evaluation point (the learning curve on an LTL suite, as the explorer's)."""
     venv = as_vector_env(env)
@@ -73,7 +76,10 @@ def train_gcrl(
 
     seed_everything(seed)
     obs_scale = None if input_scale is None else input_scale(obs_dim)
-    agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale)
+    spans = None if distance_spans is None else distance_spans(obs_dim)
+    if learner.sac.distance_inputs and spans is None:
+        raise ValueError("agent.sac.distance_inputs: this env has no distance-coded inputs; use false")
+    agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
         layout=layout, reward_fn=functools.partial(goal_reward, layout=layout), config=learner.replay, gamma=learner.sac.gamma,

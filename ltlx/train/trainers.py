@@ -43,7 +43,7 @@ def _gcrl(config: ExperimentConfig, run_dir: Path, resume: bool, evaluator: Eval
         propositions=info.propositions, total_steps=config.total_steps, seed=config.seed, run_dir=run_dir,
         checkpoint_every=config.checkpoint_every, eval_env=make_vector_env(config.env.name, config.env.num_envs, config.env.kwargs),
         eval_every=config.eval_every, resume=resume, progress=progress, device=config.device,
-        input_scale=info.observation_scale, task_hook=evaluator,
+        input_scale=info.observation_scale, distance_spans=info.distance_spans, task_hook=evaluator,
     )  # fmt: skip
 
 

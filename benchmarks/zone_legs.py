@@ -1,0 +1,289 @@
+"""How fast a policy drives on ZoneEnv: every leg it pursues, how far its zone was, how long it took.
+
+    python3 benchmarks/zone_legs.py --run RUN --suite infinite --episodes 3 --out legs_ltlx.csv
+    python3 benchmarks/zone_legs.py --method oracle --suite infinite --episodes 3 --out legs_oracle.csv
+    python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--out summary.md]
+
+Runs `ltlx eval`'s protocol (`evaluate_suite`, the same layouts) with the policy wrapped so that
+every step it reads the goal the policy pursues (`current_goal(i)`: a trained ltlx run, or the
+scripted oracle) and the robot's true position. A *leg* is a maximal run of steps on one goal
+whose reach part names exactly one zone colour X (reach(X & !w) ∧ maintain(!j), say; exits and
+stays are not legs): one CSV row with the distance from where it began to the edge of the nearest
+X zone, its steps, whether X was entered, the path driven and the mean speed. A timed-out edge
+that is retried with the same goal stays one leg.
+
+The summary compares methods on the legs that began at least 0.5 m from their zone: how many
+were entered, steps per metre of the entered ones (the oracle drives at the robot's top speed,
+1.5 m/s = 33 steps per metre, less its start from rest), and the legs that ended without entering
+their zone after 300 steps or more (an edge's budget in the `zones` experiments) or were parked
+(mean speed under 0.2 m/s over 50 steps or more).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ltlx.config.registry import load_registry
+from ltlx.config.schema import TaskSuite
+from ltlx.envs.vector import make_vector_env
+from ltlx.eval.evaluate import compile_suite, evaluate_suite
+from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
+from ltlx.files import atomic_path, write_csv_atomic
+from ltlx.envs.zones.vector import ZoneVectorEnv
+from ltlx.ltl.labels import LabelCodec
+from ltlx.taskgraph.goals import Goal, GoalSpace
+
+COLUMNS = ("method", "suite", "task", "episode", "leg", "goal", "zone", "start_distance", "steps", "entered", "path", "speed")
+STEPS_PER_SECOND = 50.0
+"""ZoneEnv's control rate (20 ms per env step)."""
+MIN_DISTANCE = 0.5
+LONG_LEG = 300
+PARKED_SPEED, PARKED_STEPS = 0.2, 50
+
+
+def zone_of(goal: Goal | None, colours: set[str]) -> str | None:
+    """The one zone colour `goal` asks to reach (None for exits, stays and several colours)."""
+    if goal is None:
+        return None
+    wanted = [p for p, v in goal.reach if v and p in colours]
+    return wanted[0] if len(wanted) == 1 else None
+
+
+@dataclass
+class _Leg:
+    episode: int
+    index: int
+    goal: Goal
+    zone: str
+    start_distance: float
+    last: np.ndarray
+    steps: int = 0
+    path: float = 0.0
+    entered: bool = False
+
+
+class _Watched:
+    """The evaluation's vector env, reporting every step's true positions and labels to `on_step`."""
+
+    def __init__(self, env: ZoneVectorEnv, on_step: Any) -> None:
+        self._env, self._on_step = env, on_step
+        self._codec = LabelCodec(env.propositions)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._env, name)
+
+    def step(self, actions: np.ndarray) -> Any:
+        out = self._env.step(actions)
+        info = out[4]
+        self._on_step(self._env.robot_pos, self._codec.matrix(info["label"], self._env.num_envs, present=info.get("_label")))
+        return out
+
+
+@dataclass
+class LegRecorder:
+    """A TaskPolicy that forwards to `policy` and writes one row per leg (module docstring).
+
+    The legs are followed in the env's own steps (`watch`), so the step that ends an episode
+    counts; `episode_ended` (evaluate's on_row) closes the sub-env's leg when its episode is scored."""
+
+    policy: Any
+    env: ZoneVectorEnv
+    radius: float
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    _open: dict[int, _Leg] = field(default_factory=dict)
+    _goal: dict[int, Goal | None] = field(default_factory=dict)
+    _episode: dict[int, int] = field(default_factory=dict)
+    _task: dict[int, str] = field(default_factory=dict)
+    _steps: dict[int, int] = field(default_factory=dict)
+    _legs: dict[int, int] = field(default_factory=dict)
+    _running: set[int] = field(default_factory=set)
+    _started: int = 0
+    formulas: dict[str, str] = field(default_factory=dict)
+    """Task name -> formula, of the suite being driven (as `reset` receives it compiled)."""
+
+    def __post_init__(self) -> None:
+        self.method, self.run, self.seed, self.env_step = self.policy.method, self.policy.run, self.policy.seed, self.policy.env_step
+        if not callable(getattr(self.policy, "current_goal", None)):
+            raise PolicyLoadError(f"method {self.policy.method!r} pursues no goals to time (a trained ltlx run or the oracle)")
+        self.propositions: tuple[str, ...] = tuple(self.env.propositions)
+
+    def watch(self) -> _Watched:
+        return _Watched(self.env, self._stepped)
+
+    def seed_eval(self, seed: int) -> None:
+        if hasattr(self.policy, "seed_eval"):
+            self.policy.seed_eval(seed)
+
+    def reset(self, i: int, compiled: Any, obs_i: np.ndarray, label_i: Any) -> None:
+        self._close(i)
+        self.policy.reset(i, compiled, obs_i, label_i)
+        self._episode[i], self._task[i], self._legs[i], self._steps[i] = self._started, compiled.formula, 0, 0
+        self._started += 1
+        self._running.add(i)
+        self._goal[i] = None
+        self._follow(i)
+
+    def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
+        actions = self.policy.act(obs, labels)
+        for i in sorted(self._running):
+            self._follow(i)
+        return actions
+
+    def episode_ended(self, row: Any) -> None:
+        """Close the leg of the sub-env whose episode `row` scores (its task and step count)."""
+        formula = self.formulas.get(row.task)
+        for i in sorted(self._running):
+            if self._task[i] == formula and self._steps[i] == row.steps:
+                self._close(i)
+                self._running.discard(i)
+                return
+
+    def finish(self) -> None:
+        for i in list(self._open):
+            self._close(i)
+
+    def _stepped(self, positions: np.ndarray, labels: np.ndarray) -> None:
+        for i in self._running:
+            self._steps[i] += 1
+        for i, leg in self._open.items():
+            leg.steps += 1
+            leg.path += float(np.linalg.norm(positions[i] - leg.last))
+            leg.last = positions[i].copy()
+            leg.entered = leg.entered or bool(labels[i][self.propositions.index(leg.zone)])
+
+    def _follow(self, i: int) -> None:
+        """Open a new leg where sub-env i's goal has changed."""
+        goal = self.policy.current_goal(i)
+        if goal == self._goal.get(i):
+            return
+        self._close(i)
+        self._goal[i] = goal
+        zone = zone_of(goal, set(self.propositions))
+        if zone is None or goal is None:
+            return
+        position = self.env.robot_pos[i].copy()
+        centres = np.asarray(self.env.layout(i)["zones"][zone], dtype=float)
+        distance = float(np.min(np.linalg.norm(centres - position, axis=1))) - self.radius
+        self._open[i] = _Leg(self._episode[i], self._legs[i], goal, zone, max(distance, 0.0), position)
+        self._legs[i] += 1
+
+    def _close(self, i: int) -> None:
+        leg = self._open.pop(i, None)
+        if leg is None:
+            return
+        speed = leg.path / leg.steps * STEPS_PER_SECOND if leg.steps else 0.0
+        self.rows.append({
+            "method": self.method, "suite": "", "task": self._task[i], "episode": leg.episode, "leg": leg.index,
+            "goal": str(leg.goal), "zone": leg.zone, "start_distance": round(leg.start_distance, 4), "steps": leg.steps,
+            "entered": int(leg.entered), "path": round(leg.path, 4), "speed": round(speed, 4),
+        })  # fmt: skip
+
+
+
+def record(
+    policy: Any, suite: TaskSuite, *, episodes: int, num_envs: int, seed: int, env_kwargs: dict[str, Any],
+    goal_space: GoalSpace = GoalSpace.FULL,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """The legs of `episodes` episodes per task of `suite` (a ZoneEnv suite)."""
+    env = make_vector_env(suite.env, min(num_envs, episodes * len(suite.tasks)), env_kwargs)
+    if not isinstance(env, ZoneVectorEnv):
+        env.close()
+        raise PolicyLoadError(f"suite {suite.name!r} runs on {suite.env!r}, not on ZoneEnv")
+    recorder = LegRecorder(policy, env, float(env.params.zone_radius))
+    recorder.formulas = {name: c.formula for name, c in compile_suite(suite, goal_space).items()}
+    try:
+        evaluate_suite(recorder, suite, episodes=episodes * len(suite.tasks), seed=seed, num_envs=num_envs,
+                       goal_space=goal_space, env_kwargs=env_kwargs, env=recorder.watch(), on_row=recorder.episode_ended)  # fmt: skip
+    finally:
+        env.close()
+    recorder.finish()
+    return [{**row, "suite": suite.name} for row in recorder.rows]
+
+
+# ---- the summary -----------------------------------------------------------------------------------
+
+
+def summary(rows: list[dict[str, Any]]) -> str:
+    """One Markdown row per method (module docstring)."""
+    by_method: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        by_method.setdefault(str(row["method"]), []).append(row)
+    lines = [
+        f"| method | legs (from ≥ {MIN_DISTANCE} m) | entered | steps per metre, entered (median) | mean speed, entered (m/s) "
+        f"| not entered after ≥ {LONG_LEG} steps | parked |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for method, legs in by_method.items():
+        far = [r for r in legs if float(r["start_distance"]) >= MIN_DISTANCE]
+        entered = [r for r in far if int(r["entered"])]
+        per_metre = [int(r["steps"]) / float(r["start_distance"]) for r in entered]
+        speed = [float(r["speed"]) for r in entered]
+        long = sum(1 for r in far if not int(r["entered"]) and int(r["steps"]) >= LONG_LEG)
+        parked = sum(1 for r in far if int(r["steps"]) >= PARKED_STEPS and float(r["speed"]) < PARKED_SPEED)
+        median = f"{np.median(per_metre):.0f}" if per_metre else "–"
+        mean_speed = f"{np.mean(speed):.2f}" if speed else "–"
+        lines.append(f"| {method} | {len(far)} | {len(entered)} | {median} | {mean_speed} | {long} | {parked} |")
+    return "\n".join(lines)
+
+
+def read_rows(paths: list[Path]) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = []
+    for path in paths:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = set(COLUMNS) - set(reader.fieldnames or ())
+            if missing:
+                raise ValueError(f"{path}: not a zone_legs CSV (no {', '.join(sorted(missing))} column)")
+            rows += list(reader)
+    return rows
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    who = parser.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", type=Path, help="a trained ltlx run folder")
+    who.add_argument("--method", choices=["oracle"], help="the scripted reference")
+    who.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="tabulate leg CSVs written before")
+    parser.add_argument("--suite", action="append", default=[], help="ZoneEnv suite(s) to drive (repeatable)")
+    parser.add_argument("--episodes", type=int, default=3, help="episodes per task (as ltlx eval --episodes)")
+    parser.add_argument("--num-envs", type=int, default=16)
+    parser.add_argument("--out", type=Path, help="the leg CSV (with --summarise: the Markdown table)")
+    args = parser.parse_args(argv)
+    try:
+        if args.summarise:
+            table = summary(read_rows(args.summarise))
+            print(table)
+            if args.out is not None:
+                with atomic_path(args.out) as tmp:
+                    Path(tmp).write_text(table + "\n")
+            return 0
+        if not args.suite or args.out is None:
+            parser.error("--suite and --out are needed to record legs")
+        rows: list[dict[str, Any]] = []
+        registry = load_registry()
+        for name in args.suite:
+            suite = registry.suite(name)
+            if args.run is not None:
+                policy, config = load_run_policy(args.run)
+                setting = {"seed": config.seed, "env_kwargs": dict(config.env.kwargs), "goal_space": config.task_graph.goal_space}
+            else:
+                policy, setting = scripted_policy("oracle", suite.env), {"seed": 0, "env_kwargs": {}}
+            rows += record(policy, suite, episodes=args.episodes, num_envs=args.num_envs, **setting)
+    except (PolicyLoadError, ValueError, KeyError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    write_csv_atomic(args.out, COLUMNS, rows)
+    print(summary(rows))
+    print(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,74 @@
+"""benchmarks/zone_legs.py: every leg a ZoneEnv policy drives, how far its zone was and how long it took."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from ltlx.config.registry import load_registry
+from ltlx.eval.loaders import scripted_policy
+from ltlx.taskgraph.goals import Goal
+from tests.repo_scripts import load_script
+
+legs = load_script("benchmarks/zone_legs.py")
+COLOURS = {"J", "R", "W", "Y"}
+TOP_SPEED_PER_STEP = 0.03
+"""Metres per env step at ZoneEnv's top speed (1.5 m/s, 20 ms steps)."""
+
+
+def test_a_leg_is_a_goal_that_asks_for_one_zone() -> None:
+    assert legs.zone_of(Goal.of(reach={"J": True, "R": False}), COLOURS) == "J"
+    assert legs.zone_of(Goal.of(reach={"R": False, "Y": True}, maintain={"J": False}), COLOURS) == "Y"
+    assert legs.zone_of(Goal.of(reach={"R": False}, maintain={"W": True}), COLOURS) is None  # an exit
+    assert legs.zone_of(Goal.of(maintain={"W": True}), COLOURS) is None  # a stay
+    assert legs.zone_of(Goal.of(reach={"J": True, "W": True}), COLOURS) is None
+    assert legs.zone_of(None, COLOURS) is None
+
+
+@pytest.mark.spot
+def test_the_oracle_drives_its_legs_no_faster_than_the_robot_can() -> None:
+    suite = load_registry().suite("avoidance")
+    suite = dataclasses.replace(suite, tasks=suite.tasks[:3])
+    rows = legs.record(scripted_policy("oracle", suite.env), suite, episodes=1, num_envs=3, seed=0, env_kwargs={})
+    assert rows and {r["suite"] for r in rows} == {"avoidance"} and {r["method"] for r in rows} == {"oracle"}
+    assert {r["episode"] for r in rows} == {0, 1, 2}
+    entered = [r for r in rows if r["entered"]]
+    assert entered, rows
+    for r in entered:
+        # Physics: entering a zone needs at least the straight line to its edge, at top speed at most.
+        assert r["path"] >= r["start_distance"] - 1e-6
+        assert r["steps"] >= r["start_distance"] / TOP_SPEED_PER_STEP
+        assert 0.0 < r["speed"] <= 1.5 + 1e-6
+    # The last leg of each task ends with its episode, at the step the task was accepted: it counts as entered.
+    last = {}
+    for r in rows:
+        last[r["episode"]] = r
+    assert all(r["entered"] for r in last.values())
+
+
+def test_the_summary_counts_far_legs_entered_slow_and_parked(tmp_path: Path) -> None:
+    def row(method: str, distance: float, steps: int, entered: int, speed: float) -> dict[str, object]:
+        return {"method": method, "suite": "s", "task": "t", "episode": 0, "leg": 0, "goal": "reach(J)", "zone": "J",
+                "start_distance": distance, "steps": steps, "entered": entered, "path": speed * steps / 50, "speed": speed}  # fmt: skip
+
+    rows = [
+        row("ltlx", 1.0, 80, 1, 0.8), row("ltlx", 2.0, 240, 1, 0.6), row("ltlx", 3.0, 600, 0, 0.5),
+        row("ltlx", 2.0, 100, 0, 0.1), row("ltlx", 0.2, 10, 1, 0.5),  # parked; then a leg from too near to count
+        row("oracle", 1.0, 50, 1, 1.0),
+    ]
+    path = tmp_path / "legs.csv"
+    legs.write_csv_atomic(path, legs.COLUMNS, rows)
+    table = legs.summary(legs.read_rows([path])).splitlines()
+    assert table[2] == "| ltlx | 4 | 2 | 100 | 0.70 | 1 | 1 |"  # steps per metre: median of 80 and 120
+    assert table[3] == "| oracle | 1 | 1 | 50 | 1.00 | 0 | 0 |"
+
+
+def test_bad_input_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "eval.csv").write_text("method,seed,task,success\nltlx,0,a,1\n")
+    assert legs.main(["--summarise", str(tmp_path / "eval.csv")]) == 2
+    assert legs.main(["--method", "oracle", "--suite", "minigrid-unlock", "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and "not a zone_legs CSV" in err[0] and "ZoneEnv" in err[1]
+    assert not (tmp_path / "x.csv").exists()
