@@ -2,6 +2,7 @@
 
     python3 benchmarks/zone_legs.py --run RUN --suite infinite --episodes 3 --out legs_ltlx.csv
     python3 benchmarks/zone_legs.py --method oracle --suite infinite --episodes 3 --out legs_oracle.csv
+    python3 benchmarks/zone_legs.py --replay RUN [--after STEP] --out legs_training.csv
     python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--out summary.md]
 
 Runs `ltlx eval`'s protocol (`evaluate_suite`, the same layouts) with the policy wrapped so that
@@ -12,17 +13,24 @@ stays are not legs): one CSV row with the distance from where it began to the ed
 X zone, its steps, whether X was entered, the path driven and the mean speed. A timed-out edge
 that is retried with the same goal stays one leg.
 
+`--replay` reads the legs a run practised instead: every goal segment in its checkpoint's replay
+that asks for one zone, its start distance decoded from the lidar of its first observation (the
+env's sensor model, as the oracle decodes it), and whether the zone was entered before the
+segment ended (exploration noise included).
+
 The summary compares methods on the legs that began at least 0.5 m from their zone: how many
 were entered, steps per metre of the entered ones (the oracle drives at the robot's top speed,
 1.5 m/s = 33 steps per metre, less its start from rest), and the legs that ended without entering
 their zone after 300 steps or more (an edge's budget in the `zones` experiments) or were parked
-(mean speed under 0.2 m/s over 50 steps or more).
+(mean speed under 0.2 m/s over 50 steps or more); a second table splits the legs entered by
+their start distance.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -207,6 +215,57 @@ def record(
     return [{**row, "suite": suite.name} for row in recorder.rows]
 
 
+# ---- what training practised ------------------------------------------------------------------------
+
+
+def replay_legs(run: Path, after: int = 0) -> list[dict[str, Any]]:
+    """The legs a run practised: every goal segment in its checkpoint's replay (collected from env
+    step `after` on) whose goal asks for one zone, with the start distance decoded from the lidar of
+    its first observation (`ZoneOracle.zones`, the env's own sensor model; robot-centred) and
+    whether the zone was entered before the segment ended."""
+    import torch
+
+    from ltlx.config.run_dir import load_run_config
+    from ltlx.envs.zones.params import variant_params
+    from ltlx.eval.loaders import ZONE_VARIANTS
+    from ltlx.eval.zones_oracle import ZoneOracle
+    from ltlx.taskgraph.goals import GoalLayout
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
+
+    config = load_run_config(run)
+    if config.env.name not in ZONE_VARIANTS:
+        raise PolicyLoadError(f"{run} trained on {config.env.name!r}, not on ZoneEnv")
+    params = variant_params(ZONE_VARIANTS[config.env.name])
+    decoder = ZoneOracle(params)
+    layout = GoalLayout(params.propositions, config.task_graph.goal_space)
+    state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
+    buffer = state["buffer"]
+    data = {k: buffer["data"][k].numpy() for k in ("obs", "goal", "label", "seg_start", "seg_end")}
+    total, stored = int(buffer["total"]), len(data["seg_start"])
+    oldest = total - stored
+    rows: list[dict[str, Any]] = []
+    for begin in np.unique(data["seg_start"]):
+        if begin < max(oldest, after):
+            continue  # partly overwritten, or before the window asked for
+        slot = int(begin) % stored if total > stored else int(begin)
+        goal = layout.decode(data["goal"][slot])
+        zone = zone_of(goal, set(params.propositions))
+        if zone is None:
+            continue
+        centres = decoder.zones(data["obs"][slot])[zone]
+        if not centres:
+            continue
+        end = int(data["seg_end"][slot])
+        span = np.arange(int(begin), end) % stored if total > stored else np.arange(int(begin), end)
+        distance = min(float(np.linalg.norm(c)) for c in centres) - params.zone_radius
+        rows.append({
+            "method": f"training ({run.name})", "suite": "replay", "task": "", "episode": int(begin), "leg": 0, "goal": str(goal),
+            "zone": zone, "start_distance": round(max(distance, 0.0), 4), "steps": end - int(begin),
+            "entered": int(data["label"][span, params.propositions.index(zone)].any()), "path": "", "speed": "",
+        })  # fmt: skip
+    return rows
+
+
 # ---- the summary -----------------------------------------------------------------------------------
 
 
@@ -224,12 +283,32 @@ def summary(rows: list[dict[str, Any]]) -> str:
         far = [r for r in legs if float(r["start_distance"]) >= MIN_DISTANCE]
         entered = [r for r in far if int(r["entered"])]
         per_metre = [int(r["steps"]) / float(r["start_distance"]) for r in entered]
-        speed = [float(r["speed"]) for r in entered]
+        speed = [float(r["speed"]) for r in entered if r["speed"] != ""]
         long = sum(1 for r in far if not int(r["entered"]) and int(r["steps"]) >= LONG_LEG)
-        parked = sum(1 for r in far if int(r["steps"]) >= PARKED_STEPS and float(r["speed"]) < PARKED_SPEED)
+        parked = sum(1 for r in far if r["speed"] != "" and int(r["steps"]) >= PARKED_STEPS and float(r["speed"]) < PARKED_SPEED)
         median = f"{np.median(per_metre):.0f}" if per_metre else "–"
         mean_speed = f"{np.mean(speed):.2f}" if speed else "–"
         lines.append(f"| {method} | {len(far)} | {len(entered)} | {median} | {mean_speed} | {long} | {parked} |")
+    return "\n".join(lines)
+
+
+DISTANCE_BINS = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, math.inf)
+
+
+def by_distance(rows: list[dict[str, Any]]) -> str:
+    """Markdown: per method, the legs entered out of those begun in each band of start distance."""
+    bands = list(zip(DISTANCE_BINS[:-1], DISTANCE_BINS[1:], strict=True))
+    head = " | ".join(f"{lo:g}–{hi:g} m" if hi < math.inf else f"≥ {lo:g} m" for lo, hi in bands)
+    lines = [f"| method (legs entered / begun) | {head} |", "|---|" + "---:|" * len(bands)]
+    methods: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        methods.setdefault(str(row["method"]), []).append(row)
+    for method, legs in methods.items():
+        cells = []
+        for lo, hi in bands:
+            band = [r for r in legs if lo <= float(r["start_distance"]) < hi]
+            cells.append(f"{sum(int(r['entered']) for r in band)}/{len(band)}")
+        lines.append(f"| {method} | {' | '.join(cells)} |")
     return "\n".join(lines)
 
 
@@ -250,7 +329,9 @@ def main(argv: list[str]) -> int:
     who = parser.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", type=Path, help="a trained ltlx run folder")
     who.add_argument("--method", choices=["oracle"], help="the scripted reference")
+    who.add_argument("--replay", type=Path, help="a trained run folder: the legs its checkpoint's replay holds")
     who.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="tabulate leg CSVs written before")
+    parser.add_argument("--after", type=int, default=0, help="with --replay: only segments collected from this env step on")
     parser.add_argument("--suite", action="append", default=[], help="ZoneEnv suite(s) to drive (repeatable)")
     parser.add_argument("--episodes", type=int, default=3, help="episodes per task (as ltlx eval --episodes)")
     parser.add_argument("--num-envs", type=int, default=16)
@@ -258,17 +339,20 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     try:
         if args.summarise:
-            table = summary(read_rows(args.summarise))
+            rows = read_rows(args.summarise)
+            table = summary(rows) + "\n\n" + by_distance(rows)
             print(table)
             if args.out is not None:
                 with atomic_path(args.out) as tmp:
                     Path(tmp).write_text(table + "\n")
             return 0
-        if not args.suite or args.out is None:
-            parser.error("--suite and --out are needed to record legs")
+        if args.out is None or (args.replay is None and not args.suite):
+            parser.error("--out (and, to drive a policy, --suite) are needed to record legs")
         rows: list[dict[str, Any]] = []
+        if args.replay is not None:
+            rows = replay_legs(args.replay, args.after)
         registry = load_registry()
-        for name in args.suite:
+        for name in args.suite if args.replay is None else ():
             suite = registry.suite(name)
             if args.run is not None:
                 policy, config = load_run_policy(args.run)
@@ -280,7 +364,7 @@ def main(argv: list[str]) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     write_csv_atomic(args.out, COLUMNS, rows)
-    print(summary(rows))
+    print(summary(rows) + "\n\n" + by_distance(rows))
     print(args.out)
     return 0
 

@@ -72,3 +72,45 @@ def test_bad_input_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFix
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 2 and "not a zone_legs CSV" in err[0] and "ZoneEnv" in err[1]
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_replay_legs_read_what_training_practised_from_the_checkpoint(tmp_path: Path) -> None:
+    import functools
+
+    import numpy as np
+    import torch
+    import yaml
+
+    from ltlx.buffers.config import ReplayConfig
+    from ltlx.buffers.replay import SegmentReplayBuffer
+    from ltlx.config.strict import to_plain
+    from ltlx.envs.zones.env import ZoneEnv
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace, goal_reward
+
+    config = load_registry().experiment("zones")
+    (tmp_path / "config.resolved.yaml").write_text(yaml.safe_dump(to_plain(config), sort_keys=False))
+    env = ZoneEnv()
+    zones = {"J": [[1.5, 0.0], [-2.0, -2.0]], "R": [[0.0, 1.5], [-2.0, 2.0]], "W": [[0.0, -1.5], [2.0, 2.0]], "Y": [[-1.5, 0.0], [2.0, -2.0]]}
+    obs, _ = env.reset(options={"robot_pos": [0.0, 0.0], "robot_yaw": 0.0, "zones": zones})
+    props = env.propositions
+    layout = GoalLayout(props, GoalSpace.FULL)
+    buffer = SegmentReplayBuffer(obs_shape=obs.shape, obs_dtype=np.float32, action_shape=(2,), action_dtype=np.float32, layout=layout,
+                                 reward_fn=functools.partial(goal_reward, layout=layout), config=ReplayConfig(capacity=64))  # fmt: skip
+
+    def segment(goal: Goal, labels: list[str]) -> None:
+        rows = np.array([[p in lab for p in props] for lab in labels], dtype=bool)
+        n = len(labels)
+        buffer.add_segment(obs=np.repeat(obs[None], n, 0), actions=np.zeros((n, 2), np.float32), next_obs=np.repeat(obs[None], n, 0),
+                           labels=rows, start_label=np.zeros(len(props), bool), goal=layout.encode(goal), env_terminated=False)  # fmt: skip
+
+    segment(Goal.of(reach={"J": True, "R": False}), ["", "", "J"])  # J 1.5 m ahead: 1.25 m to its edge; entered
+    segment(Goal.of(maintain={"W": True}), ["", ""])  # a stay: no leg
+    segment(Goal.of(reach={"Y": True}, maintain={"J": False}), ["", "", "", ""])  # not entered
+    torch.save({"buffer": buffer.state_dict()}, tmp_path / "checkpoint.pt")
+
+    rows = legs.replay_legs(tmp_path)
+    assert [(r["zone"], r["entered"], r["steps"], r["episode"]) for r in rows] == [("J", 1, 3, 0), ("Y", 0, 4, 5)]
+    assert rows[0]["start_distance"] == pytest.approx(1.5 - 0.25, abs=0.02)  # decoded from the lidar
+    assert legs.replay_legs(tmp_path, after=1) == rows[1:]
+    table = legs.by_distance(rows).splitlines()
+    assert table[2].endswith("| 0/0 | 0/0 | 1/2 | 0/0 | 0/0 | 0/0 |")
