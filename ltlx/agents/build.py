@@ -57,8 +57,8 @@ def make_learner(
     if algo == "sac":
         if not isinstance(action_space, gym.spaces.Box):
             raise LearnerMismatch(f"agent.algo sac needs a Box action space; {env_name} has {action_space}")
-        if sac.distance_inputs and distance_spans is None:
-            raise LearnerMismatch(f"agent.sac.distance_inputs: {env_name} has no distance-coded inputs; use false")
+        if sac.distance_inputs != "raw" and distance_spans is None:
+            raise LearnerMismatch(f"agent.sac.distance_inputs {sac.distance_inputs!r}: {env_name} has no distance-coded inputs; use raw")
         return make_sac(
             math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale,
             distance_spans=distance_spans,

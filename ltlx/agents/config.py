@@ -31,10 +31,11 @@ class SACConfig:
     horizon, as much as a success 150 steps away (0.99^150 ≈ 0.22) is worth."""
     hidden: tuple[int, ...] = (256, 256)
     """Hidden layer widths of the actor and of each critic."""
-    distance_inputs: bool = False
-    """Feed the env's distance-coded inputs (`EnvInfo.distance_inputs`: ZoneEnv's lidars, which read
-    exp(−d)) to the networks linear in d instead. Raw, a zone 3 m away reads 0.05 and one 0.5 m
-    away 0.6. False: the readings as the env gives them."""
+    distance_inputs: str = "raw"
+    """How the networks read the env's distance-coded inputs (`EnvInfo.distance_inputs`: ZoneEnv's
+    lidars, exp(−d) of the distance to a zone): "raw", as the env gives them; "linear", as
+    1 − d / (the arena's size) instead; "both", the raw ones followed by the linear ones. Raw, a zone
+    3 m away reads 0.05 beside 0.6 for one 0.5 m away (`ltlx.agents.networks.FlatEncoder`)."""
 
     def __post_init__(self) -> None:
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
@@ -42,6 +43,8 @@ class SACConfig:
         if self.init_alpha <= 0.0:
             raise ValueError(f"init_alpha must be positive, got {self.init_alpha}")
         check_hidden(self.hidden)
+        if self.distance_inputs not in ("raw", "linear", "both"):
+            raise ValueError(f"distance_inputs must be raw, linear or both, got {self.distance_inputs!r}")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

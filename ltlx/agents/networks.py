@@ -26,43 +26,56 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
     return nn.Sequential(*layers)
 
 
+DISTANCE_CODINGS = ("raw", "linear", "both")
+"""How `FlatEncoder` feeds distance-coded inputs: as read, linear in the distance, or both side by side."""
+
+
 class FlatEncoder(nn.Module):
     """Symbolic observations: flattened, times a fixed per-feature scale (the MLP head does the work).
 
     The scale (ones by default) brings inputs of very different ranges to a common one, e.g.
     ZoneEnv's accelerometer, which reads gravity (9.81) where the lidar reads at most 1
-    (`EnvInfo.input_scale`). Features with a `log_span` s > 0 read exp(−k · d) of a distance d and
-    are fed as 1 + log(x) / s, clipped to [0, 1]: linear in d (`EnvInfo.distance_inputs`). Read raw,
-    a zone 3 m away is 0.05 on the lidar beside 0.6 for one 0.5 m away, and a policy that steers by
-    the near ones leaves the far ones unseen. Both are buffers, so they travel with the weights in
-    every checkpoint (one saved without `log_span` loads as all zeros).
+    (`EnvInfo.input_scale`). Features with a `log_span` s > 0 read exp(−k · d) of a distance d
+    (`EnvInfo.distance_inputs`); with `distance_coding` "linear" they are fed as 1 + log(x) / s,
+    clipped to [0, 1], which is linear in d, and with "both" that block of obs_dim features (0
+    where s = 0) follows the scaled observation. Read raw, a zone 3 m away reads 0.05 on the lidar
+    and one 0.5 m away 0.6; linear, the near ones lose their resolution (0.3 m and 0.1 m from a
+    zone differ by 0.03). Scale and spans are buffers, so they travel with the weights in every
+    checkpoint (one saved without `log_span` loads as all zeros).
     """
 
-    def __init__(self, obs_shape: Sequence[int], scale: Sequence[float] | None = None, log_span: Sequence[float] | None = None) -> None:
+    def __init__(
+        self, obs_shape: Sequence[int], scale: Sequence[float] | None = None, log_span: Sequence[float] | None = None,
+        distance_coding: str = "raw",
+    ) -> None:  # fmt: skip
         super().__init__()
-        self.out_dim = int(math.prod(obs_shape))
-        values = torch.ones(self.out_dim) if scale is None else torch.as_tensor(scale, dtype=torch.float32)
-        spans = torch.zeros(self.out_dim) if log_span is None else torch.as_tensor(log_span, dtype=torch.float32)
+        if distance_coding not in DISTANCE_CODINGS:
+            raise ValueError(f"distance_coding must be one of {', '.join(DISTANCE_CODINGS)}, got {distance_coding!r}")
+        self.obs_dim = int(math.prod(obs_shape))
+        self.distance_coding = distance_coding
+        self.out_dim = self.obs_dim * (2 if distance_coding == "both" else 1)
+        values = torch.ones(self.obs_dim) if scale is None else torch.as_tensor(scale, dtype=torch.float32)
+        spans = torch.zeros(self.obs_dim) if log_span is None else torch.as_tensor(log_span, dtype=torch.float32)
         for name, t in (("scale", values), ("log_span", spans)):
-            if t.shape != (self.out_dim,):
-                raise ValueError(f"{name} must have {self.out_dim} entries, got {tuple(t.shape)}")
+            if t.shape != (self.obs_dim,):
+                raise ValueError(f"{name} must have {self.obs_dim} entries, got {tuple(t.shape)}")
         if (spans < 0).any():
             raise ValueError("log_span entries must be >= 0")
         self.register_buffer("scale", values)
         self.register_buffer("log_span", spans)
-        self._distance_coded = bool(spans.any())
 
     def _load_from_state_dict(self, state_dict: dict[str, Any], prefix: str, *args: Any, **kwargs: Any) -> None:
         state_dict.setdefault(prefix + "log_span", torch.zeros_like(self.log_span))
         super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
-        self._distance_coded = bool(self.log_span.any())
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         x = obs.float().flatten(1) * self.scale
-        if not self._distance_coded:
+        if self.distance_coding == "raw":
             return x
         coded = (1.0 + torch.log(x.clamp_min(1e-6)) / self.log_span.clamp_min(1e-6)).clamp(0.0, 1.0)
-        return torch.where(self.log_span > 0, coded, x)
+        if self.distance_coding == "linear":
+            return torch.where(self.log_span > 0, coded, x)
+        return torch.cat([x, torch.where(self.log_span > 0, coded, torch.zeros_like(x))], dim=1)
 
 
 class OneHotEncoder(nn.Module):
@@ -153,11 +166,11 @@ class SquashedGaussianActor(nn.Module):
 
     def __init__(
         self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
-        log_span: Sequence[float] | None = None,
+        log_span: Sequence[float] | None = None, distance_coding: str = "raw",
     ) -> None:  # fmt: skip
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span)
-        self.body = mlp(obs_dim + goal_dim, hidden[:-1], hidden[-1])
+        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span, distance_coding)
+        self.body = mlp(self.encoder.out_dim + goal_dim, hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
 
@@ -189,12 +202,12 @@ class TwinQCritic(nn.Module):
 
     def __init__(
         self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
-        log_span: Sequence[float] | None = None,
+        log_span: Sequence[float] | None = None, distance_coding: str = "raw",
     ) -> None:  # fmt: skip
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span)
-        self.q1 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
-        self.q2 = mlp(obs_dim + goal_dim + action_dim, hidden, 1)
+        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span, distance_coding)
+        self.q1 = mlp(self.encoder.out_dim + goal_dim + action_dim, hidden, 1)
+        self.q2 = mlp(self.encoder.out_dim + goal_dim + action_dim, hidden, 1)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         x = torch.cat([self.encoder(obs), goal, action], dim=-1)

@@ -165,8 +165,8 @@ class SACAgent:
         return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1])
 
     def spec(self) -> dict[str, Any]:
-        obs_dim = int(self.critic.encoder.out_dim)
-        goal_dim = int(self.actor.body[0].in_features) - obs_dim
+        obs_dim = int(self.critic.encoder.obs_dim)
+        goal_dim = int(self.actor.body[0].in_features) - int(self.critic.encoder.out_dim)
         return {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
                 "action_dim": int(self.actor.mean.out_features), "config": plain_fields(self.config)}  # fmt: skip
 
@@ -207,14 +207,15 @@ def make_sac(
     """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim).
 
     `obs_scale` (obs_dim,) multiplies observations inside the networks (`EnvInfo.input_scale`);
-    with `config.distance_inputs`, `distance_spans` (obs_dim,) marks the distance-coded ones
-    (`EnvInfo.distance_spans`). Both are saved with the weights, so a rebuilt agent gets them back
-    from `load_state_dict`.
+    `distance_spans` (obs_dim,) marks the distance-coded ones (`EnvInfo.distance_spans`), read as
+    `config.distance_inputs` says. Both are saved with the weights, so a rebuilt agent gets them
+    back from `load_state_dict`.
     """
     dev = torch.device(device)
-    spans = distance_spans if config.distance_inputs else None
-    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans).to(dev)
-    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans).to(dev)
+    coding = config.distance_inputs
+    spans = distance_spans if coding != "raw" else None
+    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans, coding).to(dev)
+    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans, coding).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

@@ -77,8 +77,8 @@ def train_gcrl(
     seed_everything(seed)
     obs_scale = None if input_scale is None else input_scale(obs_dim)
     spans = None if distance_spans is None else distance_spans(obs_dim)
-    if learner.sac.distance_inputs and spans is None:
-        raise ValueError("agent.sac.distance_inputs: this env has no distance-coded inputs; use false")
+    if learner.sac.distance_inputs != "raw" and spans is None:
+        raise ValueError(f"agent.sac.distance_inputs {learner.sac.distance_inputs!r}: this env has no distance-coded inputs; use raw")
     agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,

@@ -40,7 +40,7 @@ def test_distance_coded_inputs_are_fed_linear_in_the_distance():
     assert deepltl is not None and set(deepltl[12:76]) == {3.5} and set(deepltl[76:]) == {7.0}  # gain 0.5; wall sensor
     assert ENVS["toy-continuous"].distance_spans(4) is None
 
-    encoder = FlatEncoder((76,), ENVS["zones"].observation_scale(76), spans)
+    encoder = FlatEncoder((76,), ENVS["zones"].observation_scale(76), spans, "linear")
     obs = torch.zeros(1, 76)
     obs[0, 0], obs[0, 5] = 9.81, -0.4  # IMU: scaled as before, negative values kept
     obs[0, 12:16] = torch.exp(-torch.tensor([0.0, 0.5, 3.0, 7.0]))
@@ -48,6 +48,13 @@ def test_distance_coded_inputs_are_fed_linear_in_the_distance():
     torch.testing.assert_close(x[12:16], torch.tensor([1.0, 1 - 0.5 / 7, 1 - 3.0 / 7, 0.0]))
     assert x[16] == 0.0  # an empty bin stays 0
     torch.testing.assert_close(x[[0, 5]], torch.tensor([0.981, -0.4]))
+    # both: the raw observation (scaled), then the linear block, zero where nothing is distance-coded
+    both = FlatEncoder((76,), ENVS["zones"].observation_scale(76), spans, "both")
+    y = both(obs)[0]
+    assert both.out_dim == y.shape[0] == 152
+    torch.testing.assert_close(y[:76], obs[0] * torch.as_tensor(ENVS["zones"].observation_scale(76)))
+    torch.testing.assert_close(y[76 + 12 : 76 + 16], x[12:16])
+    assert set(y[76:88].tolist()) == {0.0}
 
 
 def test_distance_inputs_are_an_agent_option_saved_with_the_weights_and_old_weights_load():
@@ -60,12 +67,13 @@ def test_distance_inputs_are_an_agent_option_saved_with_the_weights_and_old_weig
 
     spans = ENVS["zones"].distance_spans(76)
     torch.manual_seed(0)
-    coded = make_sac(76, 8, 2, SACConfig(distance_inputs=True), distance_spans=spans)
+    coded = make_sac(76, 8, 2, SACConfig(distance_inputs="both"), distance_spans=spans)
     torch.manual_seed(0)
-    plain = make_sac(76, 8, 2, SACConfig(), distance_spans=spans)  # the option off: the spans are ignored
+    plain = make_sac(76, 8, 2, SACConfig(), distance_spans=spans)  # raw: the spans are ignored
     obs = np.random.default_rng(1).uniform(0.0, 1.0, (5, 76)).astype(np.float32)
     goal = np.zeros((5, 8), np.float32)
     assert not np.allclose(coded.act(obs, goal, explore=False, step=0), plain.act(obs, goal, explore=False, step=0))
+    assert coded.spec()["obs_shape"] == [76] and coded.spec()["goal_dim"] == 8
     rebuilt = build_learner(coded.spec())
     rebuilt.load_state_dict(coded.state_dict())
     np.testing.assert_array_equal(rebuilt.act(obs, goal, explore=False, step=0), coded.act(obs, goal, explore=False, step=0))
@@ -78,4 +86,6 @@ def test_distance_inputs_are_an_agent_option_saved_with_the_weights_and_old_weig
     np.testing.assert_array_equal(again.act(obs, goal, explore=False, step=0), plain.act(obs, goal, explore=False, step=0))
     box = gym.spaces.Box(-1.0, 1.0, (2,))
     with pytest.raises(LearnerMismatch, match="no distance-coded inputs"):
-        make_learner("sac", gym.spaces.Box(-1.0, 1.0, (4,)), box, 8, sac=SACConfig(distance_inputs=True), dqn=DQNConfig(), env_name="toy-continuous")
+        make_learner("sac", gym.spaces.Box(-1.0, 1.0, (4,)), box, 8, sac=SACConfig(distance_inputs="linear"), dqn=DQNConfig(), env_name="toy-continuous")
+    with pytest.raises(ValueError, match="raw, linear or both"):
+        SACConfig(distance_inputs="log")
