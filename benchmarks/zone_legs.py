@@ -2,8 +2,7 @@
 
     python3 benchmarks/zone_legs.py --run RUN --suite infinite --episodes 3 --out legs_ltlx.csv
     python3 benchmarks/zone_legs.py --method oracle --suite infinite --episodes 3 --out legs_oracle.csv
-    python3 benchmarks/zone_legs.py --replay RUN [--after STEP] --out legs_training.csv
-    python3 benchmarks/zone_legs.py --steering RUN [--out steering.md]
+    python3 benchmarks/zone_legs.py --replay RUN [--after STEP] [--before STEP] --out legs_training.csv
     python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--out summary.md]
 
 Runs `ltlx eval`'s protocol (`evaluate_suite`, the same layouts) with the policy wrapped so that
@@ -18,10 +17,6 @@ that is retried with the same goal stays one leg.
 that asks for one zone, its start distance decoded from the lidar of its first observation (the
 env's sensor model, as the oracle decodes it), and whether the zone was entered before the
 segment ended (exploration noise included).
-
-`--steering RUN` asks the run's policy for reach(X) with both X zones at one point d metres to the
-robot's left, then to its right, and tables its turn command by d: whether, and how hard, it
-turns towards a zone that far.
 
 The summary compares methods on the legs that began at least 0.5 m from their zone: how many
 were entered, steps per metre of the entered ones (the oracle drives at the robot's top speed,
@@ -223,9 +218,9 @@ def record(
 # ---- what training practised ------------------------------------------------------------------------
 
 
-def replay_legs(run: Path, after: int = 0) -> list[dict[str, Any]]:
-    """The legs a run practised: every goal segment in its checkpoint's replay (collected from env
-    step `after` on) whose goal asks for one zone, with the start distance decoded from the lidar of
+def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[dict[str, Any]]:
+    """The legs a run practised: every goal segment in its checkpoint's replay (begun from env step
+    `after` on, and before `before`) whose goal asks for one zone, with the start distance decoded from the lidar of
     its first observation (`ZoneOracle.zones`, the env's own sensor model; robot-centred) and
     whether the zone was entered before the segment ended."""
     import torch
@@ -250,8 +245,8 @@ def replay_legs(run: Path, after: int = 0) -> list[dict[str, Any]]:
     oldest = total - stored
     rows: list[dict[str, Any]] = []
     for begin in np.unique(data["seg_start"]):
-        if begin < max(oldest, after):
-            continue  # partly overwritten, or before the window asked for
+        if begin < max(oldest, after) or (before is not None and begin >= before):
+            continue  # partly overwritten, or outside the window asked for
         slot = int(begin) % stored if total > stored else int(begin)
         goal = layout.decode(data["goal"][slot])
         zone = zone_of(goal, set(params.propositions))
@@ -269,43 +264,6 @@ def replay_legs(run: Path, after: int = 0) -> list[dict[str, Any]]:
             "entered": int(data["label"][span, params.propositions.index(zone)].any()), "path": "", "speed": "",
         })  # fmt: skip
     return rows
-
-
-# ---- how the policy steers towards a zone at a distance -----------------------------------------------
-
-
-def steering(run: Path, distances: tuple[float, ...] = (0.75, 1.5, 2.5, 3.5), trials: int = 20, seed: int = 0) -> list[dict[str, Any]]:
-    """The greedy turn command of a run's policy for reach(X), X the first colour, with both X zones
-    put at one point `d` metres to the robot's left, then to its right (robot at the origin, a
-    random heading; the other colours in the arena's corners and edges, far from both points).
-    Per distance: the mean of turn(left) − turn(right) (positive: it turns towards the zone; at
-    most 2) and the share of trials with that sign."""
-    from ltlx.envs.zones.env import ZoneEnv
-    from ltlx.eval.loaders import ZONE_VARIANTS
-
-    policy, config = load_run_policy(run)
-    if config.env.name not in ZONE_VARIANTS:
-        raise PolicyLoadError(f"{run} trained on {config.env.name!r}, not on ZoneEnv")
-    explorer = policy.explorer
-    env = ZoneEnv(ZONE_VARIANTS[config.env.name])
-    target, *others = env.propositions
-    corners = [[[-2.2, -2.2], [-2.2, 2.2]], [[2.2, -2.2], [2.2, 2.2]], [[0.0, -2.3], [0.0, 2.3]]]
-    goal = explorer.layout.encode(Goal.of(reach={target: True}))[None]
-    rng = np.random.default_rng(seed)
-    out = []
-    for d in distances:
-        diffs = []
-        for _ in range(trials):
-            yaw = float(rng.uniform(-np.pi, np.pi))
-            turns = []
-            for side in (1.0, -1.0):
-                at = [d * np.cos(yaw + side * np.pi / 2), d * np.sin(yaw + side * np.pi / 2)]
-                zones = {target: [at, at], **dict(zip(others, corners, strict=True))}
-                obs, _ = env.reset(options={"robot_pos": [0.0, 0.0], "robot_yaw": yaw, "zones": zones})
-                turns.append(float(explorer.agent.act(obs[None].astype(np.float32), goal, explore=False, step=0)[0][1]))
-            diffs.append(turns[0] - turns[1])
-        out.append({"distance": d, "turn_towards": float(np.mean(diffs)), "right_sign": float(np.mean(np.array(diffs) > 0))})
-    return out
 
 
 # ---- the summary -----------------------------------------------------------------------------------
@@ -372,24 +330,16 @@ def main(argv: list[str]) -> int:
     who.add_argument("--run", type=Path, help="a trained ltlx run folder")
     who.add_argument("--method", choices=["oracle"], help="the scripted reference")
     who.add_argument("--replay", type=Path, help="a trained run folder: the legs its checkpoint's replay holds")
-    who.add_argument("--steering", type=Path, metavar="RUN", help="a trained run folder: its turn towards a lone zone by distance")
     who.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="tabulate leg CSVs written before")
-    parser.add_argument("--after", type=int, default=0, help="with --replay: only segments collected from this env step on")
+    parser.add_argument("--after", type=int, default=0, help="with --replay: only segments begun from this env step on")
+    parser.add_argument("--before", type=int, default=None, help="with --replay: only segments begun before this env step")
+    parser.add_argument("--label", default=None, help="the rows' method name (default: the policy's method, e.g. ltlx)")
     parser.add_argument("--suite", action="append", default=[], help="ZoneEnv suite(s) to drive (repeatable)")
     parser.add_argument("--episodes", type=int, default=3, help="episodes per task (as ltlx eval --episodes)")
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--out", type=Path, help="the leg CSV (with --summarise: the Markdown table)")
     args = parser.parse_args(argv)
     try:
-        if args.steering is not None:
-            turns = steering(args.steering)
-            lines = ["| distance to the zone (m) | turn(left) − turn(right), mean | share turning towards it |", "|---:|---:|---:|"]
-            lines += [f"| {t['distance']:g} | {t['turn_towards']:+.2f} | {t['right_sign']:.2f} |" for t in turns]
-            print("\n".join(lines))
-            if args.out is not None:
-                with atomic_path(args.out) as tmp:
-                    Path(tmp).write_text("\n".join(lines) + "\n")
-            return 0
         if args.summarise:
             rows = read_rows(args.summarise)
             table = summary(rows) + "\n\n" + by_distance(rows)
@@ -402,7 +352,7 @@ def main(argv: list[str]) -> int:
             parser.error("--out (and, to drive a policy, --suite) are needed to record legs")
         rows: list[dict[str, Any]] = []
         if args.replay is not None:
-            rows = replay_legs(args.replay, args.after)
+            rows = replay_legs(args.replay, args.after, args.before)
         registry = load_registry()
         for name in args.suite if args.replay is None else ():
             suite = registry.suite(name)
@@ -415,6 +365,8 @@ def main(argv: list[str]) -> int:
     except (PolicyLoadError, ValueError, KeyError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    if args.label is not None:
+        rows = [{**row, "method": args.label} for row in rows]
     write_csv_atomic(args.out, COLUMNS, rows)
     print(summary(rows) + "\n\n" + by_distance(rows))
     print(args.out)

@@ -111,33 +111,6 @@ def test_replay_legs_read_what_training_practised_from_the_checkpoint(tmp_path: 
     rows = legs.replay_legs(tmp_path)
     assert [(r["zone"], r["entered"], r["steps"], r["episode"]) for r in rows] == [("J", 1, 3, 0), ("Y", 0, 4, 5)]
     assert rows[0]["start_distance"] == pytest.approx(1.5 - 0.25, abs=0.02)  # decoded from the lidar
-    assert legs.replay_legs(tmp_path, after=1) == rows[1:]
+    assert legs.replay_legs(tmp_path, after=1) == rows[1:] and legs.replay_legs(tmp_path, before=5) == rows[:1]
     table = legs.by_distance(rows).splitlines()
     assert table[2].endswith("| 0/0 | 0/0 | 1/2 | 0/0 | 0/0 | 0/0 |")
-
-
-def test_steering_puts_the_zone_to_the_left_then_to_the_right(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A scripted agent that turns towards the brightest bin of the first colour's lidar, as hard
-    as that bin is bright: the protocol must read it as turning towards the zone, weaker when far."""
-    import types
-
-    import numpy as np
-
-    from ltlx.envs.catalog import ENVS
-    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
-
-    class Turner:
-        def act(self, obs: np.ndarray, goals: np.ndarray, explore: bool, step: int) -> np.ndarray:
-            lidar = obs[:, 12:28]  # the first colour's 16 bins, bin 0 straight ahead, counter-clockwise
-            b = lidar.argmax(axis=1)
-            side = np.where(b == 0, 0.0, np.where(b < 8, 1.0, -1.0))
-            return np.stack([np.zeros(len(obs)), side * lidar.max(axis=1)], axis=1)
-
-    layout = GoalLayout(ENVS["zones"].propositions, GoalSpace.FULL)
-    policy = types.SimpleNamespace(explorer=types.SimpleNamespace(agent=Turner(), layout=layout))
-    config = types.SimpleNamespace(env=types.SimpleNamespace(name="zones"))
-    monkeypatch.setattr(legs, "load_run_policy", lambda run: (policy, config))
-    rows = legs.steering(Path("run"), distances=(0.75, 2.5), trials=5)
-    assert [r["distance"] for r in rows] == [0.75, 2.5]
-    assert all(r["right_sign"] == 1.0 for r in rows)
-    assert rows[0]["turn_towards"] > rows[1]["turn_towards"] > 0.0
