@@ -35,28 +35,29 @@ class EnvInfo:
 
     def observation_scale(self, obs_dim: int) -> tuple[float, ...] | None:
         """The per-feature input scale for a flat observation of `obs_dim` values; None if all ones."""
-        if not self.input_scale:
-            return None
-        scale = [1.0] * obs_dim
-        for start, stop, factor in self.input_scale:
-            scale[start:stop] = [factor] * (stop - start)
-        return tuple(scale)
+        return _per_feature(self.input_scale, obs_dim, 1.0)
 
     def distance_spans(self, obs_dim: int) -> tuple[float, ...] | None:
         """Per feature of a flat observation of `obs_dim` values: the span of a distance-coded
         input (`distance_inputs`), 0 for the others; None if the env has none."""
-        if not self.distance_inputs:
-            return None
-        spans = [0.0] * obs_dim
-        for start, stop, span in self.distance_inputs:
-            spans[start:stop] = [span] * (stop - start)
-        return tuple(spans)
+        return _per_feature(self.distance_inputs, obs_dim, 0.0)
 
     def canonical(self, name: str) -> str | None:
         """The canonical proposition for `name`, or None if this env has no such proposition."""
         if name in self.propositions:
             return name
         return self.aliases.get(name)
+
+
+def _per_feature(ranges: tuple[tuple[int, int, float], ...], obs_dim: int, rest: float) -> tuple[float, ...] | None:
+    """`obs_dim` values: each (start, stop, value) range's value over [start, stop), `rest` elsewhere;
+    None when there are no ranges."""
+    if not ranges:
+        return None
+    values = [rest] * obs_dim
+    for start, stop, value in ranges:
+        values[start:stop] = [value] * (stop - start)
+    return tuple(values)
 
 
 def _lower_case_aliases(props: tuple[str, ...]) -> Mapping[str, str]:
