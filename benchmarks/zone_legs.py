@@ -41,10 +41,10 @@ import numpy as np
 from ltlx.config.registry import load_registry
 from ltlx.config.schema import TaskSuite
 from ltlx.envs.vector import make_vector_env
+from ltlx.envs.zones.vector import ZoneVectorEnv
 from ltlx.eval.evaluate import compile_suite, evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
 from ltlx.files import atomic_path, write_csv_atomic
-from ltlx.envs.zones.vector import ZoneVectorEnv
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalSpace
 
@@ -56,7 +56,7 @@ LONG_LEG = 300
 PARKED_SPEED, PARKED_STEPS = 0.2, 50
 
 
-def zone_of(goal: Goal | None, colours: set[str]) -> str | None:
+def zone_of(goal: Goal | None, colours: frozenset[str]) -> str | None:
     """The one zone colour `goal` asks to reach (None for exits, stays and several colours)."""
     if goal is None:
         return None
@@ -121,6 +121,7 @@ class LegRecorder:
         if not callable(getattr(self.policy, "current_goal", None)):
             raise PolicyLoadError(f"method {self.policy.method!r} pursues no goals to time (a trained ltlx run or the oracle)")
         self.propositions: tuple[str, ...] = tuple(self.env.propositions)
+        self._colours = frozenset(self.propositions)
 
     def watch(self) -> _Watched:
         return _Watched(self.env, self._stepped)
@@ -173,7 +174,7 @@ class LegRecorder:
             return
         self._close(i)
         self._goal[i] = goal
-        zone = zone_of(goal, set(self.propositions))
+        zone = zone_of(goal, self._colours)
         if zone is None or goal is None:
             return
         position = self.env.robot_pos[i].copy()
@@ -192,7 +193,6 @@ class LegRecorder:
             "goal": str(leg.goal), "zone": leg.zone, "start_distance": round(leg.start_distance, 4), "steps": leg.steps,
             "entered": int(leg.entered), "path": round(leg.path, 4), "speed": round(speed, 4),
         })  # fmt: skip
-
 
 
 def record(
@@ -220,9 +220,9 @@ def record(
 
 def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[dict[str, Any]]:
     """The legs a run practised: every goal segment in its checkpoint's replay (begun from env step
-    `after` on, and before `before`) whose goal asks for one zone, with the start distance decoded from the lidar of
-    its first observation (`ZoneOracle.zones`, the env's own sensor model; robot-centred) and
-    whether the zone was entered before the segment ended."""
+    `after` on, and before `before`) whose goal asks for one zone, with the start distance decoded
+    from the lidar of its first observation (`ZoneOracle.zones`, the env's own sensor model;
+    robot-centred) and whether the zone was entered before the segment ended."""
     import torch
 
     from ltlx.config.run_dir import load_run_config
@@ -243,13 +243,14 @@ def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[di
     data = {k: buffer["data"][k].numpy() for k in ("obs", "goal", "label", "seg_start", "seg_end")}
     total, stored = int(buffer["total"]), len(data["seg_start"])
     oldest = total - stored
+    colours = frozenset(params.propositions)
     rows: list[dict[str, Any]] = []
     for begin in np.unique(data["seg_start"]):
         if begin < max(oldest, after) or (before is not None and begin >= before):
             continue  # partly overwritten, or outside the window asked for
         slot = int(begin) % stored if total > stored else int(begin)
         goal = layout.decode(data["goal"][slot])
-        zone = zone_of(goal, set(params.propositions))
+        zone = zone_of(goal, colours)
         if zone is None:
             continue
         centres = decoder.zones(data["obs"][slot])[zone]
@@ -269,17 +270,27 @@ def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[di
 # ---- the summary -----------------------------------------------------------------------------------
 
 
+def _by_method_and_suite(rows: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """The rows grouped under "method | suite", the first two cells of a table row, in file order."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault(f"{row['method']} | {row['suite']}", []).append(row)
+    return groups
+
+
+def tables(rows: list[dict[str, Any]]) -> str:
+    """Both Markdown tables: `summary`, then `by_distance`."""
+    return summary(rows) + "\n\n" + by_distance(rows)
+
+
 def summary(rows: list[dict[str, Any]]) -> str:
     """One Markdown row per method and suite (module docstring)."""
-    by_method: dict[str, list[dict[str, Any]]] = {}
-    for row in rows:
-        by_method.setdefault(f"{row['method']} | {row['suite']}", []).append(row)
     lines = [
         f"| method | suite | legs (from ≥ {MIN_DISTANCE} m) | entered | steps per metre, entered (median) | mean speed, entered (m/s) "
         f"| not entered after ≥ {LONG_LEG} steps | parked |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for method, legs in by_method.items():
+    for method, legs in _by_method_and_suite(rows).items():
         far = [r for r in legs if float(r["start_distance"]) >= MIN_DISTANCE]
         entered = [r for r in far if int(r["entered"])]
         per_metre = [int(r["steps"]) / float(r["start_distance"]) for r in entered]
@@ -300,10 +311,7 @@ def by_distance(rows: list[dict[str, Any]]) -> str:
     bands = list(zip(DISTANCE_BINS[:-1], DISTANCE_BINS[1:], strict=True))
     head = " | ".join(f"{lo:g}–{hi:g} m" if hi < math.inf else f"≥ {lo:g} m" for lo, hi in bands)
     lines = [f"| method | suite | legs entered / begun from {head} |", "|---|---|" + "---:|" * len(bands)]
-    methods: dict[str, list[dict[str, Any]]] = {}
-    for row in rows:
-        methods.setdefault(f"{row['method']} | {row['suite']}", []).append(row)
-    for method, legs in methods.items():
+    for method, legs in _by_method_and_suite(rows).items():
         cells = []
         for lo, hi in bands:
             band = [r for r in legs if lo <= float(r["start_distance"]) < hi]
@@ -341,8 +349,7 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     try:
         if args.summarise:
-            rows = read_rows(args.summarise)
-            table = summary(rows) + "\n\n" + by_distance(rows)
+            table = tables(read_rows(args.summarise))
             print(table)
             if args.out is not None:
                 with atomic_path(args.out) as tmp:
@@ -356,7 +363,7 @@ def main(argv: list[str]) -> int:
         registry = load_registry()
         for name in args.suite if args.replay is None else ():
             suite = registry.suite(name)
-            if args.run is not None:
+            if args.run is not None:  # loaded afresh per suite, so no suite's result depends on the one before
                 policy, config = load_run_policy(args.run)
                 setting = {"seed": config.seed, "env_kwargs": dict(config.env.kwargs), "goal_space": config.task_graph.goal_space}
             else:
@@ -368,7 +375,7 @@ def main(argv: list[str]) -> int:
     if args.label is not None:
         rows = [{**row, "method": args.label} for row in rows]
     write_csv_atomic(args.out, COLUMNS, rows)
-    print(summary(rows) + "\n\n" + by_distance(rows))
+    print(tables(rows))
     print(args.out)
     return 0
 

@@ -10,6 +10,10 @@ def check_hidden(hidden: tuple[int, ...]) -> None:
         raise ValueError(f"hidden: need one or more layer widths, each >= 1, got {list(hidden)}")
 
 
+DISTANCE_CODINGS = ("raw", "linear", "both")
+"""How SAC's networks read distance-coded inputs (`SACConfig.distance_inputs`, `ltlx.agents.networks.FlatEncoder`)."""
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class SACConfig:
     gamma: float = 0.98
@@ -43,7 +47,7 @@ class SACConfig:
         if self.init_alpha <= 0.0:
             raise ValueError(f"init_alpha must be positive, got {self.init_alpha}")
         check_hidden(self.hidden)
-        if self.distance_inputs not in ("raw", "linear", "both"):
+        if self.distance_inputs not in DISTANCE_CODINGS:
             raise ValueError(f"distance_inputs must be raw, linear or both, got {self.distance_inputs!r}")
 
 

@@ -15,6 +15,8 @@ from typing import Any
 import torch
 from torch import nn
 
+from ltlx.agents.config import DISTANCE_CODINGS
+
 
 def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
     """Linear layers with ReLU between them (none after the last)."""
@@ -24,10 +26,6 @@ def mlp(in_dim: int, hidden: Sequence[int], out_dim: int) -> nn.Sequential:
         layers += [nn.Linear(a, b), nn.ReLU()]
     layers.append(nn.Linear(dims[-1], out_dim))
     return nn.Sequential(*layers)
-
-
-DISTANCE_CODINGS = ("raw", "linear", "both")
-"""How `FlatEncoder` feeds distance-coded inputs: as read, linear in the distance, or both side by side."""
 
 
 class FlatEncoder(nn.Module):

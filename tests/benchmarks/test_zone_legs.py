@@ -13,7 +13,7 @@ from ltlx.taskgraph.goals import Goal
 from tests.repo_scripts import load_script
 
 legs = load_script("benchmarks/zone_legs.py")
-COLOURS = {"J", "R", "W", "Y"}
+COLOURS = frozenset({"J", "R", "W", "Y"})
 TOP_SPEED_PER_STEP = 0.03
 """Metres per env step at ZoneEnv's top speed (1.5 m/s, 20 ms steps)."""
 
