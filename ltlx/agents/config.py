@@ -10,7 +10,7 @@ def check_hidden(hidden: tuple[int, ...]) -> None:
         raise ValueError(f"hidden: need one or more layer widths, each >= 1, got {list(hidden)}")
 
 
-DISTANCE_CODINGS = ("raw", "linear", "both")
+DISTANCE_CODINGS = ("raw", "sqrt", "linear", "both")
 """How SAC's networks read distance-coded inputs (`SACConfig.distance_inputs`, `ltlx.agents.networks.FlatEncoder`)."""
 
 
@@ -37,9 +37,10 @@ class SACConfig:
     """Hidden layer widths of the actor and of each critic."""
     distance_inputs: str = "raw"
     """How the networks read the env's distance-coded inputs (`EnvInfo.distance_inputs`: ZoneEnv's
-    lidars, exp(−d) of the distance to a zone): "raw", as the env gives them; "linear", as
-    1 − d / (the arena's size) instead; "both", the raw ones followed by the linear ones. Raw, a zone
-    3 m away reads 0.05 beside 0.6 for one 0.5 m away (`ltlx.agents.networks.FlatEncoder`)."""
+    lidars, exp(−d) of the distance to a zone): "raw", as the env gives them; "sqrt", their square
+    root, exp(−d/2): half the gain; "linear", as 1 − d / (the arena's size) instead; "both", the raw
+    ones followed by the linear ones. Raw, a zone 3 m away reads 0.05 beside 0.6 for one 0.5 m away;
+    sqrt, 0.22 beside 0.78 (`ltlx.agents.networks.FlatEncoder`)."""
 
     def __post_init__(self) -> None:
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
@@ -48,7 +49,7 @@ class SACConfig:
             raise ValueError(f"init_alpha must be positive, got {self.init_alpha}")
         check_hidden(self.hidden)
         if self.distance_inputs not in DISTANCE_CODINGS:
-            raise ValueError(f"distance_inputs must be raw, linear or both, got {self.distance_inputs!r}")
+            raise ValueError(f"distance_inputs must be one of {', '.join(DISTANCE_CODINGS)}, got {self.distance_inputs!r}")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

@@ -34,11 +34,11 @@ class FlatEncoder(nn.Module):
     The scale (ones by default) brings inputs of very different ranges to a common one, e.g.
     ZoneEnv's accelerometer, which reads gravity (9.81) where the lidar reads at most 1
     (`EnvInfo.input_scale`). Features with a `log_span` s > 0 read exp(−k · d) of a distance d
-    (`EnvInfo.distance_inputs`); with `distance_coding` "linear" they are fed as 1 + log(x) / s,
-    clipped to [0, 1], which is linear in d, and with "both" that block of obs_dim features (0
-    where s = 0) follows the scaled observation. Read raw, a zone 3 m away reads 0.05 on the lidar
-    and one 0.5 m away 0.6; linear, the near ones lose their resolution (0.3 m and 0.1 m from a
-    zone differ by 0.03). Scale and spans are buffers, so they travel with the weights in every
+    (`EnvInfo.distance_inputs`); with `distance_coding` "sqrt" they are fed as √x = exp(−k · d / 2),
+    with "linear" as 1 + log(x) / s, clipped to [0, 1], which is linear in d, and with "both" that
+    linear block of obs_dim features (0 where s = 0) follows the scaled observation. Read raw, a
+    zone 3 m away reads 0.05 on the lidar and one 0.5 m away 0.6; sqrt, 0.22 and 0.78, a middle way;
+    linear, the near ones lose their resolution (0.3 m and 0.1 m from a zone differ by 0.03). Scale and spans are buffers, so they travel with the weights in every
     checkpoint (one saved without `log_span` loads as all zeros).
     """
 
@@ -70,6 +70,8 @@ class FlatEncoder(nn.Module):
         x = obs.float().flatten(1) * self.scale
         if self.distance_coding == "raw":
             return x
+        if self.distance_coding == "sqrt":
+            return torch.where(self.log_span > 0, x.clamp_min(0.0).sqrt(), x)
         coded = (1.0 + torch.log(x.clamp_min(1e-6)) / self.log_span.clamp_min(1e-6)).clamp(0.0, 1.0)
         if self.distance_coding == "linear":
             return torch.where(self.log_span > 0, coded, x)

@@ -55,6 +55,13 @@ def test_distance_coded_inputs_are_fed_linear_in_the_distance():
     torch.testing.assert_close(y[:76], obs[0] * torch.as_tensor(ENVS["zones"].observation_scale(76)))
     torch.testing.assert_close(y[76 + 12 : 76 + 16], x[12:16])
     assert set(y[76:88].tolist()) == {0.0}
+    # sqrt: half the gain on the lidars, exp(-d/2); everything else as before
+    root = FlatEncoder((76,), ENVS["zones"].observation_scale(76), spans, "sqrt")
+    z = root(obs)[0]
+    assert root.out_dim == z.shape[0] == 76
+    torch.testing.assert_close(z[12:16], torch.exp(-torch.tensor([0.0, 0.5, 3.0, 7.0]) / 2))
+    assert z[16] == 0.0
+    torch.testing.assert_close(z[[0, 5]], torch.tensor([0.981, -0.4]))
 
 
 def test_distance_inputs_are_an_agent_option_saved_with_the_weights_and_old_weights_load():
@@ -87,5 +94,5 @@ def test_distance_inputs_are_an_agent_option_saved_with_the_weights_and_old_weig
     box = gym.spaces.Box(-1.0, 1.0, (2,))
     with pytest.raises(LearnerMismatch, match="no distance-coded inputs"):
         make_learner("sac", gym.spaces.Box(-1.0, 1.0, (4,)), box, 8, sac=SACConfig(distance_inputs="linear"), dqn=DQNConfig(), env_name="toy-continuous")
-    with pytest.raises(ValueError, match="raw, linear or both"):
+    with pytest.raises(ValueError, match="raw, sqrt, linear, both"):
         SACConfig(distance_inputs="log")
