@@ -160,17 +160,15 @@ class GoalQNetwork(nn.Module):
 
 
 class SquashedGaussianActor(nn.Module):
-    """π(a | s, g) for actions in [-1, 1]^d: a Gaussian squashed by tanh, with its log-density."""
+    """π(a | s, g) for actions in [-1, 1]^d: a Gaussian squashed by tanh, with its log-density.
+    `encoder` turns observations into the body's input (its `out_dim` features)."""
 
     log_std_bounds = (-5.0, 2.0)
 
-    def __init__(
-        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
-        log_span: Sequence[float] | None = None, distance_coding: str = "raw",
-    ) -> None:  # fmt: skip
+    def __init__(self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span, distance_coding)
-        self.body = mlp(self.encoder.out_dim + goal_dim, hidden[:-1], hidden[-1])
+        self.encoder = encoder
+        self.body = mlp(encoder.out_dim + goal_dim, hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
 
@@ -198,16 +196,13 @@ class SquashedGaussianActor(nn.Module):
 
 
 class TwinQCritic(nn.Module):
-    """Two independent Q(s, g, a) estimates (clipped double-Q for SAC)."""
+    """Two independent Q(s, g, a) estimates (clipped double-Q for SAC), on one `encoder`'s features."""
 
-    def __init__(
-        self, obs_dim: int, goal_dim: int, action_dim: int, hidden: Sequence[int], obs_scale: Sequence[float] | None = None,
-        log_span: Sequence[float] | None = None, distance_coding: str = "raw",
-    ) -> None:  # fmt: skip
+    def __init__(self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
         super().__init__()
-        self.encoder = FlatEncoder((obs_dim,), obs_scale, log_span, distance_coding)
-        self.q1 = mlp(self.encoder.out_dim + goal_dim + action_dim, hidden, 1)
-        self.q2 = mlp(self.encoder.out_dim + goal_dim + action_dim, hidden, 1)
+        self.encoder = encoder
+        self.q1 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
+        self.q2 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         x = torch.cat([self.encoder(obs), goal, action], dim=-1)

@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from ltlx.agents.config import SACConfig
-from ltlx.agents.networks import FrozenCriticBody, SquashedGaussianActor, TwinQCritic
+from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, SquashedGaussianActor, TwinQCritic
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -214,8 +214,8 @@ def make_sac(
     dev = torch.device(device)
     coding = config.distance_inputs
     spans = distance_spans if coding != "raw" else None
-    actor = SquashedGaussianActor(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans, coding).to(dev)
-    critic = TwinQCritic(obs_dim, goal_dim, action_dim, config.hidden, obs_scale, spans, coding).to(dev)
+    actor = SquashedGaussianActor(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden).to(dev)
+    critic = TwinQCritic(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

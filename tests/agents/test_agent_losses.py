@@ -14,7 +14,7 @@ from torch import distributions as D
 from ltlx.agents.build import LearnerMismatch, make_learner
 from ltlx.agents.config import DQNConfig, SACConfig
 from ltlx.agents.dqn import double_q_target, epsilon_at, make_dqn
-from ltlx.agents.networks import CNNEncoder, SquashedGaussianActor
+from ltlx.agents.networks import CNNEncoder, FlatEncoder, SquashedGaussianActor
 from ltlx.agents.sac import alpha_loss, polyak_update, soft_td_target
 
 
@@ -72,7 +72,7 @@ def test_polyak_update_moves_target_by_tau() -> None:
 
 def test_squashed_gaussian_log_prob_matches_torch_distributions() -> None:
     torch.manual_seed(0)
-    actor = SquashedGaussianActor(obs_dim=3, goal_dim=2, action_dim=2, hidden=(16, 16))
+    actor = SquashedGaussianActor(FlatEncoder((3,)), goal_dim=2, action_dim=2, hidden=(16, 16))
     obs, goal = torch.randn(64, 3), torch.randn(64, 2)
     action, logp = actor(obs, goal)
     assert action.abs().max() < 1.0
