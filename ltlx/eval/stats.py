@@ -183,6 +183,40 @@ def welch_test(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray)
     return WelchTest(diff, t, df, p, diff / pooled * correction)
 
 
+@dataclass(frozen=True, slots=True)
+class PairedTest:
+    """Student's paired t-test of a against b, pair by pair (e.g. two settings run on the same seeds)."""
+
+    difference: float
+    """mean(a − b)."""
+    low: float
+    high: float
+    """The difference's confidence interval (Student-t over the pairs)."""
+    t: float
+    df: float
+    """Pairs − 1."""
+    p_value: float
+    """Two-sided."""
+
+
+def paired_test(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray, confidence: float = 0.95) -> PairedTest:
+    """The paired t-test of a[i] − b[i] over at least two pairs. Pairs share what the two samples
+    do not differ in (a seed's layouts, its random streams), so their differences vary less than two
+    independent samples do: the test that fits an ablation run on the same seeds. Differences
+    without any spread give t = ±inf and p = 0 when they are not all 0, t = 0 and p = 1 when they are."""
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.shape != y.shape or x.ndim != 1 or len(x) < 2:
+        raise ValueError(f"the paired test needs two equally long samples of at least two pairs, got {x.shape} and {y.shape}")
+    d = x - y
+    interval = mean_ci(d, confidence)
+    diff, sd, df = float(d.mean()), float(d.std(ddof=1)), float(len(d) - 1)
+    if sd == 0.0:
+        t = 0.0 if diff == 0.0 else math.copysign(math.inf, diff)
+        return PairedTest(diff, interval.low, interval.high, t, df, 1.0 if diff == 0.0 else 0.0)
+    t = diff / (sd / math.sqrt(len(d)))
+    return PairedTest(diff, interval.low, interval.high, t, df, min(1.0, 2.0 * (1.0 - _student_t_cdf(abs(t), df))))
+
+
 def _betacf(a: float, b: float, x: float) -> float:
     tiny = 1e-300
     c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)

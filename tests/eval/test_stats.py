@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ltlx.eval.stats import bootstrap_ci, discounted_return, iqm, mean_ci, student_t_ppf, welch_test, wilson_ci
+from ltlx.eval.stats import bootstrap_ci, discounted_return, iqm, mean_ci, paired_test, student_t_ppf, welch_test, wilson_ci
 
 
 def test_discounted_return_conventions_on_hand_made_episodes() -> None:
@@ -88,3 +88,25 @@ def test_welch_test_edge_cases() -> None:
     assert welch_test([0.9, 0.95, 1.0], [0.9, 0.9]).p_value > 0.05  # one side without spread: still a test
     with pytest.raises(ValueError, match="at least two"):
         welch_test([1.0], [0.5, 0.6])
+
+
+def test_paired_test_matches_the_sleep_example() -> None:
+    # Student's sleep data, paired (R: t.test(extra ~ group, data = sleep, paired = TRUE)):
+    # t = -4.0621, df = 9, p = 0.002833, mean difference -1.58, 95 % interval [-2.4599, -0.7001]
+    a = [0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0]
+    b = [1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4]
+    test = paired_test(a, b)
+    assert round(test.t, 4) == -4.0621 and test.df == 9 and round(test.p_value, 6) == 0.002833
+    assert test.difference == pytest.approx(-1.58) and (round(test.low, 4), round(test.high, 4)) == (-2.4599, -0.7001)
+    # pairing matters: the same samples as independent ones give a much weaker test
+    assert welch_test(a, b).p_value > 0.05
+    assert paired_test(b, a).t == pytest.approx(4.0621, abs=1e-4)
+
+
+def test_paired_test_edge_cases() -> None:
+    assert paired_test([1.0, 0.5], [1.0, 0.5]).p_value == 1.0
+    shifted = paired_test([1.0, 0.75, 0.5], [0.5, 0.25, 0.0])
+    assert shifted.p_value == 0.0 and shifted.t == math.inf
+    for a, b in (([1.0], [0.5]), ([1.0, 0.9], [0.5, 0.6, 0.7])):
+        with pytest.raises(ValueError, match="at least two pairs"):
+            paired_test(a, b)

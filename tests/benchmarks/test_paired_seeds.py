@@ -1,0 +1,53 @@
+"""benchmarks/paired_seeds.py: one setting against another, seed by seed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from tests.repo_scripts import load_script
+
+paired = load_script("benchmarks/paired_seeds.py")
+
+
+def _eval_csv(path: Path, seed: int, successes: list[int], env_step: int = 300_000, earlier: list[int] | None = None) -> Path:
+    rows = [{"run": f"r{seed}", "method": "ltlx", "seed": seed, "env_step": env_step, "suite": "avoidance",
+             "task": f"t{i}", "episode": i, "success": s, "violation": 0} for i, s in enumerate(successes)]  # fmt: skip
+    for i, s in enumerate(earlier or []):  # an earlier checkpoint's rows in the same file are not the run's final result
+        rows.append({**rows[0], "env_step": env_step // 2, "episode": i, "success": s})
+    pd.DataFrame(rows).to_csv(path, index=False)
+    return path
+
+
+def test_pairs_by_seed_and_tests_the_differences(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    base = [_eval_csv(tmp_path / f"b{s}.csv", s, succ) for s, succ in ((0, [1, 0, 0, 1]), (1, [1, 1, 0, 0]), (2, [1, 1, 1, 0]))]
+    treated = [
+        _eval_csv(tmp_path / f"t{s}.csv", s, succ, earlier=[0, 0, 0, 0])
+        for s, succ in ((2, [1, 1, 1, 1]), (0, [1, 1, 0, 1]), (1, [1, 1, 1, 0]), (7, [0, 0, 0, 0]))
+    ]
+    out = tmp_path / "table.md"
+    assert paired.main(["--base", "raw", *map(str, base), "--treated", "sqrt", *map(str, treated), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert out.read_text() == text
+    # per seed: base 0.50 / 0.50 / 0.75, treated 0.75 / 0.75 / 1.00 (the earlier rows left out): +0.25 each
+    assert "| 0 | 0.500 | 0.750 | +0.250 |" in text and "| 2 | 0.750 | 1.000 | +0.250 |" in text
+    assert "| mean [95 % t] | 0.583 [" in text and "| +0.250 [+0.250, +0.250] |" in text
+    assert "over 3 seeds: paired t = inf, df = 2, two-sided p = 0.000; seeds without a pair, left out: 7" in text
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    a, b = _eval_csv(tmp_path / "a.csv", 0, [1, 0]), _eval_csv(tmp_path / "b.csv", 1, [1, 1])
+    again = _eval_csv(tmp_path / "c.csv", 0, [1, 1])
+    pd.DataFrame({"seed": [0], "env_step": [1]}).to_csv(tmp_path / "bad.csv", index=False)
+    for argv, message in (
+        (["--base", "raw", str(a), str(b), "--treated", "sqrt", str(a)], "at least two seeds in both settings"),
+        (["--base", "raw", str(a), str(again), "--treated", "sqrt", str(b)], "seed 0 is given twice"),
+        (["--base", "raw", str(tmp_path / "bad.csv"), "--treated", "sqrt", str(b)], "no success column"),
+        (["--base", str(a), "--treated", "sqrt", str(b)], "--base: give a label, then the CSVs"),
+        (["--base", "raw", str(tmp_path / "missing.csv"), "--treated", "sqrt", str(b)], "missing.csv"),
+    ):
+        assert paired.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and message in err and err.count("\n") == 1
