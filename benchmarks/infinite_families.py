@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ltlx.files import atomic_path
+from ltlx.files import write_text_atomic
 
 FAMILY = re.compile(r"^[a-z]+-\d+-(?P<family>.+)$")
 
@@ -79,8 +79,7 @@ def main(argv: list[str]) -> int:
         return 2
     print(text, end="")
     if args.out is not None:
-        with atomic_path(args.out) as tmp:
-            Path(tmp).write_text(text)
+        write_text_atomic(args.out, text)
     return 0
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import pandas as pd
 
 from ltlx.eval.stats import mean_ci, paired_test
-from ltlx.files import atomic_path
+from ltlx.files import write_text_atomic
 
 
 def per_seed(paths: list[Path], metric: str) -> pd.Series:
@@ -80,15 +80,13 @@ def main(argv: list[str]) -> int:
                 raise ValueError(f"{name}: give a label, then the CSVs")
             groups.append((given[0], per_seed([Path(p) for p in given[1:]], args.metric)))
         text = table(groups[0], groups[1], args.metric)
+        if args.out is not None:  # before printing: a table that could not be saved is an error
+            write_text_atomic(args.out, text)
     except (OSError, ValueError, pd.errors.ParserError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(text, end="")
-    if args.out is not None:
-        with atomic_path(args.out) as tmp:
-            Path(tmp).write_text(text)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -47,6 +47,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.Capture
         (["--base", "raw", str(tmp_path / "bad.csv"), "--treated", "sqrt", str(b)], "no success column"),
         (["--base", str(a), "--treated", "sqrt", str(b)], "--base: give a label, then the CSVs"),
         (["--base", "raw", str(tmp_path / "missing.csv"), "--treated", "sqrt", str(b)], "missing.csv"),
+        (["--base", "raw", str(a), str(b), "--treated", "sqrt", str(again), str(b), "--out", str(a / "t.md")], "a.csv"),
     ):
         assert paired.main(argv) == 2
         err = capsys.readouterr().err
