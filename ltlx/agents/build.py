@@ -44,6 +44,13 @@ def resolve_algo(algo: str, action_space: gym.Space[Any]) -> str:
     return "sac" if isinstance(action_space, gym.spaces.Box) else "dqn"
 
 
+def check_distance_inputs(sac: SACConfig, distance_spans: Any, env_name: str = "the env") -> None:
+    """LearnerMismatch if `sac` asks for a distance coding (`SACConfig.distance_inputs`) and the env
+    marks no distance-coded inputs (`distance_spans` None): the option would silently do nothing."""
+    if sac.distance_inputs != "raw" and distance_spans is None:
+        raise LearnerMismatch(f"agent.sac.distance_inputs {sac.distance_inputs!r}: {env_name} has no distance-coded inputs; use raw")
+
+
 def make_learner(
     algo: str, observation_space: gym.Space[Any], action_space: gym.Space[Any], goal_dim: int, *, sac: SACConfig, dqn: DQNConfig,
     device: str | torch.device = "cpu", obs_scale: Any = None, distance_spans: Any = None, env_name: str = "the env",
@@ -57,8 +64,7 @@ def make_learner(
     if algo == "sac":
         if not isinstance(action_space, gym.spaces.Box):
             raise LearnerMismatch(f"agent.algo sac needs a Box action space; {env_name} has {action_space}")
-        if sac.distance_inputs != "raw" and distance_spans is None:
-            raise LearnerMismatch(f"agent.sac.distance_inputs {sac.distance_inputs!r}: {env_name} has no distance-coded inputs; use raw")
+        check_distance_inputs(sac, distance_spans, env_name)
         return make_sac(
             math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale,
             distance_spans=distance_spans,

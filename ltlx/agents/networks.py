@@ -38,8 +38,9 @@ class FlatEncoder(nn.Module):
     with "linear" as 1 + log(x) / s, clipped to [0, 1], which is linear in d, and with "both" that
     linear block of obs_dim features (0 where s = 0) follows the scaled observation. Read raw, a
     zone 3 m away reads 0.05 on the lidar and one 0.5 m away 0.6; sqrt, 0.22 and 0.78, a middle way;
-    linear, the near ones lose their resolution (0.3 m and 0.1 m from a zone differ by 0.03). Scale and spans are buffers, so they travel with the weights in every
-    checkpoint (one saved without `log_span` loads as all zeros).
+    linear, the near ones lose their resolution (0.3 m and 0.1 m from a zone differ by 0.03). Scale
+    and spans are buffers, so they travel with the weights in every checkpoint (one saved without
+    `log_span` loads as all zeros).
     """
 
     def __init__(

@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import VectorEnv
 
+from ltlx.agents.build import check_distance_inputs
 from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
 from ltlx.baselines.gcrl.config import GCRLConfig
@@ -77,8 +78,7 @@ def train_gcrl(
     seed_everything(seed)
     obs_scale = None if input_scale is None else input_scale(obs_dim)
     spans = None if distance_spans is None else distance_spans(obs_dim)
-    if learner.sac.distance_inputs != "raw" and spans is None:
-        raise ValueError(f"agent.sac.distance_inputs {learner.sac.distance_inputs!r}: this env has no distance-coded inputs; use raw")
+    check_distance_inputs(learner.sac, spans, "this env")
     agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
