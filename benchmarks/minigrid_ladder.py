@@ -83,9 +83,10 @@ class OracleSubgoals:
         return [SUBGOALS[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
 
 
-def env_kwargs(layout: str) -> dict[str, object]:
-    """The symbolic env with a layout drawn per episode ("random") or a named fixed one."""
-    return {"observation": "symbolic"} | ({} if layout == "random" else {"layout": layout})
+def env_kwargs(layout: str, observation: str = "symbolic") -> dict[str, object]:
+    """The symbolic env (the agent's view, or the whole grid with `observation="full"`) with a layout
+    drawn per episode ("random") or a named fixed one."""
+    return {"observation": observation} | ({} if layout == "random" else {"layout": layout})
 
 
 @dataclass(frozen=True)
@@ -102,12 +103,13 @@ class LadderOutcome:
 
 
 def ladder_episodes(
-    agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random"
+    agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random",
+    observation: str = "symbolic",
 ) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
     generator seeded by `seed`)."""
-    env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout))
+    env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
@@ -156,10 +158,10 @@ def write_rows(path: Path, rows: Sequence[dict[str, object]]) -> None:
 
 
 def train_oracle_rung(args: argparse.Namespace) -> None:
-    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *args.set])
+    config = load_registry().experiment("minigrid", [f"env.kwargs={{observation: {args.observation}}}", "agent.dqn.encoder=flat", *args.set])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     seed_everything(args.seed)
-    env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout))
+    env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout, args.observation))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
     buffer = SegmentReplayBuffer(
@@ -172,7 +174,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         eval_every=args.eval_every, eval_episodes=8, checkpoint_every=args.eval_every,
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    variant = "-".join(v for v in (args.layout if args.layout != "random" else "", args.variant) if v)
+    variant = "-".join(v for v in (args.layout if args.layout != "random" else "",
+                                   args.observation if args.observation != "symbolic" else "", args.variant) if v)  # fmt: skip
     name = f"oracle{'-' + variant if variant else ''}_seed{args.seed}"
     table = args.out / f"{name}.csv"
     done = set()
@@ -184,7 +187,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         if step in done:
             return
         outcome = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
-                                  epsilon=args.eval_epsilon, env_layout=args.layout)  # fmt: skip
+                                  epsilon=args.eval_epsilon, env_layout=args.layout, observation=args.observation)  # fmt: skip
         attempts, successes, task = outcome.attempts, outcome.successes, outcome.task_success
         rung = name.rsplit("_seed", 1)[0]
         rows = [
@@ -206,7 +209,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
 EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgoal", "attempts", "successes", "success_rate", "self_loop_share")
 
 
-def ladder_learner(run: Path, overrides: Sequence[str]) -> tuple[object, int]:
+def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symbolic") -> tuple[object, int]:
     """The low-level learner saved in a run folder and the env step it was saved at: an explorer
     run's task policy (RUN/policy.pt) or the oracle rung's checkpoint (trained with `overrides`)."""
     from ltlx.explorer.policy import POLICY_NAME, load_task_policy
@@ -215,9 +218,9 @@ def ladder_learner(run: Path, overrides: Sequence[str]) -> tuple[object, int]:
     if (run / POLICY_NAME).is_file():
         policy = load_task_policy(run)
         return policy.explorer.agent, int(policy.env_step)
-    config = load_registry().experiment("minigrid", ["env.kwargs={observation: symbolic}", "agent.dqn.encoder=flat", *overrides])
+    config = load_registry().experiment("minigrid", [f"env.kwargs={{observation: {observation}}}", "agent.dqn.encoder=flat", *overrides])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
-    env = make_vector_env("minigrid", 1, {"observation": "symbolic"})
+    env = make_vector_env("minigrid", 1, {"observation": observation})
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
     state = load_checkpoint(run / CHECKPOINT_NAME)
@@ -231,13 +234,13 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     policy handed the oracle's subgoals, which separates a learner that cannot reach the subgoals
     from a high level that does not pose them."""
     layout = GoalLayout(PROPS, GoalSpace.FULL)
-    agent, step = ladder_learner(args.run, args.set)
+    agent, step = ladder_learner(args.run, args.set, args.observation)
     if args.self_loop_guard is not None:
         agent.config = dataclasses.replace(agent.config, self_loop_guard=args.self_loop_guard)  # type: ignore[attr-defined]
     rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
-                                  env_layout=args.layout)  # fmt: skip
+                                  env_layout=args.layout, observation=args.observation)  # fmt: skip
         named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), strict=True),
                  ("task", args.episodes, round(outcome.task_success * args.episodes))]  # fmt: skip
         guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
@@ -341,6 +344,8 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--eval-epsilon", type=float, default=0.0, help="evaluation ε: a uniform action instead of the greedy one this often")
     oracle.add_argument("--layout", choices=("random", "reference"), default="random",
                         help="random: a layout drawn per episode (the minigrid-unlock setting); reference: the paper's single layout")  # fmt: skip
+    oracle.add_argument("--observation", choices=("symbolic", "full"), default="symbolic",
+                        help="symbolic: the agent's 7x7 view; full: the whole grid (the variant name then says so)")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
     check.add_argument("--run", type=Path, required=True,
                        help="the oracle rung's run folder (OUT/oracle_seedK_run) or an explorer run folder (its policy.pt's learner)")  # fmt: skip
@@ -351,6 +356,7 @@ def main(argv: list[str]) -> int:
     check.add_argument("--episodes", type=int, default=40)
     check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")
     check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
+    check.add_argument("--observation", choices=("symbolic", "full"), default="symbolic", help="the observation the rung was trained with")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

@@ -91,3 +91,28 @@ def test_ladder_episodes_measure_the_share_of_steps_that_changed_nothing() -> No
     assert turner.self_loop_share == 0.0  # every turn shows another view
     assert walker.task_success == turner.task_success == 0.0
     assert walker.attempts.tolist() == [2, 0, 0, 0, 0] and walker.successes.sum() == 0
+
+
+class _Recording(_Always):
+    """A fixed policy that records the observation shapes it is handed."""
+
+    def __init__(self, action: int) -> None:
+        super().__init__(action)
+        self.shapes: set[tuple[int, ...]] = set()
+
+    def act(self, obs, goal, explore, step):  # type: ignore[no-untyped-def]
+        self.shapes.add(obs.shape[1:])
+        return super().act(obs, goal, explore, step)
+
+
+def test_the_ladder_can_hand_its_learner_the_whole_grid() -> None:
+    from ltlx.envs.minigrid.actions import Action
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    turner = _Recording(Action.TURN_LEFT)
+    outcome = ladder.ladder_episodes(turner, layout, episodes=2, seed=0, num_envs=2, env_layout="reference", observation="full")
+    assert turner.shapes == {(13, 7, 3)}
+    assert outcome.self_loop_share == 0.0  # the agent's cell holds its direction, so every turn shows
+    assert ladder.env_kwargs("reference", "full") == {"observation": "full", "layout": "reference"}
+    assert ladder.env_kwargs("random") == {"observation": "symbolic"}

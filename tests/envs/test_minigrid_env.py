@@ -33,7 +33,7 @@ def make(**kwargs: object) -> gym.Env:
     return gym.make(ENV_ID, **kwargs)
 
 
-@pytest.mark.parametrize("observation", ["rgb", "symbolic"])
+@pytest.mark.parametrize("observation", ["rgb", "symbolic", "full"])
 def test_check_env_passes(observation: str) -> None:
     env = make(observation=observation)
     check_env(env.unwrapped, skip_render_check=True)
@@ -310,3 +310,36 @@ def test_key_objects_are_fresh_each_reset() -> None:
     env.reset(seed=0)
     assert env.unwrapped.red_door is not first and env.unwrapped.red_door.is_locked
     assert isinstance(env.unwrapped.red_key, Key) and env.unwrapped.held_colours == frozenset()
+
+
+def test_full_observation_is_the_whole_grid_with_the_agent_and_its_key() -> None:
+    """Along the solver's plan, the full observation encodes every object where the env has it,
+    the agent's cell as (agent, carried colour or EMPTY_HANDS, direction), and the doors' states."""
+    from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+
+    from ltlx.envs.minigrid.solver import solve
+    from ltlx.envs.minigrid.two_keys import EMPTY_HANDS
+
+    env = make(observation="full")
+    assert env.observation_space.shape == (13, 7, 3)
+    obs, _ = env.reset(seed=11)
+    plan = solve(env)
+    carried_colours = set()
+    for action in [None, *plan]:
+        if action is not None:
+            obs, *_ = env.step(int(action))
+        u = env.unwrapped
+        assert env.observation_space.contains(obs)
+        x, y = u.agent_pos
+        held = EMPTY_HANDS if u.carrying is None else COLOR_TO_IDX[u.carrying.color]
+        assert tuple(obs[x, y]) == (OBJECT_TO_IDX["agent"], held, u.agent_dir)
+        assert (obs[..., 0] == OBJECT_TO_IDX["agent"]).sum() == 1
+        for door in (u.red_door, u.green_door):
+            dx, dy = door.cur_pos
+            if (dx, dy) != (x, y):
+                assert tuple(obs[dx, dy]) == door.encode()
+        keys_on_floor = (obs[..., 0] == OBJECT_TO_IDX["key"]).sum()
+        assert keys_on_floor == 2 - (u.carrying is not None)
+        if u.carrying is not None:
+            carried_colours.add(u.carrying.color)
+    assert carried_colours == {"red", "green"}

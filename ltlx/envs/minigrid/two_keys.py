@@ -38,12 +38,22 @@ VIEW_SIZE = 7
 SYMBOLIC_HIGH = (max(OBJECT_TO_IDX.values()), max(COLOR_TO_IDX.values()), max(STATE_TO_IDX.values()))
 """Upper bounds of the symbolic view's three channels: object, colour and door-state indices."""
 
+EMPTY_HANDS = len(COLOR_TO_IDX)
+"""Colour channel of the agent's cell in the full observation when it carries nothing (one past
+MiniGrid's colour indices; otherwise the channel holds the carried key's colour)."""
+
+FULL_HIGH = (max(OBJECT_TO_IDX.values()), EMPTY_HANDS, max(max(STATE_TO_IDX.values()), 3))
+"""Upper bounds of the full observation's channels (the agent's cell holds its direction, 0–3, in
+the state channel)."""
+
 
 class Observation(str, enum.Enum):
-    """Observation modes: the paper's RGB image, or MiniGrid's symbolic encoding for fast runs."""
+    """Observation modes: the paper's RGB image, MiniGrid's symbolic encoding of the same view for
+    fast runs, or the symbolic encoding of the whole grid (fully observed)."""
 
     RGB = "rgb"
     SYMBOLIC = "symbolic"
+    FULL = "full"
 
 
 class TwoKeysTwoDoorsEnv(MiniGridEnv):
@@ -89,6 +99,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
       `Box(0, 255, (7, 7, 3), uint8)`, indexed `[x, y]` with cells `(object, colour, state)`. The
       agent's own cell `[3, 6]` holds the carried object (key: `(5, colour, 0)`) or `(1, 0, 0)`
       when the hands are empty, so the inventory is part of the observation.
+    * `observation="full"`: the same encoding of the whole 13×7 grid, `Box(0, FULL_HIGH, (13, 7, 3),
+      uint8)`, as MiniGrid's `FullyObsWrapper` gives it: the agent's cell reads `(10, c, direction)`,
+      where `c` is the carried key's colour index or `EMPTY_HANDS`. The state is then Markov in the
+      observation, which a memoryless policy needs to carry a key to a door it cannot see.
 
     ## Actions
     `Discrete(7)`, `ltlx.envs.minigrid.actions.Action`: 0 Forward, 1 Backward, 2 TurnLeft,
@@ -116,7 +130,8 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
         """Build the env.
 
         Args:
-            observation: "rgb" (the paper's setting) or "symbolic" (about 3× faster per step).
+            observation: "rgb" (the paper's setting), "symbolic" (about 3× faster per step) or
+                "full" (symbolic, the whole grid).
             max_steps: episode limit (truncation); must be a positive int, as MiniGrid asserts.
             layout_seed: if given, every reset builds the layout sampled from this seed, whatever
                 seed `reset` gets; this is how a task suite pins one layout per task.
@@ -164,8 +179,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
         else:
             # Object, colour and state indices as MiniGrid encodes them; the tight bounds tell a
             # learner how many values each channel takes (e.g. for one-hot inputs).
-            high = np.broadcast_to(np.array(SYMBOLIC_HIGH, dtype=np.uint8), (VIEW_SIZE, VIEW_SIZE, 3))
-            self.observation_space = spaces.Box(np.zeros_like(high), high.copy(), (VIEW_SIZE, VIEW_SIZE, 3), np.uint8)
+            full = self.observation_mode is Observation.FULL
+            shape = (WIDTH, HEIGHT, 3) if full else (VIEW_SIZE, VIEW_SIZE, 3)
+            high = np.broadcast_to(np.array(FULL_HIGH if full else SYMBOLIC_HIGH, dtype=np.uint8), shape)
+            self.observation_space = spaces.Box(np.zeros_like(high), high.copy(), shape, np.uint8)
 
     @staticmethod
     def _gen_mission() -> str:
@@ -254,5 +271,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
     def gen_obs(self) -> np.ndarray:  # type: ignore[override]  # an array, not MiniGrid's dict
         if self.observation_mode is Observation.RGB:
             return self.get_pov_render(self.obs_tile_size)
+        if self.observation_mode is Observation.FULL:
+            grid = self.grid.encode()
+            held = EMPTY_HANDS if self.carrying is None else COLOR_TO_IDX[self.carrying.color]
+            grid[self.agent_pos[0], self.agent_pos[1]] = (OBJECT_TO_IDX["agent"], held, self.agent_dir)
+            return grid
         grid, vis_mask = self.gen_obs_grid()
         return grid.encode(vis_mask)
