@@ -53,8 +53,9 @@ RUNS: dict[str, list[str]] = {
         "--set", "eval_episodes=2", "--set", "env.num_envs=4", "--set", "agent.learning_starts=1000",
         "--set", "explorer.lspi.warmup=1000", "--set", "explorer.lspi.every=2000", "--set", "explorer.refresh_every=1000",
         "--set", "explorer.log_every=1000", "--set", "extra_eval_suites=[]",
-        # the plausibility rule the recording was made with (the paper's), whatever `zones` sets
+        # the plausibility rule and the lidar reading the recording was made with, whatever `zones` sets
         "--set", "explorer.mastered_controllable=false", "--set", "explorer.eval_mastered_controllable=null",
+        "--set", "agent.sac.distance_inputs=raw",
     ],
 }  # fmt: skip
 """Golden run name -> `ltlx train` arguments."""
