@@ -23,14 +23,28 @@ def test_every_experiment_is_valid(name: str) -> None:
         assert REGISTRY.suite(exp.eval_suite).env == exp.env.name
 
 
-@pytest.mark.parametrize(("variant", "base"), [("zones-deepltl", "zones"), ("zones-deepltl-gcrl", "zones-gcrl")])
-def test_deepltl_variants_change_only_env_suites_and_the_termination_score(variant: str, base: str) -> None:
+def read_lidar_gain(experiment: object) -> float:
+    """The gain k of exp(−k·d) at which the experiment's SAC networks read the zone lidars: the
+    env's own gain (its distance span over the arena's 7 m), halved by `distance_inputs: sqrt`."""
+    (_, _, span), *_ = ENVS[experiment.env.name].distance_inputs  # type: ignore[attr-defined]
+    coding = experiment.agent.sac.distance_inputs  # type: ignore[attr-defined]
+    assert coding in ("raw", "sqrt")
+    return span / 7.0 * (0.5 if coding == "sqrt" else 1.0)
+
+
+@pytest.mark.parametrize(
+    ("variant", "base", "same_gain"), [("zones-deepltl", "zones", True), ("zones-deepltl-gcrl", "zones-gcrl", False)]
+)
+def test_deepltl_variants_change_only_env_suites_and_the_termination_score(variant: str, base: str, same_gain: bool) -> None:
     """A method on DeepLTL's variant learns as on the faithful env: same learner, explorer and
-    budget; only the env, its suites and the score of leaving the arena differ."""
+    budget; only the env, its suites and the score of leaving the arena differ. Where the base
+    reads the lidar at half its gain, the variant reads its own lidar (at half the faithful gain)
+    as it is, so both networks see the zones at the same gain; GCRL-LTL reads both raw."""
     a, b = REGISTRY.experiments[variant], REGISTRY.experiments[base]
     assert a.method == b.method and a.env.name == "zones-deepltl" and a.eval_suite == "deepltl-finite"
     assert a.agent.replay.termination_reward == -1.0 and b.agent.replay.termination_reward == 0.0
-    assert replace(a.agent, replay=b.agent.replay) == b.agent
+    assert (read_lidar_gain(a) == read_lidar_gain(b)) is same_gain
+    assert replace(a.agent, replay=b.agent.replay, sac=replace(a.agent.sac, distance_inputs=b.agent.sac.distance_inputs)) == b.agent
     assert replace(a.explorer, mastered_controllable=b.explorer.mastered_controllable) == b.explorer
     assert a.task_graph == b.task_graph and a.total_steps == b.total_steps
 
