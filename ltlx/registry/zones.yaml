@@ -19,7 +19,7 @@ experiments:
       # The ZoneEnv low-level recipe (README "Low-level learner"; benchmarks/lowlevel_zones.py):
       # pink exploration noise, 10-step returns, no entropy term in the critic's target, and the
       # lidar read at half its gain, exp(-d/2), so that far zones still register: chain 0.95
-      # against 0.84 at 750k over three paired seeds (BENCHMARKS.md "Far legs: where the time goes").
+      # against 0.84 at 750k over three paired seeds (BENCHMARKS.md "The lidar at half its gain").
       sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: sqrt}
       replay: {capacity: 1000000, n_step: 10}
       action_noise_beta: 1.0

@@ -113,6 +113,6 @@ def test_the_ladder_can_hand_its_learner_the_whole_grid() -> None:
     turner = _Recording(Action.TURN_LEFT)
     outcome = ladder.ladder_episodes(turner, layout, episodes=2, seed=0, num_envs=2, env_layout="reference", observation="full")
     assert turner.shapes == {(13, 7, 3)}
-    assert outcome.self_loop_share == 0.0  # the agent's cell holds its direction, so every turn shows
+    assert outcome.self_loop_share == 0.0  # the agent's cell holds its direction: every turn changes the observation
     assert ladder.env_kwargs("reference", "full") == {"observation": "full", "layout": "reference"}
     assert ladder.env_kwargs("random") == {"observation": "symbolic"}
