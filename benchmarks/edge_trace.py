@@ -142,7 +142,8 @@ def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
     parser.add_argument("--suite", action="append", required=True, help="suite(s) to trace (repeatable)")
-    parser.add_argument("--episodes", type=int, default=48)
+    parser.add_argument("--episodes", type=int, default=48,
+                        help="episodes per suite in all: episode k runs task k mod (number of tasks); ltlx eval's --episodes is per task")
     parser.add_argument("--num-envs", type=int, default=8)
     parser.add_argument("--out", type=Path, required=True, help="CSV of edge attempts (one file for all suites)")
     parser.add_argument("--summary", type=Path, default=None, help="also write the printed summary to this file")
