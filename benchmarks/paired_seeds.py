@@ -49,11 +49,11 @@ def table(base: tuple[str, pd.Series], treated: tuple[str, pd.Series], metric: s
     seeds = sorted(set(a.index) & set(b.index))
     if len(seeds) < 2:
         raise ValueError(f"need at least two seeds in both settings, got {len(seeds)} in common")
-    x, y = b.loc[seeds].to_numpy(), a.loc[seeds].to_numpy()
+    base_values, treated_values = a.loc[seeds].to_numpy(), b.loc[seeds].to_numpy()
     lines = [f"| seed | {base_label} | {treated_label} | difference |", "|---|---:|---:|---:|"]
-    for seed, va, vb in zip(seeds, y, x, strict=True):
+    for seed, va, vb in zip(seeds, base_values, treated_values, strict=True):
         lines.append(f"| {seed} | {va:.3f} | {vb:.3f} | {vb - va:+.3f} |")
-    ca, cb, test = mean_ci(y), mean_ci(x), paired_test(x, y)
+    ca, cb, test = mean_ci(base_values), mean_ci(treated_values), paired_test(treated_values, base_values)
     lines.append(
         f"| mean [95 % t] | {ca} | {cb} "
         f"| {test.difference:+.3f} [{test.low:+.3f}, {test.high:+.3f}] |"
@@ -87,6 +87,7 @@ def main(argv: list[str]) -> int:
         return 2
     print(text, end="")
     return 0
+
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -20,7 +20,7 @@ experiments:
       # pink exploration noise, 10-step returns, no entropy term in the critic's target, and the
       # lidar read at half its gain, exp(-d/2), so that far zones still register: chain 0.95
       # against 0.84 at 750k over three paired seeds (BENCHMARKS.md "The lidar at half its gain").
-      sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: sqrt}
+      sac: &zones_sac {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: sqrt}
       replay: {capacity: 1000000, n_step: 10}
       action_noise_beta: 1.0
       batch_size: 256
@@ -73,7 +73,7 @@ experiments:
     agent:
       <<: *zones_agent
       # DeepLTL's lidar already reads exp(-d/2), the reading `sqrt` gives on the faithful env.
-      sac: {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: raw}
+      sac: {<<: *zones_sac, distance_inputs: raw}
       # Leaving the arena ends a DeepLTL episode; scored as a failure the agent learns to stay
       # inside (BENCHMARKS.md "ZoneEnv: long tasks": out-of-bounds endings 25 % -> 7 % at 200k).
       replay: {capacity: 1000000, n_step: 10, termination_reward: -1.0}

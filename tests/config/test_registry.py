@@ -24,12 +24,13 @@ def test_every_experiment_is_valid(name: str) -> None:
 
 
 def read_lidar_gain(experiment: object) -> float:
-    """The gain k of exp(−k·d) at which the experiment's SAC networks read the zone lidars: the
-    env's own gain (its distance span over the arena's 7 m), halved by `distance_inputs: sqrt`."""
+    """How steeply the experiment's SAC networks read the zone lidars, up to one factor shared by
+    every env: the lidar's distance span (its gain times the arena's size), halved by
+    `distance_inputs: sqrt`."""
     (_, _, span), *_ = ENVS[experiment.env.name].distance_inputs  # type: ignore[attr-defined]
     coding = experiment.agent.sac.distance_inputs  # type: ignore[attr-defined]
     assert coding in ("raw", "sqrt")
-    return span / 7.0 * (0.5 if coding == "sqrt" else 1.0)
+    return span * (0.5 if coding == "sqrt" else 1.0)
 
 
 @pytest.mark.parametrize(
