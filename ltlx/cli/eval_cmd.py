@@ -29,7 +29,7 @@ from ltlx.taskgraph.goals import GoalSpace
 if TYPE_CHECKING:
     import pandas as pd
 
-    from ltlx.eval.protocol import TaskPolicy
+    from ltlx.eval.protocol import EpisodeObserver, TaskPolicy
 
 
 def _suite(registry: Registry, name: str | None) -> TaskSuite:
@@ -157,6 +157,7 @@ def _evaluate_one(
     goal_space: GoalSpace,
     env_kwargs: dict,
     console: Console,
+    observer: EpisodeObserver | None = None,
 ) -> pd.DataFrame:
     import pandas as pd
 
@@ -189,6 +190,7 @@ def _evaluate_one(
                 goal_space=goal_space,
                 env_kwargs=env_kwargs,
                 on_row=on_row,
+                observer=observer,
             )
         except SuiteCompileError as err:
             raise CliError(str(err)) from None
@@ -316,6 +318,8 @@ def eval_command(
     confidence: float = typer.Option(0.95, "--confidence", min=0.5, max=0.999, help="Confidence level of the intervals."),
     per_task: bool | None = typer.Option(None, "--per-task/--overall-only", help=f"Per-task summary rows (default: only when every task has ≥ {PER_TASK_MIN_EPISODES} episodes).", show_default=False),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
+    draw: Path | None = typer.Option(None, "--draw", metavar="DIR", help="ZoneEnv suites: draw every episode that did not succeed, the layout from above and the path coloured by the goal pursued, as DIR/TASK-epNNNN-OUTCOME.png (with several runs, DIR/RUN/...)."),
+    draw_all: bool = typer.Option(False, "--draw-all", help="With --draw: draw the successful episodes too."),
     rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
@@ -328,10 +332,15 @@ def eval_command(
     lines printed are the CSV paths.
     """
     from ltlx.cli.compiling import check_device
+    from ltlx.eval.episode_pictures import ZonePathPictures, can_draw
     from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
 
     check_device(device)
+    if draw_all and draw is None:
+        raise CliError("--draw-all needs --draw DIR")
     if compare:
+        if draw is not None:
+            raise CliError("--draw is for evaluations; --compare reads rows that are already evaluated")
         if rules:
             raise CliError("--set is for evaluations; --compare reads rows that are already evaluated")
         if runs or method:
@@ -347,6 +356,8 @@ def eval_command(
     except ConfigError as err:
         raise CliError(str(err)) from None
     suite = _suite(registry, tasks)
+    if draw is not None and not can_draw(suite.env):
+        raise CliError(f"--draw draws ZoneEnv episodes; suite {suite.name!r} runs on {suite.env!r}")
     if method is not None and runs:
         raise CliError("give either --run RUN_DIR or --method, not both")
     overrides = _evaluation_rules(rules, method, out)
@@ -369,10 +380,15 @@ def eval_command(
         raise CliError(str(err)) from None
     evaluations = []
     for policy, path, goal_space, env_kwargs in targets:
+        pictures = None
+        if draw is not None:
+            pictures = ZonePathPictures(draw / policy.run if len(targets) > 1 else draw, policy, every=draw_all)
         rows = _evaluate_one(
             policy, suite, path, episodes=episodes, seed=seed, num_envs=num_envs, max_steps=max_steps,
-            goal_space=goal_space, env_kwargs=env_kwargs, console=console,
+            goal_space=goal_space, env_kwargs=env_kwargs, console=console, observer=pictures,
         )  # fmt: skip
+        if pictures is not None:
+            print(f"drew {len(pictures.written)} episodes in {pictures.folder}", file=sys.stderr)
         records = _summary_records(rows, confidence)
         evaluations.append({
             "method": policy.method, "run": policy.run, "seed": policy.seed, "env_step": policy.env_step, "csv": str(path),

@@ -23,8 +23,12 @@ Protocol (`evaluate_suite`):
   the row's `accepting_visits` and `rejecting_sink` columns hold the infinite-horizon score.
 - **Parallelism**: up to `num_envs` sub-envs of one vector env (ZoneEnv's batched vector env,
   or a `SyncVectorEnv` of `gym.make` for the others), autoreset NEXT_STEP; a sub-env whose episode
-  ends is reset explicitly (`reset_mask`) with its next episode's layout seed. The result does not
-  depend on `num_envs` for policies whose actions per sub-env depend only on that sub-env.
+  ends is reset explicitly (`reset_mask`) with its next episode's layout seed. For policies whose
+  actions per sub-env depend only on that sub-env, `num_envs` changes which episodes run side by
+  side, not what they are, up to float rounding: a network's forward pass over a batch of 1 or 3
+  rows can differ from the same rows in a batch of 16 in the last bits (torch picks its kernels by
+  shape), and a closed-loop episode can grow that into another trajectory. The same seed and the
+  same `num_envs` give identical rows; compare evaluations made with the same `num_envs`.
 """
 
 from __future__ import annotations
@@ -41,7 +45,7 @@ from ltlx.automaton.runs import AcceptingRuns
 from ltlx.config.schema import SuiteTask, TaskSuite
 from ltlx.envs.catalog import env_info
 from ltlx.envs.vector import make_vector_env
-from ltlx.eval.protocol import SeedablePolicy, TaskPolicy
+from ltlx.eval.protocol import EpisodeObserver, SeedablePolicy, TaskPolicy
 from ltlx.eval.results_csv import EpisodeRow
 from ltlx.eval.stats import discounted_return
 from ltlx.ltl.labels import LabelCodec
@@ -115,6 +119,7 @@ def evaluate_suite(
     env_kwargs: Mapping[str, Any] | None = None,
     env: gym.vector.VectorEnv | None = None,
     on_row: Callable[[EpisodeRow], None] | None = None,
+    observer: EpisodeObserver | None = None,
 ) -> list[EpisodeRow]:
     """Run `episodes` episodes of `suite` with `policy` and score them (protocol: module docstring).
 
@@ -131,6 +136,8 @@ def evaluate_suite(
         env: a vector env of the suite's env to reuse (NEXT_STEP autoreset); it is not closed.
             Without it, one is built with `make_vector_env` and closed at the end.
         on_row: called with every row as soon as its episode ends (e.g. `EvalCsvWriter.append`).
+        observer: told when each episode begins, after every step and when each episode is
+            scored (`EpisodeObserver`), e.g. `ltlx.eval.episode_pictures.ZonePathPictures`.
 
     Returns the rows ordered by episode.
     """
@@ -172,6 +179,8 @@ def evaluate_suite(
         )
         rows.append(row)
         slots[i] = None
+        if observer is not None:
+            observer.ended(i, row)
         if on_row is not None:
             on_row(row)
 
@@ -197,6 +206,8 @@ def evaluate_suite(
             for i in np.flatnonzero(mask):
                 ep = slots[i]
                 assert ep is not None
+                if observer is not None:
+                    observer.began(int(i), ep.spec.episode, ep.compiled.formula, vec)
                 if ep.runs is not None:
                     ep.runs.start(codec.names(labels[i]))
                     if ep.runs.dead:
@@ -223,6 +234,8 @@ def evaluate_suite(
         while any(s is not None for s in slots):
             actions = policy.act(obs, labels.copy())
             new_obs, _, terminated, truncated, info = vec.step(actions)
+            if observer is not None:
+                observer.stepped(vec)
             obs = np.asarray(new_obs)
             labels = codec.matrix(info["label"], n, present=info.get("_label"))
             ended = np.zeros(n, dtype=bool)

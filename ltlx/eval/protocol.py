@@ -28,13 +28,16 @@ it once before the first episode, which makes an evaluation reproducible for a f
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from ltlx.taskgraph.compile import CompiledFormula
 
-__all__ = ["SeedablePolicy", "TaskPolicy"]
+if TYPE_CHECKING:
+    from ltlx.eval.results_csv import EpisodeRow
+
+__all__ = ["EpisodeObserver", "SeedablePolicy", "TaskPolicy"]
 
 
 @runtime_checkable
@@ -65,4 +68,21 @@ class SeedablePolicy(Protocol):
 
     def seed_eval(self, seed: int) -> None:
         """Reseed every random generator the policy's `act` uses."""
+        ...
+
+
+class EpisodeObserver(Protocol):
+    """Watches an evaluation's episodes as they run (e.g. to draw the paths driven), without
+    taking part in them: `evaluate_suite` calls it with the vector env it steps."""
+
+    def began(self, i: int, episode: int, formula: str, env: Any) -> None:
+        """Sub-env i has just been reset into episode `episode` of the task `formula`."""
+        ...
+
+    def stepped(self, env: Any) -> None:
+        """Every sub-env has taken one step (before the step's episodes are scored)."""
+        ...
+
+    def ended(self, i: int, row: EpisodeRow) -> None:
+        """Sub-env i's episode is scored as `row` (the env still shows its last state)."""
         ...

@@ -9,15 +9,16 @@ pyplot so that no global figure state leaks between calls.
 from __future__ import annotations
 
 import io
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, FancyArrow, Rectangle
 
 from ltlx.envs.zones.model import WALL_EXTENT, WALL_HALF_SIZE
-from ltlx.envs.zones.params import ZONE_RGB, variant_params
+from ltlx.envs.zones.params import ZONE_RGB, ZoneParams, variant_params
 
 ROBOT_RADIUS = 0.1  # m, the robot sphere
 
@@ -25,8 +26,9 @@ ROBOT_RADIUS = 0.1  # m, the robot sphere
 def draw_layout(
     layout: Mapping[str, Any],
     *,
-    variant: str = "ltl2action",
+    variant: str | ZoneParams = "ltl2action",
     trajectory: np.ndarray | None = None,
+    legs: Sequence[tuple[str, np.ndarray]] = (),
     title: str | None = None,
     size_inches: float = 5.0,
 ) -> Figure:
@@ -34,14 +36,18 @@ def draw_layout(
 
     Args:
         layout: {"robot_pos": [x, y], "robot_yaw": θ, "zones": {prop: [[x, y], ...]}}.
-        variant: which ZoneEnv variant the layout belongs to (zone radius, walls, bounds).
+        variant: which ZoneEnv variant the layout belongs to (zone radius, walls, bounds): its
+            name or its `ZoneParams`.
         trajectory: optional (T, 2) robot positions in metres, drawn as a line from a circle
             (start) to a cross (end).
+        legs: optional (name, (T_k, 2) positions) pieces of one path, e.g. one per goal pursued:
+            drawn in turn, one colour per distinct name, named in a legend below the arena
+            (consecutive pieces should share their end and start points).
         title: optional axes title (e.g. the task formula).
         size_inches: width and height of the square figure.
     """
-    params = variant_params(variant)
-    fig = Figure(figsize=(size_inches, size_inches))
+    params = variant if isinstance(variant, ZoneParams) else variant_params(variant)
+    fig = Figure(figsize=(size_inches, size_inches + (0.25 * len({n for n, _ in legs}) if legs else 0.0)))
     ax = fig.add_subplot()
     if params.solid_walls:
         outer, inner = WALL_EXTENT + WALL_HALF_SIZE, WALL_EXTENT - WALL_HALF_SIZE
@@ -63,6 +69,8 @@ def draw_layout(
         ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=1.2, zorder=3)
         ax.plot(*path[0], marker="o", color="tab:blue", ms=5, zorder=4)
         ax.plot(*path[-1], marker="x", color="tab:blue", ms=7, mew=2, zorder=4)
+    if legs:
+        _draw_legs(ax, legs)
     x0, y0 = layout["robot_pos"]
     yaw = float(layout["robot_yaw"])
     ax.add_patch(Circle((x0, y0), ROBOT_RADIUS, fc="tab:purple", ec="k", lw=0.8, zorder=5))
@@ -76,8 +84,26 @@ def draw_layout(
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title, fontsize=9)
+    if legs:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7, frameon=False, ncol=1)
     fig.tight_layout()
     return fig
+
+
+def _draw_legs(ax: Any, legs: Sequence[tuple[str, np.ndarray]]) -> None:
+    """The path's pieces, one colour per distinct name (tab10, in order of first appearance),
+    each name in the legend once; a circle at the path's start, a cross at its end."""
+    colours: dict[str, Any] = {}
+    palette = matplotlib.colormaps["tab10"]
+    for name, piece in legs:
+        path = np.asarray(piece, dtype=float).reshape(-1, 2)
+        first = name not in colours
+        colour = colours.setdefault(name, palette(len(colours) % 10))
+        ax.plot(path[:, 0], path[:, 1], color=colour, lw=1.4, zorder=3, label=name if first else None)
+    start = np.asarray(legs[0][1], dtype=float).reshape(-1, 2)[0]
+    end = np.asarray(legs[-1][1], dtype=float).reshape(-1, 2)[-1]
+    ax.plot(*start, marker="o", color="k", ms=4, zorder=4)
+    ax.plot(*end, marker="x", color="k", ms=8, mew=2, zorder=4)
 
 
 def figure_png(fig: Figure, dpi: int = 100) -> bytes:
