@@ -12,6 +12,8 @@ def check_hidden(hidden: tuple[int, ...]) -> None:
 
 DISTANCE_CODINGS = ("raw", "sqrt", "linear", "both")
 """How SAC's networks read distance-coded inputs (`SACConfig.distance_inputs`, `ltlx.agents.networks.FlatEncoder`)."""
+ACTION_RANGES = ("full", "responsive")
+"""Which commands SAC's actor spans (`SACConfig.action_range`)."""
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -41,8 +43,17 @@ class SACConfig:
     root, exp(−d/2): half the gain; "linear", as 1 − d / (the arena's size) instead; "both", the raw
     ones followed by the linear ones. Raw, a zone 3 m away reads 0.05 beside 0.6 for one 0.5 m away;
     sqrt, 0.22 beside 0.78 (`ltlx.agents.networks.FlatEncoder`)."""
+    action_range: str = "full"
+    """Which commands the actor's outputs span: "full", the action space's [-1, 1] per dimension;
+    "responsive", the range over which each actuator responds (`EnvInfo.action_spans`). ZoneEnv's
+    thrust saturates at |a0| = 0.05, so under "full" 95 % of the actor's range is one command, full
+    thrust, and a small change of the actor's output brakes nothing: a policy that has learned to
+    drive at top speed cannot learn to slow down by degrees. The critic reads the actions on the
+    actor's scale either way, and the replay keeps the commands the env was given."""
 
     def __post_init__(self) -> None:
+        if self.action_range not in ACTION_RANGES:
+            raise ValueError(f"action_range must be one of {', '.join(ACTION_RANGES)}, got {self.action_range!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:
             raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
         if self.init_alpha <= 0.0:

@@ -166,12 +166,18 @@ class SquashedGaussianActor(nn.Module):
 
     log_std_bounds = (-5.0, 2.0)
 
-    def __init__(self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+    def __init__(
+        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None
+    ) -> None:
+        """`action_scale` (action_dim,): the actions are action_scale · tanh(·), commands within
+        each actuator's responsive range (`SACConfig.action_range`); None: tanh(·) in [-1, 1]."""
         super().__init__()
         self.encoder = encoder
         self.body = mlp(encoder.out_dim + goal_dim, hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
+        # Not part of the weights: rebuilt from the learner's spec, so files saved without it load.
+        self.register_buffer("action_scale", _action_scale(action_scale, action_dim), persistent=False)
 
     def forward(
         self, obs: torch.Tensor, goal: torch.Tensor, deterministic: bool = False, eps: torch.Tensor | None = None
@@ -193,21 +199,38 @@ class SquashedGaussianActor(nn.Module):
         normal_logp = (-0.5 * ((pre_tanh - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)).sum(-1)
         # Change of variables for tanh, in the numerically stable form log(1 - tanh(x)^2) = 2(log 2 - x - softplus(-2x)).
         correction = (2.0 * (math.log(2.0) - pre_tanh - nn.functional.softplus(-2.0 * pre_tanh))).sum(-1)
-        return action, normal_logp - correction
+        if self.action_scale is None:
+            return action, normal_logp - correction
+        return action * self.action_scale, normal_logp - correction - self.action_scale.log().sum()
 
 
 class TwinQCritic(nn.Module):
     """Two independent Q(s, g, a) estimates (clipped double-Q for SAC), on one `encoder`'s features."""
 
-    def __init__(self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int]) -> None:
+    def __init__(
+        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None
+    ) -> None:
+        """`action_scale`: the actor's (`SquashedGaussianActor`); the critic reads a / action_scale,
+        so that its action inputs span [-1, 1] whatever range the commands have."""
         super().__init__()
         self.encoder = encoder
         self.q1 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
         self.q2 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
+        self.register_buffer("action_scale", _action_scale(action_scale, action_dim), persistent=False)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        if self.action_scale is not None:
+            action = action / self.action_scale
         x = torch.cat([self.encoder(obs), goal, action], dim=-1)
         return self.q1(x).squeeze(-1), self.q2(x).squeeze(-1)
+
+
+def _action_scale(scale: Sequence[float] | None, action_dim: int) -> torch.Tensor | None:
+    if scale is None:
+        return None
+    if len(scale) != action_dim or not all(0.0 < s <= 1.0 for s in scale):
+        raise ValueError(f"action_scale needs {action_dim} values in (0, 1], got {list(scale)}")
+    return torch.tensor([float(s) for s in scale], dtype=torch.float32)
 
 
 class FrozenCriticBody(nn.Module):

@@ -167,8 +167,11 @@ class SACAgent:
     def spec(self) -> dict[str, Any]:
         obs_dim = int(self.critic.encoder.obs_dim)
         goal_dim = int(self.actor.body[0].in_features) - int(self.critic.encoder.out_dim)
-        return {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
+        spec = {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
                 "action_dim": int(self.actor.mean.out_features), "config": plain_fields(self.config)}  # fmt: skip
+        if self.actor.action_scale is not None:
+            spec["action_scale"] = [float(s) for s in self.actor.action_scale.tolist()]
+        return spec
 
     def state_dict(self) -> dict[str, Any]:
         return {
@@ -203,19 +206,27 @@ def make_sac(
     device: torch.device | str = "cpu",
     obs_scale: Sequence[float] | None = None,
     distance_spans: Sequence[float] | None = None,
+    action_spans: Sequence[float] | None = None,
 ) -> SACAgent:
     """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim).
 
     `obs_scale` (obs_dim,) multiplies observations inside the networks (`EnvInfo.input_scale`);
     `distance_spans` (obs_dim,) marks the distance-coded ones (`EnvInfo.distance_spans`), read as
     `config.distance_inputs` says. Both are saved with the weights, so a rebuilt agent gets them
-    back from `load_state_dict`.
+    back from `load_state_dict`. `action_spans` (action_dim,): each actuator's responsive range
+    (`EnvInfo.action_spans`), the actor's range under `config.action_range` "responsive" (kept in
+    the agent's `spec()`).
     """
     dev = torch.device(device)
     coding = config.distance_inputs
     spans = distance_spans if coding != "raw" else None
-    actor = SquashedGaussianActor(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden).to(dev)
-    critic = TwinQCritic(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden).to(dev)
+    scale = None
+    if config.action_range == "responsive":
+        if not action_spans:
+            raise ValueError("action_range 'responsive' needs the env's action spans (EnvInfo.action_spans)")
+        scale = action_spans
+    actor = SquashedGaussianActor(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale).to(dev)
+    critic = TwinQCritic(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

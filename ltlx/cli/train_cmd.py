@@ -182,6 +182,7 @@ def _check_resumable(run_dir: Path) -> None:
 
 def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any) -> None:
     """The engine behind `ltlx train`, with its user-facing failures as one-line errors."""
+    from ltlx.agents.build import LearnerMismatch
     from ltlx.eval.results_csv import EvalCsvError
     from ltlx.train.checkpoint import CheckpointError
     from ltlx.train.csv_logs import ResumeError
@@ -191,5 +192,5 @@ def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any)
 
     try:
         train(config, run_dir, resume=resume, evaluator=suite_evaluator(config, run_dir), progress=progress)
-    except (ConfigMismatch, ResumeError, RunLocked, CheckpointError, EvalCsvError) as err:
+    except (ConfigMismatch, LearnerMismatch, ResumeError, RunLocked, CheckpointError, EvalCsvError) as err:
         raise CliError(str(err)) from None

@@ -33,6 +33,13 @@ class EnvInfo:
     `agent.sac.distance_inputs` the networks read them as 1 + log(x) / span = 1 − d / (largest
     distance), clipped to [0, 1] (`FlatEncoder`)."""
 
+    action_spans: tuple[float, ...] = ()
+    """Box actions: per action dimension, the half-width of the command range over which the
+    actuator responds; past it the actuator saturates and every command gives the same force.
+    ZoneEnv's thrust saturates at |a0| = 0.05 (force range ±0.05, `../shared/spec/zoneenv.md`
+    §1.5), its turn command spans the whole range. Empty: every dimension responds over [-1, 1].
+    `agent.sac.action_range: responsive` maps the actor's outputs onto these spans."""
+
     def observation_scale(self, obs_dim: int) -> tuple[float, ...] | None:
         """The per-feature input scale for a flat observation of `obs_dim` values; None if all ones."""
         return _per_feature(self.input_scale, obs_dim, 1.0)
@@ -93,6 +100,10 @@ _MINIGRID_PROPS = tuple(
 )
 _TOY_PROPS = ("a", "b", "c")
 
+# The point robot's thrust command saturates at |a0| = 0.05 (MuJoCo clamps the motor's force to
+# ±0.05 before its gear); its yaw command is a velocity servo's target over the whole range.
+_POINT_ROBOT_ACTION_SPANS = (0.05, 1.0)
+
 ENVS: Mapping[str, EnvInfo] = MappingProxyType(
     {
         info.name: info
@@ -105,6 +116,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 description="ZoneEnv (LTL2Action / GCRL-LTL): point robot, 8 zones, two each of J, W, R, Y.",
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_ZONE_DISTANCE_INPUTS,
+                action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(
                 name="zones-deepltl",
@@ -113,6 +125,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 description="DeepLTL's ZoneEnv variant: green/yellow/blue/magenta zones, radius 0.4.",
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_DEEPLTL_DISTANCE_INPUTS,
+                action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(
                 name="minigrid",

@@ -71,6 +71,19 @@ class ActionSpec:
 
     num_actions: int | None = None
     box_dim: int | None = None
+    scale: tuple[float, ...] | None = None
+    """Box: the range per dimension the learner's commands span (`SACConfig.action_range`
+    "responsive"); LSPI bins a / scale, so that its bins cover the commands given. None: [-1, 1]."""
+
+    def indices(self, action: np.ndarray, bins: int) -> tuple[np.ndarray, int]:
+        """LSPI's action index of each stored action (n, ...) and the number of indices: the
+        discrete action itself, or a Box action's cell in a grid of `bins` per dimension."""
+        if self.box_dim is None:
+            return action.astype(np.int64).reshape(-1), int(self.num_actions or 1)
+        box = action.reshape(len(action), -1)
+        if self.scale is not None:
+            box = box / np.asarray(self.scale)
+        return discretise(box, bins), bins**self.box_dim
 
 
 @dataclass
@@ -159,10 +172,7 @@ class Explorer:
         idx = buffer.sample_indices(lspi.samples, rng)
         obs, action, next_obs, label, terminal = buffer.fields_at(idx, "obs", "action", "next_obs", "label", "env_terminal")
         features = FrozenFeatures(self.agent, lspi.features)
-        if self.actions.box_dim is not None:
-            a_idx, num_actions = discretise(action.reshape(len(action), -1), lspi.action_bins), lspi.action_bins**self.actions.box_dim
-        else:
-            a_idx, num_actions = action.astype(np.int64).reshape(-1), int(self.actions.num_actions or 1)
+        a_idx, num_actions = self.actions.indices(action, lspi.action_bins)
         achieved = self.tracker.achieved(label)
         goals = tuple(self.tracker.goals)
         shared = lspi.features != "critic-goal"

@@ -227,7 +227,8 @@ def save_policy(
         "templates": list(templates),
         "explorer_config": plain_fields(explorer.config),
         "explorer": explorer.state_dict(with_queue=False),
-        "actions": {"num_actions": explorer.actions.num_actions, "box_dim": explorer.actions.box_dim},
+        "actions": {"num_actions": explorer.actions.num_actions, "box_dim": explorer.actions.box_dim}
+        | ({"scale": list(explorer.actions.scale)} if explorer.actions.scale is not None else {}),
     }
     with atomic_path(path) as tmp:
         torch.save(payload, tmp)
@@ -244,6 +245,8 @@ def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cp
         agent.load_state_dict(payload["agent"])
         layout = GoalLayout(tuple(payload["layout"]["propositions"]), GoalSpace(payload["layout"]["space"]))
         actions = ActionSpec(**payload["actions"])
+        if actions.scale is not None:
+            actions.scale = tuple(float(x) for x in actions.scale)
         explorer = Explorer(
             config=explorer_config_from_plain(payload["explorer_config"]), layout=layout,
             templates=tuple(payload["templates"]), agent=agent, actions=actions,

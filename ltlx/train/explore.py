@@ -95,12 +95,13 @@ def build_components(config: ExperimentConfig) -> Components:
     try:
         agent = make_learner(config.agent.algo, obs_space, act_space, layout.dim, sac=config.agent.sac, dqn=config.agent.dqn,
                              device=config.device, obs_scale=obs_scale, distance_spans=distance_spans, env_name=config.env.name,
-                             reach_mask=layout.reach_mask)  # fmt: skip
+                             reach_mask=layout.reach_mask, action_spans=info.action_spans or None)  # fmt: skip
     except LearnerMismatch as err:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):
         action_dim = int(np.prod(act_space.shape))
-        actions, action_shape, action_dtype = ActionSpec(box_dim=action_dim), (action_dim,), np.float32
+        spans = info.action_spans if config.agent.sac.action_range == "responsive" else None
+        actions, action_shape, action_dtype = ActionSpec(box_dim=action_dim, scale=spans), (action_dim,), np.float32
     else:
         if config.agent.action_noise_beta is not None:
             raise ConfigMismatch(f"agent.action_noise_beta is for continuous actions; {config.env.name} has {act_space}")

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector import VectorEnv
 
-from ltlx.agents.build import check_distance_inputs
+from ltlx.agents.build import LearnerMismatch, check_distance_inputs
 from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
 from ltlx.agents.sac import make_sac
 from ltlx.baselines.gcrl.config import GCRLConfig
@@ -79,6 +79,9 @@ def train_gcrl(
     obs_scale = None if input_scale is None else input_scale(obs_dim)
     spans = None if distance_spans is None else distance_spans(obs_dim)
     check_distance_inputs(learner.sac, spans, "this env")
+    if learner.sac.action_range != "full":
+        # Its saved policy (policy.json and the weights) is rebuilt with the full range.
+        raise LearnerMismatch(f"agent.sac.action_range {learner.sac.action_range!r}: GCRL-LTL's reach policies act over the full range; use full")
     agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,
