@@ -301,7 +301,7 @@ def _yaml_text(value: object) -> str:
 
 def eval_command(
     paths: list[Path] = typer.Argument(None, help="With --compare: run folders or evaluation CSVs to compare.", show_default=False),
-    tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, generalization, infinite, deepltl-infinite, minigrid-unlock, toy."),
+    tasks: str | None = typer.Option(None, "--tasks", "-t", help="Task suite from experiments/: avoidance, chain, deepltl-finite, generalization, infinite, deepltl-infinite, blocked, minigrid-unlock, toy."),
     runs: list[Path] = typer.Option([], "--run", "-r", help="Run folder to evaluate (repeatable). Default: the newest run of an experiment whose eval_suite is SUITE."),
     method: str | None = typer.Option(None, "--method", help="Evaluate a reference method that needs no run instead: random, oracle (toy, zones, zones-deepltl)."),
     episodes: int = typer.Option(20, "--episodes", "-n", min=1, help="Episodes per task (episode k of a task uses layout seed layout_seed + k)."),
