@@ -14,6 +14,7 @@ differences vary less than the two settings' values do.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -60,10 +61,13 @@ def table(base: tuple[str, pd.Series], treated: tuple[str, pd.Series], metric: s
     )
     unpaired = sorted(set(a.index) ^ set(b.index))
     note = f"; seeds without a pair, left out: {', '.join(map(str, unpaired))}" if unpaired else ""
-    return (
-        "\n".join(lines) + f"\n\n{metric}, {treated_label} − {base_label} over {len(seeds)} seeds: paired t = {test.t:.2f}, "
-        f"df = {test.df:.0f}, two-sided p = {test.p_value:.3f}{note}\n"
-    )
+    if math.isfinite(test.t) and (test.t != 0.0 or test.high > test.low):
+        verdict = f"paired t = {test.t:.2f}, df = {test.df:.0f}, two-sided p = {test.p_value:.3f}"
+    else:
+        # Equal differences leave the t-test no spread to judge them by: say so rather than print
+        # its limit, p = 0 (or 1), which reads as certainty.
+        verdict = f"every seed's difference is {test.difference:+.3f}, so the paired t-test has no spread to judge by (no p-value)"
+    return "\n".join(lines) + f"\n\n{metric}, {treated_label} − {base_label} over {len(seeds)} seeds: {verdict}{note}\n"
 
 
 def main(argv: list[str]) -> int:

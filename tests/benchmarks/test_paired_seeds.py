@@ -34,7 +34,16 @@ def test_pairs_by_seed_and_tests_the_differences(tmp_path: Path, capsys: pytest.
     # per seed: base 0.50 / 0.50 / 0.75, treated 0.75 / 0.75 / 1.00 (the earlier rows left out): +0.25 each
     assert "| 0 | 0.500 | 0.750 | +0.250 |" in text and "| 2 | 0.750 | 1.000 | +0.250 |" in text
     assert "| mean [95 % t] | 0.583 [" in text and "| +0.250 [+0.250, +0.250] |" in text
-    assert "over 3 seeds: paired t = inf, df = 2, two-sided p = 0.000; seeds without a pair, left out: 7" in text
+    # equal differences: no spread for the t-test to judge by, and the line says so instead of p = 0
+    assert "over 3 seeds: every seed's difference is +0.250, so the paired t-test has no spread to judge by (no p-value); seeds without a pair, left out: 7" in text
+
+
+def test_differences_that_vary_get_the_t_test(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    base = [_eval_csv(tmp_path / f"b{s}.csv", s, [1, 0, 0, 0]) for s in (0, 1, 2)]
+    treated = [_eval_csv(tmp_path / f"t{s}.csv", s, succ) for s, succ in ((0, [1, 1, 0, 0]), (1, [1, 1, 1, 0]), (2, [1, 1, 1, 1]))]
+    assert paired.main(["--base", "a", *map(str, base), "--treated", "b", *map(str, treated)]) == 0
+    # differences +0.25, +0.50, +0.75: mean 0.5, sd 0.25, t = 0.5 / (0.25 / sqrt 3) = 3.46 on 2 df
+    assert "over 3 seeds: paired t = 3.46, df = 2, two-sided p = 0.074" in capsys.readouterr().out
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
