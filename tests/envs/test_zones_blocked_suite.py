@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 from ltlx.config.registry import load_registry
@@ -26,6 +27,7 @@ def _tasks() -> list[dict]:
     return yaml.safe_load(SUITES.read_text())["suites"]["blocked"]["tasks"]
 
 
+@pytest.mark.slow  # about 13 s of env resets; the layout test below checks every task's layout quickly
 def test_generator_reproduces_the_committed_file(tmp_path: Path) -> None:
     out = tmp_path / "zones_blocked.yaml"
     subprocess.run([sys.executable, str(SCRIPT), "--seed", str(RECORDED_SEED), "--out", str(out)], check=True, capture_output=True)

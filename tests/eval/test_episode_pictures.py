@@ -89,13 +89,13 @@ def registry(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_eval_draw_writes_a_picture_per_failed_episode(registry: Path, tmp_path: Path, capsys) -> None:
-    args = ["eval", "--tasks", "avoidance", "--method", "random", "--episodes", "1", "--max-steps", "5", "--out", "r.csv"]
+    args = ["eval", "--tasks", "deepltl-finite", "--method", "random", "--episodes", "1", "--max-steps", "5", "--out", "r.csv"]
     assert main([*args, "--draw", "pics"]) == 0
     err = capsys.readouterr().err
     pictures = sorted((tmp_path / "pics").iterdir())
-    # Five random steps solve no avoidance task, so every episode of the suite is drawn.
+    # Five random steps solve none of DeepLTL's six tasks, so every episode of the suite is drawn.
     rows = (tmp_path / "r.csv").read_text().splitlines()[1:]
-    assert len(pictures) == len(rows) > 0 and f"drew {len(rows)} episodes in pics" in err
+    assert len(pictures) == len(rows) == 6 and f"drew {len(rows)} episodes in pics" in err
     assert all(p.name.endswith("-timeout.png") and p.read_bytes().startswith(PNG) for p in pictures)
 
 
