@@ -36,8 +36,8 @@ class EnvInfo:
     action_spans: tuple[float, ...] = ()
     """Box actions: per action dimension, the half-width of the command range over which the
     actuator responds; past it the actuator saturates and every command gives the same force.
-    ZoneEnv's thrust saturates at |a0| = 0.05 (force range ±0.05, `../shared/spec/zoneenv.md`
-    §1.5), its turn command spans the whole range. Empty: every dimension responds over [-1, 1].
+    ZoneEnv's thrust saturates at |a0| = 0.05 (the motor's force range is ±0.05,
+    `ltlx.envs.zones.model`), its turn command spans the whole range. Empty: every dimension responds over [-1, 1].
     `agent.sac.action_range: responsive` maps the actor's outputs onto these spans."""
 
     def observation_scale(self, obs_dim: int) -> tuple[float, ...] | None:

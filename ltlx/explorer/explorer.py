@@ -10,7 +10,7 @@ schedule (`refresh`). It does no file I/O: resolved hypotheses are handed to `on
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
@@ -74,6 +74,15 @@ class ActionSpec:
     scale: tuple[float, ...] | None = None
     """Box: the range per dimension the learner's commands span (`SACConfig.action_range`
     "responsive"); LSPI bins a / scale, so that its bins cover the commands given. None: [-1, 1]."""
+
+    @classmethod
+    def of_learner(cls, spec: Mapping[str, Any], num_actions: int | None = None) -> ActionSpec:
+        """The actions of a learner with this `spec()`: discrete (`num_actions`), or a Box of its
+        action_dim, binned on the scale its commands span (its `action_scale`, if it has one)."""
+        if num_actions is not None:
+            return cls(num_actions=num_actions)
+        scale = spec.get("action_scale")
+        return cls(box_dim=int(spec["action_dim"]), scale=None if scale is None else tuple(float(s) for s in scale))
 
     def indices(self, action: np.ndarray, bins: int) -> tuple[np.ndarray, int]:
         """LSPI's action index of each stored action (n, ...) and the number of indices: the

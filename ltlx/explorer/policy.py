@@ -227,8 +227,7 @@ def save_policy(
         "templates": list(templates),
         "explorer_config": plain_fields(explorer.config),
         "explorer": explorer.state_dict(with_queue=False),
-        "actions": {"num_actions": explorer.actions.num_actions, "box_dim": explorer.actions.box_dim}
-        | ({"scale": list(explorer.actions.scale)} if explorer.actions.scale is not None else {}),
+        "actions": {"num_actions": explorer.actions.num_actions, "box_dim": explorer.actions.box_dim},
     }
     with atomic_path(path) as tmp:
         torch.save(payload, tmp)
@@ -244,9 +243,7 @@ def load_explorer(path: str | os.PathLike[str], device: str | torch.device = "cp
         agent = build_learner(payload["spec"], device)
         agent.load_state_dict(payload["agent"])
         layout = GoalLayout(tuple(payload["layout"]["propositions"]), GoalSpace(payload["layout"]["space"]))
-        actions = ActionSpec(**payload["actions"])
-        if actions.scale is not None:
-            actions.scale = tuple(float(x) for x in actions.scale)
+        actions = ActionSpec.of_learner(payload["spec"], payload["actions"]["num_actions"])
         explorer = Explorer(
             config=explorer_config_from_plain(payload["explorer_config"]), layout=layout,
             templates=tuple(payload["templates"]), agent=agent, actions=actions,

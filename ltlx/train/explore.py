@@ -100,8 +100,7 @@ def build_components(config: ExperimentConfig) -> Components:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):
         action_dim = int(np.prod(act_space.shape))
-        spans = info.action_spans if config.agent.sac.action_range == "responsive" else None
-        actions, action_shape, action_dtype = ActionSpec(box_dim=action_dim, scale=spans), (action_dim,), np.float32
+        actions, action_shape, action_dtype = ActionSpec.of_learner(agent.spec()), (action_dim,), np.float32
     else:
         if config.agent.action_noise_beta is not None:
             raise ConfigMismatch(f"agent.action_noise_beta is for continuous actions; {config.env.name} has {act_space}")

@@ -83,3 +83,13 @@ def test_lspi_bins_the_commands_on_the_actor_s_scale() -> None:
     assert n == m == 9 and list(plain // 3) == [1, 1, 1] and list(scaled // 3) == [2, 0, 1]
     assert list(scaled % 3) == list(plain % 3) == [0, 2, 1]
     assert ActionSpec(num_actions=7).indices(np.array([3, 6]), 3)[0].tolist() == [3, 6]
+
+
+def test_the_explorer_reads_the_binning_scale_off_the_learner() -> None:
+    from ltlx.explorer.explorer import ActionSpec
+
+    responsive, full = _pair()
+    binned = ActionSpec.of_learner(responsive.spec())
+    assert binned.box_dim == 2 and binned.scale == pytest.approx(SPANS)  # float32 in the networks
+    assert ActionSpec.of_learner(full.spec()) == ActionSpec(box_dim=2)
+    assert ActionSpec.of_learner({"action_dim": 7}, num_actions=7) == ActionSpec(num_actions=7)
