@@ -23,7 +23,11 @@ were entered, steps per metre of the entered ones (the oracle drives at the robo
 1.5 m/s = 33 steps per metre, less its start from rest), and the legs that ended without entering
 their zone after 300 steps or more (an edge's budget in the `zones` experiments) or were parked
 (mean speed under 0.2 m/s over 50 steps or more); a second table splits the legs entered by
-their start distance.
+their start distance. A third takes the legs whose goal forbids a zone (maintain(!c)) and splits
+them by whether a forbidden zone lay on the straight line to the target when the leg began (the
+`blocked` suite's geometry): how often each kind was practised or driven, how often it reached
+its zone and how often it entered a forbidden one. Read on a run's replay, it says whether
+training practised reaching past a forbidden zone at all.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ import numpy as np
 from ltlx.config.registry import load_registry
 from ltlx.config.schema import TaskSuite
 from ltlx.envs.vector import make_vector_env
+from ltlx.envs.zones.layout import zone_on_the_line
 from ltlx.envs.zones.vector import ZoneVectorEnv
 from ltlx.eval.evaluate import compile_suite, evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
@@ -49,11 +54,37 @@ from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalSpace
 
 COLUMNS = ("method", "suite", "task", "episode", "leg", "goal", "zone", "start_distance", "steps", "entered", "path", "speed")
+CONSTRAINT_COLUMNS = ("forbidden", "blocked", "violated")
+"""Appended to COLUMNS (leg CSVs written without them still read): the zone colours the leg's goal
+forbids (maintain(!c)), whether one of their zones lay on the straight line to the nearest zone
+of the leg's colour when it began (`zone_on_the_line`, the `blocked` suite's geometry), and
+whether the robot entered a forbidden zone during the leg; all three empty for a leg that forbids
+no zone."""
 STEPS_PER_SECOND = 50.0
 """ZoneEnv's control rate (20 ms per env step)."""
 MIN_DISTANCE = 0.5
 LONG_LEG = 300
 PARKED_SPEED, PARKED_STEPS = 0.2, 50
+
+
+def forbidden_of(goal: Goal, colours: frozenset[str]) -> tuple[str, ...]:
+    """The zone colours `goal` asks to keep out of (its maintain(!c) literals), in label order."""
+    return tuple(sorted(p for p, v in goal.maintain if not v and p in colours))
+
+
+def blocked_at_start(start: np.ndarray, zones: dict[str, Any], zone: str, forbidden: tuple[str, ...]) -> bool:
+    """Whether a zone of a `forbidden` colour lies on the straight line from `start` to the nearest
+    `zone` zone (positions in one frame: the world's, or the robot's with `start` at the origin)."""
+    centres = np.asarray(zones[zone], dtype=float).reshape(-1, 2)
+    target = centres[int(np.argmin(np.linalg.norm(centres - start, axis=1)))]
+    return any(zone_on_the_line(start, target, np.asarray(zones[c], dtype=float)) for c in forbidden if len(zones[c]))
+
+
+def constraint_cells(forbidden: tuple[str, ...], blocked: bool, violated: bool) -> dict[str, Any]:
+    """The CONSTRAINT_COLUMNS of one leg."""
+    if not forbidden:
+        return {"forbidden": "", "blocked": "", "violated": ""}
+    return {"forbidden": " ".join(forbidden), "blocked": int(blocked), "violated": int(violated)}
 
 
 def zone_of(goal: Goal | None, colours: frozenset[str]) -> str | None:
@@ -75,6 +106,9 @@ class _Leg:
     steps: int = 0
     path: float = 0.0
     entered: bool = False
+    forbidden: tuple[str, ...] = ()
+    blocked: bool = False
+    violated: bool = False
 
 
 class _Watched:
@@ -166,6 +200,7 @@ class LegRecorder:
             leg.path += float(np.linalg.norm(positions[i] - leg.last))
             leg.last = positions[i].copy()
             leg.entered = leg.entered or bool(labels[i][self.propositions.index(leg.zone)])
+            leg.violated = leg.violated or any(bool(labels[i][self.propositions.index(c)]) for c in leg.forbidden)
 
     def _follow(self, i: int) -> None:
         """Open a new leg where sub-env i's goal has changed."""
@@ -178,9 +213,12 @@ class LegRecorder:
         if zone is None or goal is None:
             return
         position = self.env.robot_pos[i].copy()
-        centres = np.asarray(self.env.layout(i)["zones"][zone], dtype=float)
+        zones = self.env.layout(i)["zones"]
+        centres = np.asarray(zones[zone], dtype=float)
         distance = float(np.min(np.linalg.norm(centres - position, axis=1))) - self.radius
-        self._open[i] = _Leg(self._episode[i], self._legs[i], goal, zone, max(distance, 0.0), position)
+        forbidden = forbidden_of(goal, self._colours)
+        blocked = blocked_at_start(position, zones, zone, forbidden)
+        self._open[i] = _Leg(self._episode[i], self._legs[i], goal, zone, max(distance, 0.0), position, forbidden=forbidden, blocked=blocked)
         self._legs[i] += 1
 
     def _close(self, i: int) -> None:
@@ -192,6 +230,7 @@ class LegRecorder:
             "method": self.method, "suite": "", "task": self._task[i], "episode": leg.episode, "leg": leg.index,
             "goal": str(leg.goal), "zone": leg.zone, "start_distance": round(leg.start_distance, 4), "steps": leg.steps,
             "entered": int(leg.entered), "path": round(leg.path, 4), "speed": round(speed, 4),
+            **constraint_cells(leg.forbidden, leg.blocked, leg.violated),
         })  # fmt: skip
 
 
@@ -222,7 +261,8 @@ def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[di
     """The legs a run practised: every goal segment in its checkpoint's replay (begun from env step
     `after` on, and before `before`) whose goal asks for one zone, with the start distance decoded
     from the lidar of its first observation (`ZoneOracle.zones`, the env's own sensor model;
-    robot-centred) and whether the zone was entered before the segment ended."""
+    robot-centred), whether the zone was entered before the segment ended, and the
+    CONSTRAINT_COLUMNS from the same decoded zones and labels."""
     import torch
 
     from ltlx.config.run_dir import load_run_config
@@ -253,16 +293,21 @@ def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[di
         zone = zone_of(goal, colours)
         if zone is None:
             continue
-        centres = decoder.zones(data["obs"][slot])[zone]
+        zones = decoder.zones(data["obs"][slot])
+        centres = zones[zone]
         if not centres:
             continue
         end = int(data["seg_end"][slot])
         span = np.arange(int(begin), end) % stored if total > stored else np.arange(int(begin), end)
         distance = min(float(np.linalg.norm(c)) for c in centres) - params.zone_radius
+        forbidden = forbidden_of(goal, colours)
+        labels = data["label"][span]
+        violated = any(labels[:, params.propositions.index(c)].any() for c in forbidden)
         rows.append({
             "method": f"training ({run.name})", "suite": "replay", "task": "", "episode": int(begin), "leg": 0, "goal": str(goal),
             "zone": zone, "start_distance": round(max(distance, 0.0), 4), "steps": end - int(begin),
-            "entered": int(data["label"][span, params.propositions.index(zone)].any()), "path": "", "speed": "",
+            "entered": int(labels[:, params.propositions.index(zone)].any()), "path": "", "speed": "",
+            **constraint_cells(forbidden, blocked_at_start(np.zeros(2), zones, zone, forbidden), violated),
         })  # fmt: skip
     return rows
 
@@ -279,8 +324,10 @@ def _by_method_and_suite(rows: list[dict[str, Any]]) -> dict[str, list[dict[str,
 
 
 def tables(rows: list[dict[str, Any]]) -> str:
-    """Both Markdown tables: `summary`, then `by_distance`."""
-    return summary(rows) + "\n\n" + by_distance(rows)
+    """The Markdown tables: `summary`, `by_distance`, then `by_constraint` where rows carry CONSTRAINT_COLUMNS."""
+    out = summary(rows) + "\n\n" + by_distance(rows)
+    constrained = by_constraint(rows)
+    return out + "\n\n" + constrained if constrained else out
 
 
 def summary(rows: list[dict[str, Any]]) -> str:
@@ -318,6 +365,32 @@ def by_distance(rows: list[dict[str, Any]]) -> str:
             cells.append(f"{sum(int(r['entered']) for r in band)}/{len(band)}")
         lines.append(f"| {method} | {' | '.join(cells)} |")
     return "\n".join(lines)
+
+
+def by_constraint(rows: list[dict[str, Any]]) -> str:
+    """Markdown: per method and suite, the legs that forbid a zone, split by whether one lay on the
+    line when the leg began: how many, and the shares that entered the leg's zone and that entered
+    a forbidden one. Empty when no row carries CONSTRAINT_COLUMNS."""
+    lines = [
+        "| method | suite | legs forbidding a zone | with one on the line | … entered their zone | … entered a forbidden one "
+        "| off the line: entered their zone | … entered a forbidden one |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for method, legs in _by_method_and_suite(rows).items():
+        constrained = [r for r in legs if r.get("forbidden")]
+        if not constrained:
+            continue
+        on = [r for r in constrained if int(r["blocked"])]
+        off = [r for r in constrained if not int(r["blocked"])]
+
+        def share(group: list[dict[str, Any]], column: str) -> str:
+            return f"{sum(int(r[column]) for r in group) / len(group):.2f}" if group else "–"
+
+        lines.append(
+            f"| {method} | {len(constrained)} | {len(on)} ({len(on) / len(constrained):.0%}) | {share(on, 'entered')} "
+            f"| {share(on, 'violated')} | {share(off, 'entered')} | {share(off, 'violated')} |"
+        )
+    return "\n".join(lines) if len(lines) > 2 else ""
 
 
 def read_rows(paths: list[Path]) -> list[dict[str, Any]]:
@@ -374,7 +447,7 @@ def main(argv: list[str]) -> int:
         return 2
     if args.label is not None:
         rows = [{**row, "method": args.label} for row in rows]
-    write_csv_atomic(args.out, COLUMNS, rows)
+    write_csv_atomic(args.out, COLUMNS + CONSTRAINT_COLUMNS, rows)
     print(tables(rows))
     print(args.out)
     return 0

@@ -4,10 +4,9 @@
 
 `blocked` measures one competence: reaching a zone when a forbidden zone lies on the straight
 line to it. Each task is `!a U b` (a and b distinct colours of J, R, W, Y) on a layout where the
-segment from the robot's start to the centre of the nearest b zone passes within
-`LINE_CLEARANCE` of an a zone's centre, inside the zone, between 20 % and 80 % of the way, and
-is at least `MIN_LENGTH` long, while the other b zone is at least `OTHER_TARGET_MARGIN` farther
-away. Driving straight at the target therefore breaks the task; a detour of a few tenths of a
+segment from the robot's start to the centre of the nearest b zone runs through an a zone
+(`zone_on_the_line`: within 0.2 m of its centre, between 20 % and 80 % of the way), and is at
+least `MIN_LENGTH` long, while the other b zone is at least `OTHER_TARGET_MARGIN` farther away. Driving straight at the target therefore breaks the task; a detour of a few tenths of a
 metre keeps it. The avoidance suite's tasks put a forbidden zone on the way now and then; here
 every task does.
 
@@ -28,12 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from make_zone_suites import GAMMA, SEED_RANGE, ZONE_PROPS, ap, generator_main, render_suites_yaml  # noqa: E402
 
+from ltlx.envs.zones.layout import zone_on_the_line  # noqa: E402
+
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "ltlx" / "registry" / "suites" / "zones_blocked.yaml"
 SIZE = 100
 MIN_LENGTH = 1.5
 """m: the straight line from the start to the target zone's centre."""
-LINE_CLEARANCE = 0.2
-"""m: the line passes this close to the forbidden zone's centre (its radius is 0.25 m)."""
 OTHER_TARGET_MARGIN = 1.0
 """m: how much farther the other zone of the target colour is than the blocked one."""
 
@@ -45,13 +44,7 @@ def blocking(robot: np.ndarray, zones: dict[str, list[list[float]]], forbidden: 
     near, far = np.argsort(distances)[:2]
     if distances[near] < MIN_LENGTH or distances[far] - distances[near] < OTHER_TARGET_MARGIN:
         return False
-    line = targets[near] - robot
-    for centre in np.asarray(zones[forbidden], dtype=float):
-        along = float(np.dot(centre - robot, line) / np.dot(line, line))
-        off = float(np.linalg.norm(robot + along * line - centre))
-        if 0.2 <= along <= 0.8 and off <= LINE_CLEARANCE:
-            return True
-    return False
+    return zone_on_the_line(robot, targets[near], np.asarray(zones[forbidden], dtype=float))
 
 
 def build_suites(seed: int) -> dict:

@@ -46,6 +46,10 @@ def test_the_oracle_drives_its_legs_no_faster_than_the_robot_can() -> None:
     for r in rows:
         last[r["episode"]] = r
     assert all(r["entered"] for r in last.values())
+    # The avoidance tasks forbid zones, and the oracle steers round them.
+    constrained = [r for r in rows if r["forbidden"]]
+    assert constrained and all(r["violated"] == 0 and r["blocked"] in (0, 1) for r in constrained)
+    assert all(set(r["forbidden"].split()) <= COLOURS - {r["zone"]} for r in constrained)
 
 
 def test_the_summary_counts_far_legs_entered_slow_and_parked(tmp_path: Path) -> None:
@@ -74,7 +78,9 @@ def test_bad_input_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFix
     assert not (tmp_path / "x.csv").exists()
 
 
-def test_replay_legs_read_what_training_practised_from_the_checkpoint(tmp_path: Path) -> None:
+def _replay_run(tmp_path: Path, zones: dict[str, list[list[float]]], segments: list[tuple[Goal, list[str]]]) -> Path:
+    """A run folder holding the `zones` config and a checkpoint whose replay holds `segments` (goal,
+    labels), all collected at one observation: the robot at the origin facing +x among `zones`."""
     import functools
 
     import numpy as np
@@ -90,27 +96,53 @@ def test_replay_legs_read_what_training_practised_from_the_checkpoint(tmp_path: 
     config = load_registry().experiment("zones")
     (tmp_path / "config.resolved.yaml").write_text(yaml.safe_dump(to_plain(config), sort_keys=False))
     env = ZoneEnv()
-    zones = {"J": [[1.5, 0.0], [-2.0, -2.0]], "R": [[0.0, 1.5], [-2.0, 2.0]], "W": [[0.0, -1.5], [2.0, 2.0]], "Y": [[-1.5, 0.0], [2.0, -2.0]]}
     obs, _ = env.reset(options={"robot_pos": [0.0, 0.0], "robot_yaw": 0.0, "zones": zones})
     props = env.propositions
     layout = GoalLayout(props, GoalSpace.FULL)
     buffer = SegmentReplayBuffer(obs_shape=obs.shape, obs_dtype=np.float32, action_shape=(2,), action_dtype=np.float32, layout=layout,
                                  reward_fn=functools.partial(goal_reward, layout=layout), config=ReplayConfig(capacity=64))  # fmt: skip
-
-    def segment(goal: Goal, labels: list[str]) -> None:
+    for goal, labels in segments:
         rows = np.array([[p in lab for p in props] for lab in labels], dtype=bool)
         n = len(labels)
         buffer.add_segment(obs=np.repeat(obs[None], n, 0), actions=np.zeros((n, 2), np.float32), next_obs=np.repeat(obs[None], n, 0),
                            labels=rows, start_label=np.zeros(len(props), bool), goal=layout.encode(goal), env_terminated=False)  # fmt: skip
-
-    segment(Goal.of(reach={"J": True, "R": False}), ["", "", "J"])  # J 1.5 m ahead: 1.25 m to its edge; entered
-    segment(Goal.of(maintain={"W": True}), ["", ""])  # a stay: no leg
-    segment(Goal.of(reach={"Y": True}, maintain={"J": False}), ["", "", "", ""])  # not entered
     torch.save({"buffer": buffer.state_dict()}, tmp_path / "checkpoint.pt")
+    return tmp_path
 
-    rows = legs.replay_legs(tmp_path)
+
+def test_replay_legs_read_what_training_practised_from_the_checkpoint(tmp_path: Path) -> None:
+    zones = {"J": [[1.5, 0.0], [-2.0, -2.0]], "R": [[0.0, 1.5], [-2.0, 2.0]], "W": [[0.0, -1.5], [2.0, 2.0]], "Y": [[-1.5, 0.0], [2.0, -2.0]]}
+    run = _replay_run(tmp_path, zones, [
+        (Goal.of(reach={"J": True, "R": False}), ["", "", "J"]),  # J 1.5 m ahead: 1.25 m to its edge; entered
+        (Goal.of(maintain={"W": True}), ["", ""]),  # a stay: no leg
+        (Goal.of(reach={"Y": True}, maintain={"J": False}), ["", "", "", ""]),  # not entered
+    ])  # fmt: skip
+
+    rows = legs.replay_legs(run)
     assert [(r["zone"], r["entered"], r["steps"], r["episode"]) for r in rows] == [("J", 1, 3, 0), ("Y", 0, 4, 5)]
     assert rows[0]["start_distance"] == pytest.approx(1.5 - 0.25, abs=0.02)  # decoded from the lidar
-    assert legs.replay_legs(tmp_path, after=1) == rows[1:] and legs.replay_legs(tmp_path, before=5) == rows[:1]
+    assert legs.replay_legs(run, after=1) == rows[1:] and legs.replay_legs(run, before=5) == rows[:1]
     table = legs.by_distance(rows).splitlines()
     assert table[2].endswith("| 0/0 | 0/0 | 1/2 | 0/0 | 0/0 | 0/0 |")
+    # Only the second leg forbids a zone, and J lies behind the robot, off the line to Y.
+    assert [(r["forbidden"], r["blocked"], r["violated"]) for r in rows] == [("", "", ""), ("J", 0, 0)]
+
+
+def test_replay_legs_tell_a_forbidden_zone_on_the_line_from_one_beside_it(tmp_path: Path) -> None:
+    # R sits halfway along the line to J; W is 1.5 m to the side of it.
+    zones = {"J": [[1.6, 0.0], [-2.0, -2.0]], "R": [[0.8, 0.05], [-2.0, 2.0]], "W": [[0.0, -1.5], [2.0, 2.0]], "Y": [[-1.5, 0.0], [2.0, -2.0]]}
+    run = _replay_run(tmp_path, zones, [
+        (Goal.of(reach={"J": True}, maintain={"R": False}), ["", "R", "J"]),  # drove straight through R
+        (Goal.of(reach={"J": True}, maintain={"W": False, "Y": False}), ["", "", "J"]),
+        (Goal.of(reach={"J": True}, maintain={"R": False}), ["", "", "", "J"]),  # went round R
+    ])  # fmt: skip
+
+    rows = legs.replay_legs(run)
+    assert [(r["forbidden"], r["blocked"], r["violated"], r["entered"]) for r in rows] == [
+        ("R", 1, 1, 1), ("W Y", 0, 0, 1), ("R", 1, 0, 1),
+    ]  # fmt: skip
+    table = legs.by_constraint(rows).splitlines()
+    assert table[2] == f"| training ({run.name}) | replay | 3 | 2 (67%) | 1.00 | 0.50 | 1.00 | 0.00 |"
+    # Leg CSVs written before the constraint columns existed still summarise, without that table.
+    old = [{k: v for k, v in r.items() if k in legs.COLUMNS} for r in rows]
+    assert legs.by_constraint(old) == "" and "forbidding" not in legs.tables(old)

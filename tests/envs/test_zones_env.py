@@ -241,3 +241,16 @@ def test_rgb_array_rendering_where_opengl_exists():
             return
         failures.append(f"{backend}: {proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else proc.returncode}")
     pytest.skip("no OpenGL backend for MuJoCo's renderer (" + "; ".join(failures) + ")")
+
+
+def test_a_zone_is_on_the_line_only_inside_the_middle_of_the_way_and_near_its_centre() -> None:
+    from ltlx.envs.zones.layout import zone_on_the_line
+
+    start, target = np.array([1.0, 1.0]), np.array([3.0, 1.0])
+    assert zone_on_the_line(start, target, np.array([[2.0, 1.15]]))
+    assert not zone_on_the_line(start, target, np.array([[2.0, 1.3]]))  # 0.3 m off: a drive grazes it at most
+    assert not zone_on_the_line(start, target, np.array([[1.2, 1.0]]))  # at the start
+    assert not zone_on_the_line(start, target, np.array([[2.9, 1.0]]))  # at the target
+    assert not zone_on_the_line(start, target, np.array([[0.0, 1.0]]))  # behind the robot
+    assert zone_on_the_line(start, target, np.array([[5.0, 5.0], [1.5, 0.9]]))  # any of several
+    assert not zone_on_the_line(start, start, np.array([[1.0, 1.0]]))  # no line at all

@@ -135,3 +135,29 @@ def sample_layout(
                 zones={p: tuple(zones[p]) for p in params.propositions},
             )
     raise ResamplingError(f"no valid ZoneEnv layout after {params.layout_resamples} attempts")
+
+
+LINE_CLEARANCE = 0.2
+"""m: how close to a zone's centre a straight drive passes for the zone to be "on the line" (a
+zone's radius is 0.25 m, so such a drive enters it)."""
+LINE_SPAN = (0.2, 0.8)
+"""The part of the way, as fractions of the line from start to target, in which the zone must lie:
+not at the start (the robot would already be leaving it) nor at the target (it would overlap it)."""
+
+
+def zone_on_the_line(start: np.ndarray, target: np.ndarray, centres: np.ndarray) -> bool:
+    """Whether the straight line from `start` to `target` runs through one of the zones centred at
+    `centres` ((n, 2), any frame shared with the two points): within LINE_CLEARANCE of a centre,
+    LINE_SPAN of the way along. Driving straight at `target` then enters that zone, and keeping
+    out of it takes a detour: the geometry of the `blocked` suite."""
+    start, target = np.asarray(start, dtype=float), np.asarray(target, dtype=float)
+    line = target - start
+    length2 = float(np.dot(line, line))
+    if length2 == 0.0:
+        return False
+    for centre in np.asarray(centres, dtype=float).reshape(-1, 2):
+        along = float(np.dot(centre - start, line)) / length2
+        off = float(np.linalg.norm(start + along * line - centre))
+        if LINE_SPAN[0] <= along <= LINE_SPAN[1] and off <= LINE_CLEARANCE:
+            return True
+    return False
