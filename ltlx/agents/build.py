@@ -25,7 +25,9 @@ def build_learner(spec: dict[str, Any], device: str | torch.device = "cpu") -> L
     goal_dim = int(spec["goal_dim"])
     if spec["algo"] == "sac":
         sac = SACConfig(**fields_with_tuples(spec["config"]))
-        return make_sac(math.prod(obs_shape), goal_dim, int(spec["action_dim"]), sac, device=device, action_spans=spec.get("action_scale"))
+        blocks = [tuple(int(v) for v in b) for b in spec["proposition_inputs"]] if "proposition_inputs" in spec else None
+        return make_sac(math.prod(obs_shape), goal_dim, int(spec["action_dim"]), sac, device=device, action_spans=spec.get("action_scale"),
+                        proposition_inputs=blocks)  # fmt: skip
     if spec["algo"] == "dqn":
         dqn = DQNConfig(**fields_with_tuples(spec["config"]))
         categories = tuple(int(c) for c in spec["categories"]) if "categories" in spec else None
@@ -54,11 +56,12 @@ def check_distance_inputs(sac: SACConfig, distance_spans: Any, env_name: str = "
 def make_learner(
     algo: str, observation_space: gym.Space[Any], action_space: gym.Space[Any], goal_dim: int, *, sac: SACConfig, dqn: DQNConfig,
     device: str | torch.device = "cpu", obs_scale: Any = None, distance_spans: Any = None, env_name: str = "the env",
-    reach_mask: Any = None, action_spans: Any = None,
+    reach_mask: Any = None, action_spans: Any = None, proposition_inputs: Any = None,
 ) -> Learner:
     """A fresh goal-conditioned learner for an env's spaces (`obs_scale`, `distance_spans`,
-    `action_spans`: SAC's per-feature input scale, distance-coded inputs and actuator ranges,
-    `EnvInfo`; `reach_mask`: the goal vector's reach entries, `GoalLayout.reach_mask`)."""
+    `action_spans`, `proposition_inputs`: SAC's per-feature input scale, distance-coded inputs,
+    actuator ranges and per-proposition sensor blocks, `EnvInfo`; `reach_mask`: the goal vector's
+    reach entries, `GoalLayout.reach_mask`)."""
     algo = resolve_algo(algo, action_space)
     obs_shape = tuple(observation_space.shape or ())
     if algo == "sac":
@@ -67,9 +70,11 @@ def make_learner(
         check_distance_inputs(sac, distance_spans, env_name)
         if sac.action_range == "responsive" and not action_spans:
             raise LearnerMismatch(f"agent.sac.action_range 'responsive': {env_name} names no actuator ranges; use full")
+        if sac.goal_inputs == "propositions" and not proposition_inputs:
+            raise LearnerMismatch(f"agent.sac.goal_inputs 'propositions': {env_name} names no sensor block per proposition; use flat")
         return make_sac(
             math.prod(obs_shape), goal_dim, math.prod(action_space.shape), sac, device=device, obs_scale=obs_scale,
-            distance_spans=distance_spans, action_spans=action_spans,
+            distance_spans=distance_spans, action_spans=action_spans, proposition_inputs=proposition_inputs,
         )  # fmt: skip
     if algo == "dqn":
         if not isinstance(action_space, gym.spaces.Discrete):

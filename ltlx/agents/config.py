@@ -14,6 +14,8 @@ DISTANCE_CODINGS = ("raw", "sqrt", "linear", "both")
 """How SAC's networks read distance-coded inputs (`SACConfig.distance_inputs`, `ltlx.agents.networks.FlatEncoder`)."""
 ACTION_RANGES = ("full", "responsive")
 """Which commands SAC's actor spans (`SACConfig.action_range`)."""
+GOAL_INPUTS = ("flat", "propositions")
+"""How SAC's networks combine the observation with the goal (`SACConfig.goal_inputs`)."""
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -50,6 +52,16 @@ class SACConfig:
     thrust, and a small change of the actor's output brakes nothing: a policy that has learned to
     drive at top speed cannot learn to slow down by degrees. The critic reads the actions on the
     actor's scale either way, and the replay keeps the commands the env was given."""
+    goal_inputs: str = "flat"
+    """How the actor and critic see the goal: "flat", the multi-hot goal beside the encoded
+    observation; "propositions", the observation read through the goal: each proposition's
+    sensor block (`EnvInfo.proposition_inputs`, ZoneEnv's lidar of each colour) embedded by one
+    network shared by all propositions and summed by the role the goal gives it
+    (`ltlx.agents.networks.PropositionRoles`), so that the networks are the same for every
+    renaming of the colours and what one colour pair teaches serves all. Not with
+    distance_inputs "both"."""
+    role_width: int = 32
+    """The width of each proposition's embedding under goal_inputs "propositions"."""
 
     def __post_init__(self) -> None:
         if self.action_range not in ACTION_RANGES:
@@ -61,6 +73,12 @@ class SACConfig:
         check_hidden(self.hidden)
         if self.distance_inputs not in DISTANCE_CODINGS:
             raise ValueError(f"distance_inputs must be one of {', '.join(DISTANCE_CODINGS)}, got {self.distance_inputs!r}")
+        if self.goal_inputs not in GOAL_INPUTS:
+            raise ValueError(f"goal_inputs must be one of {', '.join(GOAL_INPUTS)}, got {self.goal_inputs!r}")
+        if self.goal_inputs == "propositions" and self.distance_inputs == "both":
+            raise ValueError("goal_inputs 'propositions' reads one block per proposition; distance_inputs 'both' gives two: use raw, sqrt or linear")
+        if self.role_width < 1:
+            raise ValueError(f"role_width must be >= 1, got {self.role_width}")
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)

@@ -79,6 +79,70 @@ class FlatEncoder(nn.Module):
         return torch.cat([x, torch.where(self.log_span > 0, coded, torch.zeros_like(x))], dim=1)
 
 
+class PropositionRoles(nn.Module):
+    """Reads the encoded observation through the goal: one shared embedding per proposition's
+    sensor block, summed by the role the goal gives that proposition.
+
+    Some envs sense each proposition with a block of features of one shape (ZoneEnv: one 16-bin
+    lidar per zone colour, `EnvInfo.proposition_inputs`). Concatenated with the multi-hot goal,
+    an MLP has to learn "the zone I must not enter lies between me and the one I must reach" once
+    for every ordered pair of colours, from the few layouts that put a forbidden zone on the way.
+    Here every block b_p goes through one small network φ shared by all propositions, and its
+    embedding e_p = φ(b_p) is summed per goal type t by the goal's entry g[p, t] (reach p,
+    reach !p, maintain p, maintain !p, as `GoalLayout` orders them):
+
+        h_t = Σ_p g[p, t] · e_p,   h_none = Σ_p [g[p, ·] = 0] · e_p,   n_t = Σ_p g[p, t]
+
+    The output is the features outside every block, then h_1 … h_T, h_none and n_1 … n_T. It is
+    the same for every renaming of the propositions (their blocks and goal entries permuted
+    alike), so whatever is learnt about a forbidden zone in the way is learnt for all colours at
+    once. The same idea as GenZ-LTL's observation reduction to the subgoal's reach and avoid
+    sets, built here as a layer of the goal-conditioned networks.
+    """
+
+    def __init__(self, blocks: Sequence[tuple[int, int]], in_dim: int, goal_dim: int, width: int = 32) -> None:
+        """`blocks`: per proposition, in goal order, the [start, stop) of its sensor block among the
+        `in_dim` encoded features; every block as wide; `goal_dim` = propositions × goal types."""
+        super().__init__()
+        spans = [(int(a), int(b)) for a, b in blocks]
+        if not spans:
+            raise ValueError("proposition roles need one sensor block per proposition; the env names none")
+        sizes = {b - a for a, b in spans}
+        if len(sizes) != 1 or min(sizes) < 1 or any(a < 0 or b > in_dim for a, b in spans):
+            raise ValueError(f"proposition blocks must be equally wide ranges within the {in_dim} inputs, got {spans}")
+        if goal_dim % len(spans):
+            raise ValueError(f"a goal of {goal_dim} entries does not split over {len(spans)} propositions")
+        inside = torch.zeros(in_dim, dtype=torch.bool)
+        for a, b in spans:
+            if inside[a:b].any():
+                raise ValueError(f"proposition blocks overlap: {spans}")
+            inside[a:b] = True
+        self.num_props, self.num_types, self.width = len(spans), goal_dim // len(spans), int(width)
+        block = sizes.pop()
+        self.register_buffer("block_index", torch.tensor([list(range(a, b)) for a, b in spans], dtype=torch.long), persistent=False)
+        self.register_buffer("shared_index", torch.nonzero(~inside).flatten(), persistent=False)
+        self.phi = nn.Sequential(nn.Linear(block, 2 * width), nn.ReLU(), nn.Linear(2 * width, width), nn.ReLU())
+        self.out_dim = int(self.shared_index.numel()) + (self.num_types + 1) * width + self.num_types
+
+    def forward(self, z: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        n = z.shape[0]
+        embedded = self.phi(z[:, self.block_index])  # (n, P, width)
+        roles = goal.reshape(n, self.num_props, self.num_types).to(embedded.dtype)
+        by_type = torch.einsum("npt,npw->ntw", roles, embedded).reshape(n, -1)
+        unnamed = ((roles.sum(-1, keepdim=True) == 0).to(embedded.dtype) * embedded).sum(1)
+        return torch.cat([z[:, self.shared_index], by_type, unnamed, roles.sum(1)], dim=-1)
+
+
+def mix_goal(z: torch.Tensor, goal: torch.Tensor, roles: PropositionRoles | None) -> torch.Tensor:
+    """The goal-conditioned networks' input: the encoded observation followed by the goal, or read
+    through `roles` (`PropositionRoles`) when the learner has them."""
+    return torch.cat([z, goal], dim=-1) if roles is None else roles(z, goal)
+
+
+def mixed_dim(encoder_dim: int, goal_dim: int, roles: PropositionRoles | None) -> int:
+    return encoder_dim + goal_dim if roles is None else roles.out_dim
+
+
 class OneHotEncoder(nn.Module):
     """Categorical observations (small non-negative integers, e.g. MiniGrid's symbolic grid of object,
     colour and state indices): each feature becomes a one-hot vector of its own cardinality.
@@ -167,13 +231,16 @@ class SquashedGaussianActor(nn.Module):
     log_std_bounds = (-5.0, 2.0)
 
     def __init__(
-        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None
-    ) -> None:
+        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None,
+        roles: PropositionRoles | None = None,
+    ) -> None:  # fmt: skip
         """`action_scale` (action_dim,): the actions are action_scale · tanh(·), commands within
-        each actuator's responsive range (`SACConfig.action_range`); None: tanh(·) in [-1, 1]."""
+        each actuator's responsive range (`SACConfig.action_range`); None: tanh(·) in [-1, 1].
+        `roles`: read the observation through the goal (`PropositionRoles`) instead of beside it."""
         super().__init__()
         self.encoder = encoder
-        self.body = mlp(encoder.out_dim + goal_dim, hidden[:-1], hidden[-1])
+        self.roles = roles
+        self.body = mlp(mixed_dim(encoder.out_dim, goal_dim, roles), hidden[:-1], hidden[-1])
         self.mean = nn.Linear(hidden[-1], action_dim)
         self.log_std = nn.Linear(hidden[-1], action_dim)
         # Not part of the weights: rebuilt from the learner's spec, so files saved without it load.
@@ -186,7 +253,7 @@ class SquashedGaussianActor(nn.Module):
 
         `eps` replaces the standard normal draw (colored exploration noise); None draws it here.
         """
-        h = torch.relu(self.body(torch.cat([self.encoder(obs), goal], dim=-1)))
+        h = torch.relu(self.body(mix_goal(self.encoder(obs), goal, self.roles)))
         mean = self.mean(h)
         lo, hi = self.log_std_bounds
         log_std = lo + 0.5 * (hi - lo) * (torch.tanh(self.log_std(h)) + 1.0)  # smooth clamp
@@ -208,20 +275,24 @@ class TwinQCritic(nn.Module):
     """Two independent Q(s, g, a) estimates (clipped double-Q for SAC), on one `encoder`'s features."""
 
     def __init__(
-        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None
-    ) -> None:
+        self, encoder: FlatEncoder, goal_dim: int, action_dim: int, hidden: Sequence[int], action_scale: Sequence[float] | None = None,
+        roles: PropositionRoles | None = None,
+    ) -> None:  # fmt: skip
         """`action_scale`: the actor's (`SquashedGaussianActor`); the critic reads a / action_scale,
-        so that its action inputs span [-1, 1] whatever range the commands have."""
+        so that its action inputs span [-1, 1] whatever range the commands have. `roles`: as the actor's."""
         super().__init__()
         self.encoder = encoder
-        self.q1 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
-        self.q2 = mlp(encoder.out_dim + goal_dim + action_dim, hidden, 1)
+        self.roles = roles
+        self.goal_dim = goal_dim
+        inputs = mixed_dim(encoder.out_dim, goal_dim, roles) + action_dim
+        self.q1 = mlp(inputs, hidden, 1)
+        self.q2 = mlp(inputs, hidden, 1)
         self.register_buffer("action_scale", _action_scale(action_scale, action_dim), persistent=False)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         if self.action_scale is not None:
             action = action / self.action_scale
-        x = torch.cat([self.encoder(obs), goal, action], dim=-1)
+        x = torch.cat([mix_goal(self.encoder(obs), goal, self.roles), action], dim=-1)
         return self.q1(x).squeeze(-1), self.q2(x).squeeze(-1)
 
 
@@ -241,10 +312,14 @@ class FrozenCriticBody(nn.Module):
     are deep copies with gradients off, so later training of the learner leaves ψ unchanged.
     """
 
-    def __init__(self, encoder: nn.Module, body: nn.Sequential) -> None:
+    def __init__(self, encoder: nn.Module, body: nn.Sequential, roles: PropositionRoles | None = None, goal_dim: int = 0) -> None:
+        """`roles` and `goal_dim`: the critic's `PropositionRoles` and goal size, if it reads the
+        observation through the goal (a missing goal is then read as all zeros)."""
         super().__init__()
         self.encoder = copy.deepcopy(encoder)
         self.body = copy.deepcopy(body)
+        self.roles = copy.deepcopy(roles)
+        self.goal_dim = goal_dim
         self.requires_grad_(False)
 
     def embed(self, obs: torch.Tensor) -> torch.Tensor:
@@ -255,7 +330,11 @@ class FrozenCriticBody(nn.Module):
         return self.head(self.embed(obs), goal)
 
     def head(self, z: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
-        parts = [z] if goal is None else [z, goal.float().expand(len(z), -1)]
+        if self.roles is not None:
+            g = z.new_zeros(len(z), self.goal_dim) if goal is None else goal.float().expand(len(z), -1)
+            parts = [self.roles(z, g)]
+        else:
+            parts = [z] if goal is None else [z, goal.float().expand(len(z), -1)]
         filled = sum(p.shape[1] for p in parts)
         zeros = self.body[0].in_features - filled  # the remaining goal (and action) slots of the input
         return self.body(torch.cat([*parts, z.new_zeros(len(z), zeros)], dim=-1))

@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from ltlx.agents.config import SACConfig
-from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, SquashedGaussianActor, TwinQCritic
+from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, PropositionRoles, SquashedGaussianActor, TwinQCritic
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -162,15 +162,17 @@ class SACAgent:
     def frozen_features(self) -> FrozenCriticBody:
         """The first critic (Q1) without its output layer; its input's goal and action slots are
         the ones `FrozenCriticBody` fills with zeros."""
-        return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1])
+        return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1], self.critic.roles, self.critic.goal_dim)
 
     def spec(self) -> dict[str, Any]:
         obs_dim = int(self.critic.encoder.obs_dim)
-        goal_dim = int(self.actor.body[0].in_features) - int(self.critic.encoder.out_dim)
-        spec = {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
+        spec = {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": int(self.critic.goal_dim),
                 "action_dim": int(self.actor.mean.out_features), "config": plain_fields(self.config)}  # fmt: skip
         if self.actor.action_scale is not None:
             spec["action_scale"] = [float(s) for s in self.actor.action_scale.tolist()]
+        if self.critic.roles is not None:
+            blocks = self.critic.roles.block_index
+            spec["proposition_inputs"] = [[int(row[0]), int(row[-1]) + 1] for row in blocks.tolist()]
         return spec
 
     def state_dict(self) -> dict[str, Any]:
@@ -207,6 +209,7 @@ def make_sac(
     obs_scale: Sequence[float] | None = None,
     distance_spans: Sequence[float] | None = None,
     action_spans: Sequence[float] | None = None,
+    proposition_inputs: Sequence[tuple[int, int]] | None = None,
 ) -> SACAgent:
     """Build SAC's networks and optimisers on `device` (actions in [-1, 1]^action_dim).
 
@@ -215,7 +218,9 @@ def make_sac(
     `config.distance_inputs` says. Both are saved with the weights, so a rebuilt agent gets them
     back from `load_state_dict`. `action_spans` (action_dim,): each actuator's responsive range
     (`EnvInfo.action_spans`), the actor's range under `config.action_range` "responsive" (kept in
-    the agent's `spec()`).
+    the agent's `spec()`). `proposition_inputs`: each proposition's sensor block
+    (`EnvInfo.proposition_inputs`), read by role under `config.goal_inputs` "propositions" (kept in
+    the spec too).
     """
     dev = torch.device(device)
     coding = config.distance_inputs
@@ -225,8 +230,17 @@ def make_sac(
         if not action_spans:
             raise ValueError("action_range 'responsive' needs the env's action spans (EnvInfo.action_spans)")
         scale = action_spans
-    actor = SquashedGaussianActor(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale).to(dev)
-    critic = TwinQCritic(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale).to(dev)
+    def roles() -> PropositionRoles | None:
+        if config.goal_inputs == "flat":
+            return None
+        if not proposition_inputs:
+            raise ValueError("goal_inputs 'propositions' needs the env's proposition sensor blocks (EnvInfo.proposition_inputs)")
+        return PropositionRoles(proposition_inputs, obs_dim, goal_dim, config.role_width)
+
+    actor = SquashedGaussianActor(
+        FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale, roles()
+    ).to(dev)  # fmt: skip
+    critic = TwinQCritic(FlatEncoder((obs_dim,), obs_scale, spans, coding), goal_dim, action_dim, config.hidden, scale, roles()).to(dev)
     critic_target = copy.deepcopy(critic).requires_grad_(False)
     log_alpha = torch.tensor(float(np.log(config.init_alpha)), device=dev, requires_grad=True)
     return SACAgent(

@@ -33,6 +33,11 @@ class EnvInfo:
     `agent.sac.distance_inputs` the networks read them as 1 + log(x) / span = 1 − d / (largest
     distance), clipped to [0, 1] (`FlatEncoder`)."""
 
+    proposition_inputs: tuple[tuple[int, int], ...] = ()
+    """Per proposition, in `propositions` order, the [start, stop) of the flat observation features
+    that sense it, all of one shape (ZoneEnv: each colour's 16-bin lidar); empty if the
+    observation has no such blocks. `agent.sac.goal_inputs: propositions` reads them by role."""
+
     action_spans: tuple[float, ...] = ()
     """Box actions: per action dimension, the half-width of the command range over which the
     actuator responds; past it the actuator saturates and every command gives the same force.
@@ -82,6 +87,8 @@ _ZONE_DISTANCE_INPUTS = ((12, 76, 1.0 * _ARENA_DIAMETER),)
 """The four lidars (features 12–75), exp(−d) of the distance to a zone centre (gain 1)."""
 _DEEPLTL_DISTANCE_INPUTS = ((12, 76, 0.5 * _ARENA_DIAMETER), (76, 80, _ARENA_DIAMETER))
 """DeepLTL's lidars read exp(−0.5 d); its wall sensor exp(−d) of the distance to each bound."""
+_LIDAR_BLOCKS = tuple((12 + 16 * k, 28 + 16 * k) for k in range(4))
+"""Each colour's 16-bin lidar, in proposition order (`ltlx.envs.zones.sensors.observation`)."""
 _DEEPLTL_COLOURS = ("blue", "green", "magenta", "yellow")
 _MINIGRID_PROPS = tuple(
     sorted(
@@ -116,6 +123,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 description="ZoneEnv (LTL2Action / GCRL-LTL): point robot, 8 zones, two each of J, W, R, Y.",
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_ZONE_DISTANCE_INPUTS,
+                proposition_inputs=_LIDAR_BLOCKS,
                 action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(
@@ -125,6 +133,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 description="DeepLTL's ZoneEnv variant: green/yellow/blue/magenta zones, radius 0.4.",
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_DEEPLTL_DISTANCE_INPUTS,
+                proposition_inputs=_LIDAR_BLOCKS,
                 action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(

@@ -82,6 +82,9 @@ def train_gcrl(
     if learner.sac.action_range != "full":
         # Its saved policy (policy.json and the weights) is rebuilt with the full range.
         raise LearnerMismatch(f"agent.sac.action_range {learner.sac.action_range!r}: GCRL-LTL's reach policies act over the full range; use full")
+    if learner.sac.goal_inputs != "flat":
+        # GCRL-LTL's reach(p) primitives are one goal each, and its saved policy is rebuilt flat.
+        raise LearnerMismatch(f"agent.sac.goal_inputs {learner.sac.goal_inputs!r}: GCRL-LTL's reach policies read the goal flat; use flat")
     agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,

@@ -122,7 +122,8 @@ def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
                            "hidden": [16], "encoder": "cnn"}}  # fmt: skip
     sac, dqn = build_learner(sac_spec), build_learner(dqn_spec)
     assert isinstance(sac, SACAgent) and sac.config.hidden == (16, 8) and not sac.config.backup_entropy
-    assert sac.spec() == {**sac_spec, "config": {**sac_spec["config"], "distance_inputs": "raw", "action_range": "full"}}
+    defaults = {"distance_inputs": "raw", "action_range": "full", "goal_inputs": "flat", "role_width": 32}
+    assert sac.spec() == {**sac_spec, "config": {**sac_spec["config"], **defaults}}
     assert isinstance(dqn, DQNAgent) and dqn.config.value_bounds == (-1.0, 1.0)
     # options added since then take their defaults, which reproduce the networks those files hold
     assert dqn.spec() == {**dqn_spec, "config": {**dqn_spec["config"], "cnn_patch": 0, "eps_per_goal": False, "eps_goal_clock": "goal",
