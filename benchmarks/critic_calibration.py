@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from ltlx.config.registry import load_registry
+from ltlx.envs.catalog import ENVS
 from ltlx.envs.vector import make_vector_env
 from ltlx.eval.evaluate import evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy
@@ -61,9 +62,9 @@ class _Segment:
 class _Labelled:
     """The evaluation's vector env, reporting the label matrix of every step to `on_step`."""
 
-    def __init__(self, env: Any, on_step: Any) -> None:
+    def __init__(self, env: Any, propositions: tuple[str, ...], on_step: Any) -> None:
         self._env, self._on_step = env, on_step
-        self._codec = LabelCodec(env.propositions)
+        self._codec = LabelCodec(propositions)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._env, name)
@@ -87,6 +88,9 @@ class ValueRecorder:
     samples: list[tuple[float, int, int]] = field(default_factory=list)
     """(V at the step, steps to the segment's end, the segment's outcome)."""
     _open: dict[int, _Segment] = field(default_factory=dict)
+    _running: set[int] = field(default_factory=set)
+    """Sub-envs in an episode; the others are idle until their next one (or for good) and their
+    rows of `act` are not read."""
 
     def __post_init__(self) -> None:
         self.method, self.run, self.seed, self.env_step = self.policy.method, self.policy.run, self.policy.seed, self.policy.env_step
@@ -100,11 +104,12 @@ class ValueRecorder:
     def reset(self, i: int, compiled: Any, obs_i: np.ndarray, label_i: Any) -> None:
         self._close(i, 0)
         self.policy.reset(i, compiled, obs_i, label_i)
+        self._running.add(i)
 
     def act(self, obs: np.ndarray, labels: np.ndarray) -> np.ndarray:
         actions = self.policy.act(obs, labels)
         rows, goals = [], []
-        for i in range(len(obs)):
+        for i in sorted(self._running):
             goal = self.policy.current_goal(i)
             segment = self._open.get(i)
             if segment is not None and segment.goal != goal:
@@ -131,6 +136,7 @@ class ValueRecorder:
 
     def episode_ended(self, i: int) -> None:
         self._close(i, 0)
+        self._running.discard(i)
 
     def _close(self, i: int, outcome: int) -> None:
         segment = self._open.pop(i, None)
@@ -183,13 +189,14 @@ def record(run: Path, suite_name: str, *, episodes: int, num_envs: int) -> list[
     policy, config = load_run_policy(run)
     suite = load_registry().suite(suite_name)
     env = make_vector_env(suite.env, min(num_envs, episodes * len(suite.tasks)), dict(config.env.kwargs))
-    layout = GoalLayout(tuple(env.propositions), config.task_graph.goal_space)
+    propositions = ENVS[suite.env].propositions
+    layout = GoalLayout(propositions, config.task_graph.goal_space)
     gamma = learner_gamma(policy)
-    recorder = ValueRecorder(policy, layout, gamma, tuple(env.propositions))
+    recorder = ValueRecorder(policy, layout, gamma, propositions)
     try:
         evaluate_suite(recorder, suite, episodes=episodes * len(suite.tasks), seed=config.seed, num_envs=num_envs,
                        goal_space=config.task_graph.goal_space, env_kwargs=dict(config.env.kwargs),
-                       env=_Labelled(env, recorder.stepped), observer=_EndOfEpisode(recorder))  # fmt: skip
+                       env=_Labelled(env, propositions, recorder.stepped), observer=_EndOfEpisode(recorder))  # fmt: skip
     finally:
         env.close()
     return table_rows(recorder.samples, gamma, run.name, suite.name)
