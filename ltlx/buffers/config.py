@@ -56,6 +56,17 @@ class ReplayConfig:
     recombination adds conjunctions of mastered goals); with 1, the only positive targets such a
     goal gets are its own rare real successes."""
 
+    violation_share: float = 0.0
+    """Share of each minibatch's rows offered a *violation goal*: where a proposition p turns true
+    in the row's n-step window (false at s_i, true at some step k of i..i+n-1 of the same segment:
+    the zone the robot is about to enter), the row's goal becomes reach(q) ∧ maintain(!p), q drawn
+    among the propositions that stay false until step k, so its return is the violation, −γ^k.
+    Without it, few sampled goals are broken: 0.3 % of a `zones` minibatch at 300k steps, against
+    78 % that end in R = +1 (most of them reach(!q) goals that already hold), and the critic reads
+    about 0, not −1, in the steps before a violation (BENCHMARKS.md, "The critic does not see a
+    violation coming"). Rows whose window brings nothing about, or leaves no such q, keep their
+    goal. Needs reach(p) and maintain(!p) in the goal space."""
+
     termination_reward: float = 0.0
     """R of a transition at which the env itself terminated (not a truncation) while the goal was
     still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 scores it
@@ -73,6 +84,8 @@ class ReplayConfig:
             raise ValueError(f"relabel_ratio must be in [0, 1], got {self.relabel_ratio}")
         if not 0.0 <= self.maintain_prob <= 1.0:
             raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
+        if not 0.0 <= self.violation_share <= 1.0:
+            raise ValueError(f"violation_share must be in [0, 1], got {self.violation_share}")
         if self.reach_literals < 1:
             raise ValueError(f"reach_literals must be >= 1, got {self.reach_literals}")
         if self.n_step < 1:

@@ -36,7 +36,7 @@ import torch
 
 from ltlx.buffers.config import RelabelStrategy, ReplayConfig
 from ltlx.buffers.relabel import achieved_mask, hindsight_goals
-from ltlx.taskgraph.goals import GoalLayout
+from ltlx.taskgraph.goals import GoalLayout, GoalType
 
 RewardFn = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 """(labels (B, P) bool, goals (B, dim)) -> (reward (B,) float32 in {-1, 0, 1}, terminal (B,) bool)."""
@@ -193,6 +193,8 @@ class SegmentReplayBuffer:
                 rows = np.flatnonzero(offer)[ok]
                 goal[rows] = new_goal[ok]
                 relabelled[rows] = True
+        if self.config.violation_share > 0:
+            self._violation_goals(idx, goal, np.flatnonzero(rng.random(batch_size) < self.config.violation_share), rng)
 
         reward, terminal, last = self._returns(idx, goal)
         return Batch(
@@ -230,6 +232,41 @@ class SegmentReplayBuffer:
         discounts = (self.gamma ** np.arange(n, dtype=np.float64)).astype(np.float32)
         total = (reward * discounts[None, :] * taken).sum(axis=1).astype(np.float32)
         return total, terminal, idx + last_k
+
+    def first_onsets(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per absolute index i: the proposition (its index) that turns true first in the n-step
+        window i..i+n-1 of i's segment, false at s_i (the lowest index on a tie), or −1 where none
+        does; and which propositions held at some step from i up to that one (bool (B, P))."""
+        d, cap, n = self._data, self.config.capacity, self.config.n_step
+        span = idx[:, None] + np.arange(n)[None, :]
+        in_segment = span < d["seg_end"][idx % cap][:, None]
+        labels = d["label"][np.where(in_segment, span, idx[:, None]) % cap] & in_segment[..., None]  # (B, n, P)
+        fresh = labels & ~d["start_label"][idx % cap][:, None, :]
+        first = np.where(fresh.any(axis=1), fresh.argmax(axis=1), n)  # (B, P): the first step p holds
+        step = first.min(axis=1)
+        onset = np.where(step < n, first.argmin(axis=1), -1)
+        upto = np.arange(n)[None, :] <= step[:, None]
+        held = (labels & upto[..., None]).any(axis=1) | d["start_label"][idx % cap]
+        return onset, held
+
+    def _violation_goals(self, idx: np.ndarray, goal: np.ndarray, rows: np.ndarray, rng: np.random.Generator) -> None:
+        """Replace goal[rows] by reach(q) ∧ maintain(!p) where p is `first_onsets` of their
+        transition and q is drawn among the propositions that stay false until p holds
+        (ReplayConfig.violation_share); rows without an onset or without such a q keep theirs."""
+        types = self.layout.types
+        if GoalType.MAINTAIN_NEG not in types or GoalType.REACH_POS not in types or not rows.size:
+            return
+        onset, held = self.first_onsets(idx[rows])
+        candidates = ~held
+        candidates[np.arange(len(rows)), np.maximum(onset, 0)] = False
+        noise = np.where(candidates, rng.random(candidates.shape), -1.0)
+        target = noise.argmax(axis=1)
+        keep = (onset >= 0) & candidates.any(axis=1)
+        rows, onset, target = rows[keep], onset[keep], target[keep]
+        goal[rows] = 0.0
+        width = len(types)
+        goal[rows, target * width + types.index(GoalType.REACH_POS)] = 1.0
+        goal[rows, onset * width + types.index(GoalType.MAINTAIN_NEG)] = 1.0
 
     def _hindsight(self, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Hindsight goals for absolute indices `idx`; ok[b] is False where none exists."""

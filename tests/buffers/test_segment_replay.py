@@ -369,3 +369,63 @@ def test_n_step_needs_the_learners_discount() -> None:
         )  # fmt: skip
     with pytest.raises(ValueError):
         ReplayConfig(n_step=0)
+
+
+def _onset_buffer(share: float, n: int = 4, space: GoalSpace = GoalSpace.FULL) -> tuple[SegmentReplayBuffer, Stored]:
+    layout = GoalLayout(PROPS, space)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(strategy=RelabelStrategy.FUTURE, relabel_ratio=1.0, n_step=n, violation_share=share), gamma=0.9,
+    )  # fmt: skip
+    return buffer, _fill(buffer, np.random.default_rng(11), segments=80)
+
+
+def _truth_onset(truth: Stored, i: int, n: int) -> tuple[str | None, int, frozenset[str]]:
+    """The proposition false at s_i that turns true first within i..i+n-1 of i's segment (first in
+    PROPS on a tie), the step offset k where it does, and the propositions that held up to then."""
+    _, end = truth.seg_of[i]
+    held = set(truth.start_labels[i])
+    for t in range(i, min(i + n, end)):
+        held |= truth.labels[t]
+        fresh = [p for p in PROPS if p in truth.labels[t] and p not in truth.start_labels[i]]
+        if fresh:
+            return fresh[0], t - i, frozenset(held)
+    return None, -1, frozenset(held)
+
+
+def test_first_onsets_name_the_proposition_about_to_turn_true() -> None:
+    buffer, truth = _onset_buffer(0.0)
+    idx = np.arange(buffer.total)
+    onsets, held = buffer.first_onsets(idx)
+    expected = [_truth_onset(truth, int(i), 4) for i in idx]
+    assert [PROPS[k] if k >= 0 else None for k in onsets] == [e[0] for e in expected]
+    for row, (onset, _, until) in zip(held, expected, strict=True):
+        if onset is not None:
+            assert {p for p, h in zip(PROPS, row, strict=True) if h} == until
+    assert any(e[0] is None for e in expected) and any(e[0] is not None for e in expected)
+
+
+def test_violation_share_poses_goals_that_the_next_onset_breaks() -> None:
+    n, gamma = 4, 0.9
+    buffer, truth = _onset_buffer(1.0, n)
+    layout = buffer.layout
+    batch = buffer.sample(4000, np.random.default_rng(12))
+    posed = 0
+    for b in range(len(batch.index)):
+        i, goal = int(batch.index[b]), layout.decode(batch.goal[b])
+        onset, k, held = _truth_onset(truth, i, n)
+        free = [p for p in PROPS if p not in held and p != onset]
+        if onset is None or not free:
+            continue  # kept its goal
+        posed += 1
+        (q, q_value), = goal.reach
+        assert goal.maintain == ((onset, False),) and q_value and q in free
+        # the return is the violation at the onset, discounted: nothing earlier ends the goal
+        assert batch.reward[b] == pytest.approx(-(gamma**k), abs=1e-6) and batch.terminal[b] and batch.steps[b] == k + 1
+    assert posed > 300
+
+
+def test_violation_share_outside_zero_to_one_is_refused() -> None:
+    with pytest.raises(ValueError, match="violation_share"):
+        ReplayConfig(violation_share=1.5)
