@@ -57,6 +57,7 @@ class Batch(NamedTuple, Generic[ArrayT]):
     terminal: ArrayT
     """True where bootstrapping stops: R ≠ 0 or the env terminated (never on truncation)."""
     relabelled: ArrayT
+    """Whether `goal` is a hindsight goal (relabelled, or a violation goal) rather than the collected one."""
     index: ArrayT
     """Absolute indices of the sampled transitions."""
     steps: ArrayT
@@ -194,7 +195,8 @@ class SegmentReplayBuffer:
                 goal[rows] = new_goal[ok]
                 relabelled[rows] = True
         if self.config.violation_share > 0:
-            self._violation_goals(idx, goal, np.flatnonzero(rng.random(batch_size) < self.config.violation_share), rng)
+            posed = self._violation_goals(idx, goal, np.flatnonzero(rng.random(batch_size) < self.config.violation_share), rng)
+            relabelled[posed] = True
 
         reward, terminal, last = self._returns(idx, goal)
         return Batch(
@@ -249,13 +251,14 @@ class SegmentReplayBuffer:
         held = (labels & upto[..., None]).any(axis=1) | d["start_label"][idx % cap]
         return onset, held
 
-    def _violation_goals(self, idx: np.ndarray, goal: np.ndarray, rows: np.ndarray, rng: np.random.Generator) -> None:
+    def _violation_goals(self, idx: np.ndarray, goal: np.ndarray, rows: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Replace goal[rows] by reach(q) ∧ maintain(!p) where p is `first_onsets` of their
         transition and q is drawn among the propositions that stay false until p holds
-        (ReplayConfig.violation_share); rows without an onset or without such a q keep theirs."""
+        (ReplayConfig.violation_share); rows without an onset or without such a q keep theirs.
+        Returns the rows replaced."""
         types = self.layout.types
         if GoalType.MAINTAIN_NEG not in types or GoalType.REACH_POS not in types or not rows.size:
-            return
+            return rows[:0]
         onset, held = self.first_onsets(idx[rows])
         candidates = ~held
         candidates[np.arange(len(rows)), np.maximum(onset, 0)] = False
@@ -267,6 +270,7 @@ class SegmentReplayBuffer:
         width = len(types)
         goal[rows, target * width + types.index(GoalType.REACH_POS)] = 1.0
         goal[rows, onset * width + types.index(GoalType.MAINTAIN_NEG)] = 1.0
+        return rows
 
     def _hindsight(self, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Hindsight goals for absolute indices `idx`; ok[b] is False where none exists."""
