@@ -4,6 +4,7 @@
     python3 benchmarks/zone_legs.py --method oracle --suite infinite --episodes 3 --out legs_oracle.csv
     python3 benchmarks/zone_legs.py --replay RUN [--after STEP] [--before STEP] --out legs_training.csv
     python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--out summary.md]
+    python3 benchmarks/zone_legs.py --chance 2000
 
 Runs `ltlx eval`'s protocol (`evaluate_suite`, the same layouts) with the policy wrapped so that
 every step it reads the goal the policy pursues (`current_goal(i)`: a trained ltlx run, or the
@@ -27,7 +28,10 @@ their start distance. A third takes the legs whose goal forbids a zone (maintain
 them by whether a forbidden zone lay on the straight line to the target when the leg began (the
 `blocked` suite's geometry): how often each kind was practised or driven, how often it reached
 its zone and how often it entered a forbidden one. Read on a run's replay, it says whether
-training practised reaching past a forbidden zone at all.
+training practised reaching past a forbidden zone at all. `--chance N` gives the rate chance
+offers: over N layouts of the faithful env (seeds 0..N−1, the robot where it starts), each with
+one forbidden colour and one target colour drawn at random (`random.Random(0)`), the share whose
+line to the nearest target zone runs through a forbidden zone.
 """
 
 from __future__ import annotations
@@ -312,6 +316,25 @@ def replay_legs(run: Path, after: int = 0, before: int | None = None) -> list[di
     return rows
 
 
+def chance_on_the_line(layouts: int) -> float:
+    """The share of `layouts` start states with a forbidden zone on the line (module docstring)."""
+    import random
+
+    rng = random.Random(0)
+    env = make_vector_env("zones", 1)
+    colours = list(env.propositions)
+    blocked = 0
+    try:
+        for seed in range(layouts):
+            env.reset(seed=[seed])
+            layout = env.layout(0)
+            forbidden, target = rng.sample(colours, 2)
+            blocked += blocked_at_start(np.asarray(layout["robot_pos"], dtype=float), layout["zones"], target, (forbidden,))
+    finally:
+        env.close()
+    return blocked / layouts
+
+
 # ---- the summary -----------------------------------------------------------------------------------
 
 
@@ -412,6 +435,7 @@ def main(argv: list[str]) -> int:
     who.add_argument("--method", choices=["oracle"], help="the scripted reference")
     who.add_argument("--replay", type=Path, help="a trained run folder: the legs its checkpoint's replay holds")
     who.add_argument("--summarise", type=Path, nargs="+", metavar="CSV", help="tabulate leg CSVs written before")
+    who.add_argument("--chance", type=int, metavar="N", help="the share of N random start states with a forbidden zone on the line")
     parser.add_argument("--after", type=int, default=0, help="with --replay: only segments begun from this env step on")
     parser.add_argument("--before", type=int, default=None, help="with --replay: only segments begun before this env step")
     parser.add_argument("--label", default=None, help="the rows' method name (default: the policy's method, e.g. ltlx)")
@@ -421,6 +445,11 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--out", type=Path, help="the leg CSV (with --summarise: the Markdown table)")
     args = parser.parse_args(argv)
     try:
+        if args.chance is not None:
+            if args.chance < 1:
+                parser.error("--chance needs at least one layout")
+            print(f"{chance_on_the_line(args.chance):.4f} of {args.chance} start states: a forbidden zone on the line to the target")
+            return 0
         if args.summarise:
             table = tables(read_rows(args.summarise))
             print(table)

@@ -146,3 +146,8 @@ def test_replay_legs_tell_a_forbidden_zone_on_the_line_from_one_beside_it(tmp_pa
     # Leg CSVs written before the constraint columns existed still summarise, without that table.
     old = [{k: v for k, v in r.items() if k in legs.COLUMNS} for r in rows]
     assert legs.by_constraint(old) == "" and "forbidding" not in legs.tables(old)
+
+
+def test_chance_puts_a_forbidden_zone_on_the_line_in_a_few_start_states() -> None:
+    rate = legs.chance_on_the_line(300)
+    assert 0.0 < rate < 0.1 and rate == legs.chance_on_the_line(300)  # rare, and the same draws every time
