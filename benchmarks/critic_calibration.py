@@ -23,7 +23,6 @@ success, not as a broken constraint.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +35,7 @@ from ltlx.envs.catalog import ENVS
 from ltlx.envs.vector import make_vector_env
 from ltlx.eval.evaluate import evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy
-from ltlx.files import atomic_path, write_csv_atomic
+from ltlx.files import atomic_path, read_csv_rows, write_csv_atomic
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout
 
@@ -212,15 +211,7 @@ def summary(rows: list[dict[str, Any]]) -> str:
 
 
 def read_rows(paths: list[Path]) -> list[dict[str, Any]]:
-    rows: list[dict[str, Any]] = []
-    for path in paths:
-        with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            missing = set(COLUMNS) - set(reader.fieldnames or ())
-            if missing:
-                raise ValueError(f"{path}: not a critic_calibration CSV (no {', '.join(sorted(missing))} column)")
-            rows += list(reader)
-    return rows
+    return [row for path in paths for row in read_csv_rows(path, COLUMNS, "critic_calibration")]
 
 
 def main(argv: list[str]) -> int:

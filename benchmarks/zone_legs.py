@@ -37,7 +37,6 @@ line to the nearest target zone runs through a forbidden zone.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from dataclasses import dataclass, field
@@ -53,7 +52,7 @@ from ltlx.envs.zones.layout import zone_on_the_line
 from ltlx.envs.zones.vector import ZoneVectorEnv
 from ltlx.eval.evaluate import compile_suite, evaluate_suite
 from ltlx.eval.loaders import PolicyLoadError, load_run_policy, scripted_policy
-from ltlx.files import atomic_path, write_csv_atomic
+from ltlx.files import atomic_path, read_csv_rows, write_csv_atomic
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalSpace
 
@@ -417,15 +416,7 @@ def by_constraint(rows: list[dict[str, Any]]) -> str:
 
 
 def read_rows(paths: list[Path]) -> list[dict[str, Any]]:
-    rows: list[dict[str, Any]] = []
-    for path in paths:
-        with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            missing = set(COLUMNS) - set(reader.fieldnames or ())
-            if missing:
-                raise ValueError(f"{path}: not a zone_legs CSV (no {', '.join(sorted(missing))} column)")
-            rows += list(reader)
-    return rows
+    return [row for path in paths for row in read_csv_rows(path, COLUMNS, "zone_legs")]
 
 
 def main(argv: list[str]) -> int:

@@ -74,7 +74,12 @@ def write_csv_atomic(path: str | os.PathLike[str], columns: Sequence[str], rows:
     write_text_atomic(path, buffer.getvalue())
 
 
-def read_csv_rows(path: str | os.PathLike[str]) -> list[dict[str, str]]:
-    """The rows of a CSV file with a header line, each a mapping from column to text."""
+def read_csv_rows(path: str | os.PathLike[str], required: Iterable[str] = (), kind: str = "") -> list[dict[str, str]]:
+    """The rows of a CSV file with a header line, each a mapping from column to text.
+    ValueError "PATH: not a KIND CSV (no … column)" if the header lacks one of `required`."""
     with open(path, newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))
+        reader = csv.DictReader(fh)
+        missing = set(required) - set(reader.fieldnames or ())
+        if missing:
+            raise ValueError(f"{path}: not a {kind} CSV (no {', '.join(sorted(missing))} column)")
+        return list(reader)

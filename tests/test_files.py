@@ -33,3 +33,13 @@ def test_targets_that_cannot_be_written_are_one_line_errors(tmp_path: Path) -> N
         write_csv_atomic(tmp_path / "file" / "x.csv", ["a"], [])
     with pytest.raises(OutputPathError, match="it is a directory"):
         write_text_atomic(tmp_path, "x")
+
+
+def test_reading_a_csv_that_lacks_a_required_column_names_it(tmp_path: Path) -> None:
+    from ltlx.files import read_csv_rows, write_csv_atomic
+
+    path = tmp_path / "rows.csv"
+    write_csv_atomic(path, ["a", "b"], [{"a": 1, "b": 2}])
+    assert read_csv_rows(path, ["a"], "demo") == [{"a": "1", "b": "2"}]
+    with pytest.raises(ValueError, match=r"rows.csv: not a demo CSV \(no c, d column\)"):
+        read_csv_rows(path, ["a", "c", "d"], "demo")
