@@ -121,16 +121,25 @@ class PropositionRoles(nn.Module):
         block = sizes.pop()
         self.register_buffer("block_index", torch.tensor([list(range(a, b)) for a, b in spans], dtype=torch.long), persistent=False)
         self.register_buffer("shared_index", torch.nonzero(~inside).flatten(), persistent=False)
+        # Adjacent blocks in order (ZoneEnv's lidars) are read as one slice, and the features around
+        # them as two: gathering by index costs a scatter in every backward pass.
+        adjacent = all(b == a2 for (_, b), (a2, _) in zip(spans[:-1], spans[1:], strict=True))
+        self._slices = (spans[0][0], spans[-1][1]) if adjacent else None
         self.phi = nn.Sequential(nn.Linear(block, 2 * width), nn.ReLU(), nn.Linear(2 * width, width), nn.ReLU())
         self.out_dim = int(self.shared_index.numel()) + (self.num_types + 1) * width + self.num_types
 
     def forward(self, z: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         n = z.shape[0]
-        embedded = self.phi(z[:, self.block_index])  # (n, P, width)
+        if self._slices is not None:
+            first, last = self._slices
+            blocks, shared = z[:, first:last].reshape(n, self.num_props, -1), torch.cat([z[:, :first], z[:, last:]], dim=1)
+        else:
+            blocks, shared = z[:, self.block_index], z[:, self.shared_index]
+        embedded = self.phi(blocks)  # (n, P, width)
         roles = goal.reshape(n, self.num_props, self.num_types).to(embedded.dtype)
         by_type = torch.einsum("npt,npw->ntw", roles, embedded).reshape(n, -1)
         unnamed = ((roles.sum(-1, keepdim=True) == 0).to(embedded.dtype) * embedded).sum(1)
-        return torch.cat([z[:, self.shared_index], by_type, unnamed, roles.sum(1)], dim=-1)
+        return torch.cat([shared, by_type, unnamed, roles.sum(1)], dim=-1)
 
 
 def mix_goal(z: torch.Tensor, goal: torch.Tensor, roles: PropositionRoles | None) -> torch.Tensor:

@@ -110,3 +110,17 @@ def test_settings_that_cannot_work_are_refused() -> None:
         PropositionRoles([(0, 4), (4, 6)], 8, 4)
     with pytest.raises(ValueError, match="does not split"):
         PropositionRoles([(0, 4), (4, 8)], 8, 3)
+
+
+def test_blocks_given_in_any_order_read_the_same_features_as_adjacent_ones() -> None:
+    """The slice path (adjacent blocks in order) and the index path (any blocks) compute the same layer."""
+    torch.manual_seed(0)
+    adjacent = PropositionRoles([(2, 5), (5, 8)], 10, 4, width=4)
+    torch.manual_seed(0)
+    scattered = PropositionRoles([(2, 5), (7, 10)], 10, 4, width=4)
+    z = torch.rand(3, 10)
+    goal = torch.tensor([[1.0, 0, 0, 1], [0, 1, 0, 0], [0, 0, 0, 0]])
+    moved = torch.cat([z[:, :5], z[:, 8:10], z[:, 5:8]], dim=1)  # the second block moved to 7..10
+    out_a, out_s = adjacent(z, goal), scattered(moved, goal)
+    # the same embeddings, and the same features outside the blocks (z's 0, 1, 8 and 9 in both)
+    torch.testing.assert_close(out_a, out_s)
