@@ -2,7 +2,7 @@
 
 Everything Spot returns is converted here into plain frozen data — formula trees
 (`ltlx.ltl.formula.Formula`), cubes of literals, integers — so that no BDD, `bdd_dict` or SWIG
-object escapes. Gotchas handled here (`../shared/spec/baselines.md` §6.1): `'deterministic'` is only
+object escapes. Gotchas handled here: Spot's `'deterministic'` is only
 a preference, so determinism is checked on the result; acceptance marks are read per edge and
 never interpreted as "the task is done" (that is derived semantically in `ltlx.automaton`).
 Infinite-horizon formulas (`translate_omega`) are translated with state-based acceptance
