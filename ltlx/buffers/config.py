@@ -67,6 +67,17 @@ class ReplayConfig:
     violation coming"). Rows whose window brings nothing about, or leaves no such q, keep their
     goal. Needs reach(p) and maintain(!p) in the goal space."""
 
+    stay_share: float = 0.0
+    """Share of each minibatch's rows offered a *stay goal*: where some proposition p holds at the
+    row's start state s_i (the robot is in zone p), the row's goal becomes the safety goal
+    maintain(p), with maintain(!q) added for each proposition q false at s_i with probability
+    `maintain_prob`; its return is −γ^k if p or a q breaks at step k of the n-step window, and 0 with
+    bootstrapping otherwise (a goal of maintain literals only never succeeds:
+    `ltlx.taskgraph.goals`). Co-safe tasks never pose such a goal and hindsight never builds one, so
+    without it a policy asked to remain in an accepting node (`FG y`) acts on a goal it has never
+    practised. Pair it with `explorer.stay_goal: maintain`. Rows where nothing holds keep their
+    goal. Needs maintain(p) in the goal space."""
+
     termination_reward: float = 0.0
     """R of a transition at which the env itself terminated (not a truncation) while the goal was
     still open (R = 0 there): 0 leaves the env's end as the end of bootstrapping only; −1 scores it
@@ -86,6 +97,8 @@ class ReplayConfig:
             raise ValueError(f"maintain_prob must be in [0, 1], got {self.maintain_prob}")
         if not 0.0 <= self.violation_share <= 1.0:
             raise ValueError(f"violation_share must be in [0, 1], got {self.violation_share}")
+        if not 0.0 <= self.stay_share <= 1.0:
+            raise ValueError(f"stay_share must be in [0, 1], got {self.stay_share}")
         if self.reach_literals < 1:
             raise ValueError(f"reach_literals must be >= 1, got {self.reach_literals}")
         if self.n_step < 1:

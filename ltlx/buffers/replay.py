@@ -57,7 +57,7 @@ class Batch(NamedTuple, Generic[ArrayT]):
     terminal: ArrayT
     """True where bootstrapping stops: R ≠ 0 or the env terminated (never on truncation)."""
     relabelled: ArrayT
-    """Whether `goal` is a hindsight goal (relabelled, or a violation goal) rather than the collected one."""
+    """Whether `goal` is a hindsight goal (relabelled, a violation or a stay goal) rather than the collected one."""
     index: ArrayT
     """Absolute indices of the sampled transitions."""
     steps: ArrayT
@@ -197,6 +197,9 @@ class SegmentReplayBuffer:
         if self.config.violation_share > 0:
             posed = self._violation_goals(idx, goal, np.flatnonzero(rng.random(batch_size) < self.config.violation_share), rng)
             relabelled[posed] = True
+        if self.config.stay_share > 0:
+            posed = self._stay_goals(idx, goal, np.flatnonzero(rng.random(batch_size) < self.config.stay_share), rng)
+            relabelled[posed] = True
 
         reward, terminal, last = self._returns(idx, goal)
         return Batch(
@@ -270,6 +273,26 @@ class SegmentReplayBuffer:
         width = len(types)
         goal[rows, target * width + types.index(GoalType.REACH_POS)] = 1.0
         goal[rows, onset * width + types.index(GoalType.MAINTAIN_NEG)] = 1.0
+        return rows
+
+    def _stay_goals(self, idx: np.ndarray, goal: np.ndarray, rows: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Replace goal[rows] by maintain(p) for a proposition p true at their start state s_i,
+        drawn uniformly, and maintain(!q) for each q false there with probability `maintain_prob`
+        (ReplayConfig.stay_share); rows where nothing holds keep theirs. Returns the rows replaced."""
+        types = self.layout.types
+        if GoalType.MAINTAIN_POS not in types or not rows.size:
+            return rows[:0]
+        start = self._data["start_label"][idx[rows] % self.config.capacity]  # (R, P)
+        keep = start.any(axis=1)
+        rows, start = rows[keep], start[keep]
+        held = np.where(start, rng.random(start.shape), -1.0).argmax(axis=1)
+        goal[rows] = 0.0
+        width = len(types)
+        goal[rows, held * width + types.index(GoalType.MAINTAIN_POS)] = 1.0
+        if GoalType.MAINTAIN_NEG in types:
+            avoid = ~start & (rng.random(start.shape) < self.config.maintain_prob)
+            r, q = np.nonzero(avoid)
+            goal[rows[r], q * width + types.index(GoalType.MAINTAIN_NEG)] = 1.0
         return rows
 
     def _hindsight(self, idx: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

@@ -248,11 +248,12 @@ class ExplorerConfig:
     stay_goal: str = "maintain"
     """Evaluation of infinite tasks: the goal a *stay* step (remain in an accepting node, e.g. the
     loop of `FG y`) gives the policy. "maintain": the stay edge's own goal, maintain(y & !j) — a
-    goal without a reach part, which co-safe training never poses (R scores it +1 at once, so
-    hindsight relabelling never produces one). "reach": its positive literals as reach literals,
-    reach(y) ∧ maintain(!j), the shape training practises and the way GCRL-LTL pursues a stay; it
-    is given as it is, not strengthened (`strengthen_goals` would turn it back into the maintain
-    goal, since y holds wherever the stay is pursued)."""
+    safety goal, which never succeeds and is only broken (`ltlx.taskgraph.goals`); co-safe tasks
+    never pose one and hindsight never builds one, so only a learner trained with
+    `agent.replay.stay_share` > 0 has practised it. "reach": its positive literals as reach
+    literals, reach(y) ∧ maintain(!j), the shape co-safe training practises and the way GCRL-LTL
+    pursues a stay; it holds already wherever the stay is pursued, so the policy acts on a goal
+    it has only ever seen achieved."""
     forced_edges: bool = True
     """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
     or on every label seen in training that its source can be entered with — costs 0 to plan, and a

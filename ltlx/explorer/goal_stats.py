@@ -72,13 +72,16 @@ def strengthen(goal: Goal, label: Iterable[str], space: GoalSpace) -> Goal:
     the out-edge needs !b, so edge goals often carry several reach literals of which all but one
     hold already; hindsight relabelling only ever produces one reach literal plus maintain
     literals, so the strengthened goal is the one the low-level policy has learned.
+
+    A goal whose reach literals all hold already is returned as it is: it is achieved here (R = 1),
+    while maintain literals alone would make it a safety goal that never succeeds.
     """
     true = set(label)
     keep, moved = [], []
     for p, v in goal.reach:
         kind = GoalType.MAINTAIN_POS if v else GoalType.MAINTAIN_NEG
         (moved if (p in true) == v and kind in space.types else keep).append((p, v))
-    if not moved:
+    if not moved or not keep:
         return goal
     return Goal.of(reach=keep, maintain=list(goal.maintain) + moved)
 

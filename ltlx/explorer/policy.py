@@ -160,8 +160,7 @@ class PursuitTaskPolicy:
         env.last = step
         if self.style.refresh(previous, step):
             if step.stay and step.goal is not None and self.explorer.config.stay_goal == "reach":
-                # Not strengthened: the reach form holds already where a stay is pursued, and
-                # strengthening would turn it straight back into the maintain goal it replaces.
+                # Handed over as it is: the reach form holds already where a stay is pursued.
                 goal: Goal | None = stay_as_reach(step.goal)
             else:
                 goal = self.explorer.policy_goal(step.goal, env.label)

@@ -15,6 +15,13 @@ reach(p), maintain(!p)), the vector has 8 slots:
 
 R(s, s') (§3.1) is 1 if every reach literal holds in the new label and no maintain literal is
 violated, -1 if any maintain literal is violated, else 0; a non-zero R terminates the goal.
+
+A goal of maintain literals only, such as maintain(y & !j), is a *safety goal*: it never
+succeeds, R is -1 when it is violated and 0 otherwise, so its value is how long the policy keeps
+it. Read literally, §3.1 would score it +1 at once (an empty conjunction of reach literals holds);
+a co-safe task graph never poses one (every edge asks for something that does not hold yet), but
+an infinite task's stay step does (`FG y`: remain in y), and there "+1 at once" teaches nothing.
+The empty goal, `true`, still succeeds at once.
 `goal_reward` computes it for whole batches (numpy or torch), since hindsight relabelling
 evaluates it on entire minibatches.
 
@@ -140,6 +147,8 @@ class Goal:
         true = set(label)
         if any((p in true) != v for p, v in self.maintain):
             return -1
+        if self.maintain and not self.reach:  # a safety goal never succeeds
+            return 0
         return 1 if all((p in true) == v for p, v in self.reach) else 0
 
     def to_json(self) -> dict[str, dict[str, bool]]:
@@ -236,7 +245,8 @@ def goal_reward(labels: Any, goals: Any, layout: GoalLayout) -> tuple[Any, Any]:
 
     labels: bool array (..., P) in `layout.propositions` order, the label of the state reached.
     goals:  multi-hot array (..., layout.dim).
-    Returns (reward, terminal): reward in {-1, 0, 1} as float32 of shape (...), terminal = reward != 0.
+    Returns (reward, terminal): reward in {-1, 0, 1} as float32 of shape (...), terminal = reward != 0;
+    a goal of maintain literals only never scores 1 (a safety goal, module docstring).
     """
     num_props, num_types = len(layout.propositions), len(layout.types)
     blocks = goals.reshape(*goals.shape[:-1], num_props, num_types) > 0.5
@@ -245,6 +255,7 @@ def goal_reward(labels: Any, goals: Any, layout: GoalLayout) -> tuple[Any, Any]:
     # the same operators (&, |, ~, .all/.any over the last axis) work on numpy and torch arrays.
     reach_ok = (label | ~label).all(-1)
     violated = ~reach_ok
+    has_reach, has_maintain = violated, violated
     for k, goal_type in enumerate(layout.types):
         active = blocks[..., k]
         if goal_type is GoalType.REACH_POS:
@@ -255,7 +266,11 @@ def goal_reward(labels: Any, goals: Any, layout: GoalLayout) -> tuple[Any, Any]:
             violated = violated | (active & ~label).any(-1)
         else:
             violated = violated | (active & label).any(-1)
-    success = reach_ok & ~violated
+        if goal_type in (GoalType.REACH_POS, GoalType.REACH_NEG):
+            has_reach = has_reach | active.any(-1)
+        else:
+            has_maintain = has_maintain | active.any(-1)
+    success = reach_ok & ~violated & (has_reach | ~has_maintain)  # a safety goal never succeeds
     reward = success.float() - violated.float() if _is_torch(success) else success.astype("float32") - violated.astype("float32")
     return reward, reward != 0
 

@@ -429,3 +429,60 @@ def test_violation_share_poses_goals_that_the_next_onset_breaks() -> None:
 def test_violation_share_outside_zero_to_one_is_refused() -> None:
     with pytest.raises(ValueError, match="violation_share"):
         ReplayConfig(violation_share=1.5)
+
+
+def _stay_buffer(share: float, n: int = 4, space: GoalSpace = GoalSpace.FULL, maintain_prob: float = 0.5) -> tuple[SegmentReplayBuffer, Stored]:
+    layout = GoalLayout(PROPS, space)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout),
+        config=ReplayConfig(strategy=RelabelStrategy.FUTURE, relabel_ratio=1.0, n_step=n, stay_share=share, maintain_prob=maintain_prob),
+        gamma=0.9,
+    )  # fmt: skip
+    return buffer, _fill(buffer, np.random.default_rng(21), segments=80, p_true=0.5)
+
+
+def test_stay_share_poses_safety_goals_that_only_a_break_ends() -> None:
+    n, gamma = 4, 0.9
+    buffer, truth = _stay_buffer(1.0, n)
+    batch = buffer.sample(4000, np.random.default_rng(22))
+    posed = broken = kept = 0
+    for b in range(len(batch.index)):
+        i, goal = int(batch.index[b]), buffer.layout.decode(batch.goal[b])
+        start = truth.start_labels[i]
+        if not start:
+            assert goal.reach  # nothing held at s_i: the row kept a goal with a reach part
+            continue
+        posed += 1
+        assert batch.relabelled[b] and not goal.reach
+        stays = [p for p, v in goal.maintain if v]
+        avoids = [p for p, v in goal.maintain if not v]
+        assert len(stays) == 1 and stays[0] in start and not set(avoids) & start
+        # the return: −γ^k at the first step k where a maintained literal breaks, else 0 and bootstrap
+        _, end = truth.seg_of[i]
+        window = range(i, min(i + n, end))
+        k = next((t - i for t in window if goal.reward(truth.labels[t]) < 0), None)
+        if k is None:
+            kept += 1
+            env_end = next((t - i for t in window if truth.terminated[t]), None)
+            assert batch.reward[b] == 0.0 and batch.terminal[b] == (env_end is not None)
+            assert batch.steps[b] == (len(window) if env_end is None else env_end + 1)
+        else:
+            broken += 1
+            assert batch.reward[b] == pytest.approx(-(gamma**k), abs=1e-6) and batch.terminal[b] and batch.steps[b] == k + 1
+    assert posed > 1000 and broken > 100 and kept > 100
+
+
+def test_stay_share_adds_avoid_literals_by_maintain_prob() -> None:
+    buffer, truth = _stay_buffer(1.0, maintain_prob=0.0)
+    batch = buffer.sample(2000, np.random.default_rng(23))
+    goals = [buffer.layout.decode(g) for g, i in zip(batch.goal, batch.index, strict=True) if truth.start_labels[int(i)]]
+    assert goals and all(len(g.maintain) == 1 and g.maintain[0][1] for g in goals)
+
+
+def test_stay_share_needs_maintain_p_in_the_space_and_a_share_in_zero_to_one() -> None:
+    buffer, _ = _stay_buffer(1.0, space=GoalSpace.REACH_MAINTAIN_NEG)
+    batch = buffer.sample(500, np.random.default_rng(24))
+    assert all(buffer.layout.decode(g).reach for g in batch.goal)  # no stay goal posed
+    with pytest.raises(ValueError, match="stay_share"):
+        ReplayConfig(stay_share=-0.1)

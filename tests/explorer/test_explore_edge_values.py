@@ -65,9 +65,11 @@ def test_strengthened_goals_are_valued_per_stored_state() -> None:
     ev, _ = make(rows)
     goal = Goal.of(reach={"a": True, "b": False}, maintain={"c": False})
     info = ev.annotate(compile_formula(FORMULA)).info(0, 2, goal)
-    # In the a-states both reach literals hold already: the goal becomes maintain-only (valued 0.5 here);
-    # elsewhere reach(!b) holds or not and reach(a) stays, valued obs[0].
-    assert info is not None and info.value == pytest.approx((0.2 + 0.4 + 0.5 + 0.5 + 0.1) / 5)
+    # In the a-states both reach literals hold already: the goal is achieved there and stays as it is
+    # (valued obs[0]: maintain literals alone would be a safety goal); elsewhere reach(!b) holds or
+    # not and reach(a) stays, valued obs[0] too.
+    assert info is not None and info.value == pytest.approx((0.2 + 0.4 + 0.9 + 0.7 + 0.1) / 5)
+    assert strengthen(goal, {"a"}, GoalSpace.FULL) == goal
     assert strengthen(goal, {"c"}, GoalSpace.FULL) == Goal.of(reach={"a": True}, maintain={"b": False, "c": False})
     assert strengthen(goal, set(), GoalSpace.REACH) == goal  # no maintain slots: unchanged
 

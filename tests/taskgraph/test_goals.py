@@ -62,6 +62,13 @@ CASES = [
     (Goal.of({"J": False, "R": True}, {"W": True}), {"R"}, -1),
     (Goal.of({"J": False, "R": True}, {"W": True}), {"J", "R", "W"}, 0),
     (Goal.of({"J": False}), set(), 1),
+    # a goal of maintain literals only is a safety goal: violated or open, never a success
+    (Goal.of(maintain={"W": True}), {"W"}, 0),
+    (Goal.of(maintain={"W": True}), set(), -1),
+    (Goal.of(maintain={"W": True, "J": False}), {"W", "R"}, 0),
+    (Goal.of(maintain={"W": True, "J": False}), {"W", "J"}, -1),
+    (Goal.of(maintain={"Y": False}), set(), 0),
+    (Goal.of(), set(), 1),  # the empty goal, true, holds at once
 ]
 
 
