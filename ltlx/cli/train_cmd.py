@@ -21,7 +21,7 @@ from rich.console import Console
 
 from ltlx.cli.errors import CliError
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config, logged_steps
+from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config, logged_steps, record_resume
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, to_plain
 from ltlx.files import write_text_atomic
@@ -147,6 +147,7 @@ def train_command(
             config = dataclasses.replace(config, total_steps=steps)
             write_text_atomic(resume / CONFIG_NAME, yaml.safe_dump(to_plain(config), sort_keys=False))
         run_dir = resume
+        record_resume(run_dir, config.total_steps, argv=["ltlx", *sys.argv[1:]])
     else:
         if experiment is None:
             raise CliError("name an EXPERIMENT (see `ltlx experiments`) or pass --resume RUN_DIR")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -39,6 +40,11 @@ def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: p
     assert m["step"].iloc[-1] == 600 and m["step"].is_unique
     curve = pd.read_csv(run / "eval" / "toy.csv")  # resuming appends, never duplicates
     assert curve.groupby("env_step").size().to_dict() == {0: 20, 400: 20, 600: 20}
+    # run.json keeps the start's commit and adds each resume's own record
+    info = json.loads((run / "run.json").read_text())
+    (resumed,) = info["resumes"]
+    assert resumed["from_step"] == 400 and resumed["total_steps"] == 600
+    assert "argv" in resumed and resumed["git"] == info["git"]
 
 
 @pytest.mark.parametrize(
