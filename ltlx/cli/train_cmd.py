@@ -147,13 +147,13 @@ def train_command(
             config = dataclasses.replace(config, total_steps=steps)
             write_text_atomic(resume / CONFIG_NAME, yaml.safe_dump(to_plain(config), sort_keys=False))
         run_dir = resume
-        record_resume(run_dir, config.total_steps, argv=["ltlx", *sys.argv[1:]])
     else:
         if experiment is None:
             raise CliError("name an EXPERIMENT (see `ltlx experiments`) or pass --resume RUN_DIR")
         config = resolve_config(experiment, preset=preset, overrides=overrides, seed=seed, steps=steps, device=device)
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     fields = ("success", "hypothesis", "plausible goals", "hypotheses", "updates")
+    resumed_from = logged_steps(run_dir) if resume is not None else 0
     try:
         if quiet:
             _train(config, run_dir, resume is not None, None)
@@ -167,6 +167,8 @@ def train_command(
             # for the experiment's newest run.
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
+    if resume is not None:  # only a resume that trained: a refused one leaves the folder as it was
+        record_resume(run_dir, resumed_from, config.total_steps, argv=["ltlx", *sys.argv[1:]])
     print(run_dir)
 
 

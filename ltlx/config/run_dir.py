@@ -3,7 +3,7 @@
 Each run folder records what is needed to reproduce and audit it: the resolved configuration
 (`config.resolved.yaml`), and `run.json` with the command line, ltlx's version and the other package
 versions, the git commit (and whether the tree was dirty; null outside a git checkout) and the
-start time; each `--resume` appends the same of its own to `resumes`. Training writes its metrics CSVs and checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
+start time; each `--resume` that trains to its end appends the same of its own to `resumes`. Training writes its metrics CSVs and checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
 """
 
 from __future__ import annotations
@@ -81,10 +81,10 @@ def create_run_dir(results: Path, config: ExperimentConfig, argv: list[str] | No
     return path
 
 
-def record_resume(run: Path, total_steps: int, argv: list[str] | None = None, now: dt.datetime | None = None) -> None:
-    """Append this resume to run.json's `resumes`: when, from which step, to how many steps, the
-    command line and the git commit. A run continued under newer code says so; the folder's
-    `git` entry stays the commit it was started with."""
+def record_resume(run: Path, from_step: int, total_steps: int, argv: list[str] | None = None, now: dt.datetime | None = None) -> None:
+    """Append a finished resume to run.json's `resumes`: when it ended, from which step to how
+    many, the command line and the git commit. A run continued under newer code says so; the
+    folder's `git` entry stays the commit it was started with."""
     path = run / RUN_INFO_NAME
     try:
         info = json.loads(path.read_text(encoding="utf-8"))
@@ -94,7 +94,7 @@ def record_resume(run: Path, total_steps: int, argv: list[str] | None = None, no
         info = {}
     info.setdefault("resumes", []).append({
         "at": (now or dt.datetime.now(dt.UTC)).strftime("%Y%m%dT%H%M%SZ"),
-        "from_step": logged_steps(run),
+        "from_step": int(from_step),
         "total_steps": int(total_steps),
         "argv": list(sys.argv if argv is None else argv),
         "version": package_versions()["ltlx"],

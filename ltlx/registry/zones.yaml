@@ -20,7 +20,10 @@ experiments:
       # pink exploration noise, 10-step returns, no entropy term in the critic's target, and the
       # lidar read at half its gain, exp(-d/2), so that far zones still register: chain 0.95
       # against 0.84 at 750k over three paired seeds (BENCHMARKS.md "The lidar at half its gain").
-      sac: &zones_sac {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: sqrt}
+      # Each colour's lidar read by the role the goal gives it, one network for all colours:
+      # avoidance 0.99 against 0.86 at 300k over three paired seeds, chain and generalization
+      # 0.98 at 300k against 0.95 and 0.94 at 750k (BENCHMARKS.md "The lidar read by role").
+      sac: &zones_sac {gamma: 0.99, init_alpha: 0.0003, autotune_alpha: false, backup_entropy: false, distance_inputs: sqrt, goal_inputs: propositions}
       replay: {capacity: 1000000, n_step: 10}
       action_noise_beta: 1.0
       batch_size: 256
@@ -38,8 +41,9 @@ experiments:
       eval_mastered_controllable: true
       tau_proven: 0.5
       # Infinite tasks: a stay (the loop of FG y) is pursued by its reach form, reach(y) ∧
-      # maintain(!j), the shape training practises; its maintain-only goal is one co-safe training
-      # never poses (BENCHMARKS.md "Infinite-horizon tasks: stays").
+      # maintain(!j), the shape training practises; its own goal, the safety goal maintain(y & !j),
+      # is one co-safe training never poses unless agent.replay.stay_share practises it
+      # (BENCHMARKS.md "Infinite-horizon tasks: stays").
       stay_goal: reach
     presets:
       # The README's first command: finishes in under 10 minutes on a 2-core CPU.

@@ -55,7 +55,7 @@ RUNS: dict[str, list[str]] = {
         "--set", "explorer.log_every=1000", "--set", "extra_eval_suites=[]",
         # the plausibility rule and the lidar reading the recording was made with, whatever `zones` sets
         "--set", "explorer.mastered_controllable=false", "--set", "explorer.eval_mastered_controllable=null",
-        "--set", "agent.sac.distance_inputs=raw",
+        "--set", "agent.sac.distance_inputs=raw", "--set", "agent.sac.goal_inputs=flat",
     ],
 }  # fmt: skip
 """Golden run name -> `ltlx train` arguments."""
