@@ -159,7 +159,7 @@ def train_command(
             _train(config, run_dir, resume is not None, None)
         else:
             with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields,
-                                   start=logged_steps(run_dir) if resume is not None else 0) as report:  # fmt: skip
+                                   start=resumed_from) as report:  # fmt: skip
                 _train(config, run_dir, resume is not None, _Progress(report))
     except BaseException:
         if resume is None and not (run_dir / CHECKPOINT_NAME).exists():

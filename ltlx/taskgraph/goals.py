@@ -15,6 +15,8 @@ reach(p), maintain(!p)), the vector has 8 slots:
 
 R(s, s') (§3.1) is 1 if every reach literal holds in the new label and no maintain literal is
 violated, -1 if any maintain literal is violated, else 0; a non-zero R terminates the goal.
+`goal_reward` computes it for whole batches (numpy or torch), since hindsight relabelling
+evaluates it on entire minibatches.
 
 A goal of maintain literals only, such as maintain(y & !j), is a *safety goal*: it never
 succeeds, R is -1 when it is violated and 0 otherwise, so its value is how long the policy keeps
@@ -22,8 +24,6 @@ it. Read literally, §3.1 would score it +1 at once (an empty conjunction of rea
 a co-safe task graph never poses one (every edge asks for something that does not hold yet), but
 an infinite task's stay step does (`FG y`: remain in y), and there "+1 at once" teaches nothing.
 The empty goal, `true`, still succeeds at once.
-`goal_reward` computes it for whole batches (numpy or torch), since hindsight relabelling
-evaluates it on entire minibatches.
 
 numpy is imported by the vector methods themselves: compiling formulas into task graphs (the
 `ltlx compile` path) uses goals but never their vectors, and importing numpy would cost it more
@@ -255,7 +255,7 @@ def goal_reward(labels: Any, goals: Any, layout: GoalLayout) -> tuple[Any, Any]:
     # the same operators (&, |, ~, .all/.any over the last axis) work on numpy and torch arrays.
     reach_ok = (label | ~label).all(-1)
     violated = ~reach_ok
-    has_reach, has_maintain = violated, violated
+    has_reach, has_maintain = violated, violated  # all False, in the batch's shape
     for k, goal_type in enumerate(layout.types):
         active = blocks[..., k]
         if goal_type is GoalType.REACH_POS:
