@@ -89,9 +89,9 @@ def record_resume(run: Path, from_step: int, total_steps: int, argv: list[str] |
     try:
         info = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        info = {}
+        return  # a missing or damaged run.json is left as it is, never replaced by a stub
     if not isinstance(info, dict):
-        info = {}
+        return
     info.setdefault("resumes", []).append({
         "at": (now or dt.datetime.now(dt.UTC)).strftime("%Y%m%dT%H%M%SZ"),
         "from_step": int(from_step),

@@ -45,6 +45,10 @@ def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: p
     (resumed,) = info["resumes"]
     assert resumed["from_step"] == 400 and resumed["total_steps"] == 600
     assert "argv" in resumed and resumed["git"] == info["git"]
+    # a damaged run.json is not replaced by a stub when the run is resumed again
+    (run / "run.json").write_text("{not json")
+    assert main(["train", "--resume", str(run), "--steps", "700", "-q"]) == 0
+    assert (run / "run.json").read_text() == "{not json"
 
 
 @pytest.mark.parametrize(
