@@ -163,7 +163,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     seed_everything(args.seed)
     env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout, args.observation))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
-                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
+                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask,
+                         proposition_inputs=ENVS["minigrid"].proposition_blocks(config.env.kwargs) or None)  # fmt: skip
     buffer = SegmentReplayBuffer(
         obs_shape=tuple(env.single_observation_space.shape), obs_dtype=env.single_observation_space.dtype, action_shape=(),
         action_dtype=np.int64, layout=layout, reward_fn=functools.partial(goal_reward, layout=layout),
@@ -222,7 +223,8 @@ def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symb
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     env = make_vector_env("minigrid", 1, {"observation": observation})
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
-                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask)  # fmt: skip
+                         sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask,
+                         proposition_inputs=ENVS["minigrid"].proposition_blocks(config.env.kwargs) or None)  # fmt: skip
     state = load_checkpoint(run / CHECKPOINT_NAME)
     agent.load_state_dict(state["agent"])
     return agent, int(state["loop"]["step"])
@@ -344,8 +346,9 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--eval-epsilon", type=float, default=0.0, help="evaluation ε: a uniform action instead of the greedy one this often")
     oracle.add_argument("--layout", choices=("random", "reference"), default="random",
                         help="random: a layout drawn per episode (the minigrid-unlock setting); reference: the paper's single layout")  # fmt: skip
-    oracle.add_argument("--observation", choices=("symbolic", "full"), default="symbolic",
-                        help="symbolic: the agent's 7x7 view; full: the whole grid (the variant name then says so)")  # fmt: skip
+    oracle.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic",
+                        help="symbolic: the agent's 7x7 view; roles: that view and a map per proposition (with "
+                             "--set agent.dqn.goal_inputs=propositions); full: the whole grid (the variant name then says so)")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
     check.add_argument("--run", type=Path, required=True,
                        help="the oracle rung's run folder (OUT/oracle_seedK_run) or an explorer run folder (its policy.pt's learner)")  # fmt: skip
@@ -356,7 +359,7 @@ def main(argv: list[str]) -> int:
     check.add_argument("--episodes", type=int, default=40)
     check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")
     check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
-    check.add_argument("--observation", choices=("symbolic", "full"), default="symbolic", help="the observation the rung was trained with")
+    check.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic", help="the observation the rung was trained with")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

@@ -23,15 +23,16 @@ def build_learner(spec: dict[str, Any], device: str | torch.device = "cpu") -> L
     """A freshly initialised learner of the kind and sizes `spec` describes."""
     obs_shape = tuple(int(x) for x in spec["obs_shape"])
     goal_dim = int(spec["goal_dim"])
+    blocks = [(int(a), int(b)) for a, b in spec["proposition_inputs"]] if "proposition_inputs" in spec else None
     if spec["algo"] == "sac":
         sac = SACConfig(**fields_with_tuples(spec["config"]))
-        blocks = [tuple(int(v) for v in b) for b in spec["proposition_inputs"]] if "proposition_inputs" in spec else None
         return make_sac(math.prod(obs_shape), goal_dim, int(spec["action_dim"]), sac, device=device, action_spans=spec.get("action_scale"),
                         proposition_inputs=blocks)  # fmt: skip
     if spec["algo"] == "dqn":
         dqn = DQNConfig(**fields_with_tuples(spec["config"]))
         categories = tuple(int(c) for c in spec["categories"]) if "categories" in spec else None
-        return make_dqn(obs_shape, goal_dim, int(spec["num_actions"]), dqn, device=device, categories=categories)
+        return make_dqn(obs_shape, goal_dim, int(spec["num_actions"]), dqn, device=device, categories=categories,
+                        proposition_inputs=blocks)  # fmt: skip
     raise ValueError(f"unknown learner {spec['algo']!r} (known: sac, dqn)")
 
 
@@ -87,7 +88,10 @@ def make_learner(
                 categories = categories_of(getattr(observation_space, "high", None))
             except ValueError as err:
                 raise LearnerMismatch(f"agent.dqn.encoder 'onehot': {env_name}'s observations do not fit ({err}); use flat") from None
+        if dqn.goal_inputs == "propositions" and not proposition_inputs:
+            raise LearnerMismatch(f"agent.dqn.goal_inputs 'propositions': {env_name}'s observation has no block per proposition; use flat")
         if dqn.clock_by_reach and reach_mask is None:
             raise LearnerMismatch("agent.dqn.eps_goal_clock 'reach' needs a goal layout; this learner has none")
-        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories, reach_mask=reach_mask)
+        return make_dqn(obs_shape, goal_dim, int(action_space.n), dqn, device=device, categories=categories, reach_mask=reach_mask,
+                        proposition_inputs=proposition_inputs)  # fmt: skip
     raise LearnerMismatch(f"unknown learner {algo!r} (known: auto, sac, dqn)")

@@ -132,6 +132,15 @@ class DQNConfig:
     """The CNN's first convolution: 0 is 3 × 3 at full resolution (each later one halves it); k > 0
     is k × k with stride k, one feature vector per k × k patch (later ones keep that resolution),
     for images drawn from k-pixel grid tiles such as MiniGrid's. Must divide the image's sides."""
+    goal_inputs: str = "flat"
+    """How the Q-network sees the goal: "flat", the multi-hot goal beside the encoded observation;
+    "propositions", the observation read through the goal (`ltlx.agents.networks.PropositionRoles`,
+    as `SACConfig.goal_inputs`): each proposition's block of the observation
+    (`EnvInfo.proposition_blocks`, MiniGrid's per-proposition maps under `observation: roles`)
+    embedded by one network shared by all propositions and summed by the goal's role for it. What
+    is learnt about reaching one door then serves the other. Needs the flat encoder."""
+    role_width: int = 32
+    """The width of each proposition's embedding under goal_inputs "propositions"."""
 
     @property
     def clock_by_reach(self) -> bool:
@@ -145,6 +154,12 @@ class DQNConfig:
             raise ValueError(f"random_action_floor: must be in [-1, 1) or null, got {self.random_action_floor}")
         if self.eps_goal_clock not in ("goal", "reach"):
             raise ValueError(f"eps_goal_clock: expected goal or reach, got {self.eps_goal_clock!r}")
+        if self.goal_inputs not in GOAL_INPUTS:
+            raise ValueError(f"goal_inputs must be one of {', '.join(GOAL_INPUTS)}, got {self.goal_inputs!r}")
+        if self.goal_inputs == "propositions" and self.encoder != "flat":
+            raise ValueError(f"goal_inputs 'propositions' reads the flat observation's blocks; encoder {self.encoder!r} moves them: use flat")
+        if self.role_width < 1:
+            raise ValueError(f"role_width must be >= 1, got {self.role_width}")
         if self.encoder not in ("flat", "onehot", "cnn"):
             raise ValueError(f"encoder must be 'flat', 'onehot' or 'cnn', got {self.encoder!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

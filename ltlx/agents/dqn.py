@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -16,7 +17,7 @@ import torch
 from torch import nn
 
 from ltlx.agents.config import DQNConfig
-from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder
+from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder, PropositionRoles
 from ltlx.agents.self_loops import SelfLoopGuard
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
@@ -177,14 +178,15 @@ class DQNAgent:
     def frozen_features(self) -> FrozenCriticBody:
         """The Q-network without its output layer; its input's goal slots are the ones
         `FrozenCriticBody` fills with zeros."""
-        return FrozenCriticBody(self.q_net.encoder, self.q_net.head[:-1])
+        return FrozenCriticBody(self.q_net.encoder, self.q_net.head[:-1], self.q_net.roles, self.q_net.goal_dim)
 
     def spec(self) -> dict[str, Any]:
-        goal_dim = int(self.q_net.head[0].in_features) - int(self.q_net.encoder.out_dim)
-        spec = {"algo": "dqn", "obs_shape": list(self.obs_shape), "goal_dim": goal_dim,
+        spec = {"algo": "dqn", "obs_shape": list(self.obs_shape), "goal_dim": self.q_net.goal_dim,
                 "num_actions": int(self.num_actions), "config": plain_fields(self.config)}  # fmt: skip
         if self.categories is not None:
             spec["categories"] = list(self.categories)
+        if self.q_net.roles is not None:
+            spec["proposition_inputs"] = self.q_net.roles.spans()
         return spec
 
     def state_dict(self) -> dict[str, Any]:
@@ -195,7 +197,7 @@ class DQNAgent:
             "num_updates": self.num_updates,
         }
         if self.config.eps_per_goal:  # as tensors: checkpoints load with weights_only=True
-            goal_dim = int(self.q_net.head[0].in_features) - int(self.q_net.encoder.out_dim)
+            goal_dim = self.q_net.goal_dim
             keys = [np.frombuffer(key, dtype=np.float32) for key in self.goal_steps]
             state["goal_steps"] = {
                 "goals": torch.from_numpy(np.stack(keys) if keys else np.zeros((0, goal_dim), np.float32)),
@@ -222,12 +224,15 @@ class DQNAgent:
 def make_dqn(
     obs_shape: tuple[int, ...], goal_dim: int, num_actions: int, config: DQNConfig, device: torch.device | str = "cpu",
     categories: tuple[int, ...] | None = None, reach_mask: np.ndarray | None = None,
+    proposition_inputs: Sequence[tuple[int, int]] | None = None,
 ) -> DQNAgent:
     """Build the Q-network (MLP, one-hot or CNN encoder per `config.encoder`), its target and optimiser.
     `categories`: the one-hot encoder's per-feature cardinalities (`networks.categories_of`);
     `reach_mask`: bool (goal_dim,), the goal vector's reach entries (`GoalLayout.reach_mask`), which
     name the ε clocks under `eps_goal_clock: reach` (a learner rebuilt only to act, from a saved
-    policy's spec, has none and needs none)."""
+    policy's spec, has none and needs none); `proposition_inputs`: each proposition's block of the
+    flat observation (`EnvInfo.proposition_blocks`), read by role under `config.goal_inputs`
+    "propositions"."""
     clock_mask = None
     if config.clock_by_reach and reach_mask is not None:
         if np.shape(reach_mask) != (goal_dim,):
@@ -242,7 +247,12 @@ def make_dqn(
     else:
         categories = None
         encoder = CNNEncoder(obs_shape, patch=config.cnn_patch) if config.encoder == "cnn" else FlatEncoder(obs_shape)
-    q_net = GoalQNetwork(encoder, goal_dim, num_actions, config.hidden).to(dev)
+    roles = None
+    if config.goal_inputs == "propositions":
+        if not proposition_inputs:
+            raise ValueError("goal_inputs 'propositions' needs the env's proposition blocks (EnvInfo.proposition_blocks)")
+        roles = PropositionRoles(proposition_inputs, int(encoder.out_dim), goal_dim, config.role_width)
+    q_net = GoalQNetwork(encoder, goal_dim, num_actions, config.hidden, roles).to(dev)
     q_target = copy.deepcopy(q_net).requires_grad_(False)
     return DQNAgent(
         q_net=q_net,

@@ -128,6 +128,10 @@ class PropositionRoles(nn.Module):
         self.phi = nn.Sequential(nn.Linear(block, 2 * width), nn.ReLU(), nn.Linear(2 * width, width), nn.ReLU())
         self.out_dim = int(self.shared_index.numel()) + (self.num_types + 1) * width + self.num_types
 
+    def spans(self) -> list[list[int]]:
+        """The [start, stop) of each proposition's block, as the constructor took them (for specs)."""
+        return [[int(row[0]), int(row[-1]) + 1] for row in self.block_index.tolist()]
+
     def forward(self, z: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         n = z.shape[0]
         if self._slices is not None:
@@ -222,15 +226,20 @@ class CNNEncoder(nn.Module):
 
 
 class GoalQNetwork(nn.Module):
-    """Q(s, g, ·) for discrete actions: encoder(s) ⊕ g → MLP → one value per action."""
+    """Q(s, g, ·) for discrete actions: encoder(s) ⊕ g → MLP → one value per action, or with
+    `roles` (`PropositionRoles`) the encoded observation read through the goal instead of beside it."""
 
-    def __init__(self, encoder: nn.Module, goal_dim: int, num_actions: int, hidden: Sequence[int]) -> None:
+    def __init__(
+        self, encoder: nn.Module, goal_dim: int, num_actions: int, hidden: Sequence[int], roles: PropositionRoles | None = None
+    ) -> None:  # fmt: skip
         super().__init__()
         self.encoder = encoder
-        self.head = mlp(int(encoder.out_dim) + goal_dim, hidden, num_actions)
+        self.goal_dim = int(goal_dim)
+        self.roles = roles
+        self.head = mlp(mixed_dim(int(encoder.out_dim), goal_dim, roles), hidden, num_actions)
 
     def forward(self, obs: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
-        return self.head(torch.cat([self.encoder(obs), goal], dim=-1))
+        return self.head(mix_goal(self.encoder(obs), goal, self.roles))
 
 
 class SquashedGaussianActor(nn.Module):

@@ -171,8 +171,7 @@ class SACAgent:
         if self.actor.action_scale is not None:
             spec["action_scale"] = [float(s) for s in self.actor.action_scale.tolist()]
         if self.critic.roles is not None:
-            blocks = self.critic.roles.block_index
-            spec["proposition_inputs"] = [[int(row[0]), int(row[-1]) + 1] for row in blocks.tolist()]
+            spec["proposition_inputs"] = self.critic.roles.spans()
         return spec
 
     def state_dict(self) -> dict[str, Any]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import Any
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,6 +39,12 @@ class EnvInfo:
     that sense it, all of one shape (ZoneEnv: each colour's 16-bin lidar); empty if the
     observation has no such blocks. `agent.sac.goal_inputs: propositions` reads them by role."""
 
+    proposition_inputs_by_observation: Mapping[str, tuple[tuple[int, int], ...]] = field(
+        default_factory=lambda: MappingProxyType({})
+    )
+    """For an env whose `observation` argument changes its features: the `proposition_inputs` of
+    each mode that has them (MiniGrid's `roles`); the other modes have none."""
+
     action_spans: tuple[float, ...] = ()
     """Box actions: per action dimension, the half-width of the command range over which the
     actuator responds; past it the actuator saturates and every command gives the same force.
@@ -53,6 +60,12 @@ class EnvInfo:
         """Per feature of a flat observation of `obs_dim` values: the span of a distance-coded
         input (`distance_inputs`), 0 for the others; None if the env has none."""
         return _per_feature(self.distance_inputs, obs_dim, 0.0)
+
+    def proposition_blocks(self, env_kwargs: Mapping[str, Any]) -> tuple[tuple[int, int], ...]:
+        """The per-proposition sensor blocks of the observation the env builds with `env_kwargs`."""
+        if not self.proposition_inputs_by_observation:
+            return self.proposition_inputs
+        return self.proposition_inputs_by_observation.get(str(env_kwargs.get("observation")), ())
 
     def canonical(self, name: str) -> str | None:
         """The canonical proposition for `name`, or None if this env has no such proposition."""
@@ -105,6 +118,9 @@ _MINIGRID_PROPS = tuple(
         ]
     )
 )
+_MINIGRID_ROLE_BLOCKS = tuple((147 + 49 * k, 147 + 49 * (k + 1)) for k in range(len(_MINIGRID_PROPS)))
+"""MiniGrid's `roles` observation: the 7×7×3 symbolic view (147 values), then one 7×7 map per
+proposition (`ltlx.envs.minigrid.views`)."""
 _TOY_PROPS = ("a", "b", "c")
 
 # The point robot's thrust command saturates at |a0| = 0.05 (MuJoCo clamps the motor's force to
@@ -141,6 +157,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 gym_id="ltlx/MiniGrid-TwoKeysTwoDoors-v0",
                 propositions=_MINIGRID_PROPS,
                 description="MiniGrid two keys, two locked doors; the paper's sparse-reward task (§4.2).",
+                proposition_inputs_by_observation=MappingProxyType({"roles": _MINIGRID_ROLE_BLOCKS}),
             ),
             EnvInfo(
                 name="toy",

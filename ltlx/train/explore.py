@@ -96,7 +96,7 @@ def build_components(config: ExperimentConfig) -> Components:
         agent = make_learner(config.agent.algo, obs_space, act_space, layout.dim, sac=config.agent.sac, dqn=config.agent.dqn,
                              device=config.device, obs_scale=obs_scale, distance_spans=distance_spans, env_name=config.env.name,
                              reach_mask=layout.reach_mask, action_spans=info.action_spans or None,
-                             proposition_inputs=info.proposition_inputs or None)  # fmt: skip
+                             proposition_inputs=info.proposition_blocks(config.env.kwargs) or None)  # fmt: skip
     except LearnerMismatch as err:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):

@@ -127,6 +127,7 @@ def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
     assert isinstance(dqn, DQNAgent) and dqn.config.value_bounds == (-1.0, 1.0)
     # options added since then take their defaults, which reproduce the networks those files hold
     assert dqn.spec() == {**dqn_spec, "config": {**dqn_spec["config"], "cnn_patch": 0, "eps_per_goal": False, "eps_goal_clock": "goal",
-                                          "self_loop_guard": False, "random_action_floor": None}}
+                                          "self_loop_guard": False, "random_action_floor": None, "goal_inputs": "flat",
+                                          "role_width": 32}}
     with pytest.raises(ValueError, match="unknown learner"):
         build_learner({**dqn_spec, "algo": "ppo"})

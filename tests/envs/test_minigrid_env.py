@@ -343,3 +343,38 @@ def test_full_observation_is_the_whole_grid_with_the_agent_and_its_key() -> None
         if u.carrying is not None:
             carried_colours.add(u.carrying.color)
     assert carried_colours == {"red", "green"}
+
+
+def test_roles_observation_is_the_view_then_a_map_per_proposition() -> None:
+    """Along the solver's plan, the `roles` observation starts with the symbolic view of the same
+    state, and each proposition's map marks exactly the view cells showing its object: doors by
+    state + 1, keys (the carried one at the agent's own cell) and walls by 1."""
+    from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
+
+    from ltlx.envs.minigrid.solver import solve
+
+    roles, sym = make(observation="roles"), make(observation="symbolic")
+    blocks = ENVS["minigrid"].proposition_blocks({"observation": "roles"})
+    assert roles.observation_space.shape == (blocks[-1][1],)
+    obs, _ = roles.reset(seed=11)
+    view, _ = sym.reset(seed=11)
+    door_seen = 0
+    for action in [None, *solve(roles)]:
+        if action is not None:
+            obs, *_ = roles.step(int(action))
+            view, *_ = sym.step(int(action))
+        assert roles.observation_space.contains(obs)
+        np.testing.assert_array_equal(obs[:147], view.reshape(-1))
+        for prop, (a, b) in zip(ENVS["minigrid"].propositions, blocks, strict=True):
+            kind = "wall" if prop == "facing_wall" else ("door" if "door" in prop else "key")
+            cells = view[..., 0] == OBJECT_TO_IDX[kind]
+            if kind != "wall":
+                cells &= view[..., 1] == COLOR_TO_IDX["red" if "red" in prop else "green"]
+            want = np.where(cells, view[..., 2] + 1 if kind == "door" else 1, 0)
+            np.testing.assert_array_equal(obs[a:b], want.reshape(-1), err_msg=prop)
+        door_seen += int(obs[blocks[0][0] : blocks[0][1]].any())
+    assert door_seen > 0  # the green door's map was not empty all along
+    carried = roles.unwrapped.carrying
+    assert carried is not None and carried.color == "green"
+    green_key = blocks[ENVS["minigrid"].propositions.index("holding_green_key")]
+    assert obs[green_key[0] + 3 * 7 + 6] == 1  # the agent's own cell [3, 6] shows the key it carries

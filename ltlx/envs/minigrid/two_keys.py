@@ -15,6 +15,7 @@ from minigrid.minigrid_env import MiniGridEnv
 
 from ltlx.envs.minigrid.actions import Action
 from ltlx.envs.minigrid.labels import PROPOSITIONS, label
+from ltlx.envs.minigrid.views import MAP_HIGH, VIEW_CELLS, role_observation
 from ltlx.envs.minigrid.layout import (
     GREEN_WALL_X,
     HEIGHT,
@@ -49,10 +50,12 @@ the state channel)."""
 
 class Observation(str, enum.Enum):
     """Observation modes: the paper's RGB image, MiniGrid's symbolic encoding of the same view for
-    fast runs, or the symbolic encoding of the whole grid (fully observed)."""
+    fast runs, that encoding followed by one map per proposition (`ltlx.envs.minigrid.views`), or
+    the symbolic encoding of the whole grid (fully observed)."""
 
     RGB = "rgb"
     SYMBOLIC = "symbolic"
+    ROLES = "roles"
     FULL = "full"
 
 
@@ -99,6 +102,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
       `Box(0, 255, (7, 7, 3), uint8)`, indexed `[x, y]` with cells `(object, colour, state)`. The
       agent's own cell `[3, 6]` holds the carried object (key: `(5, colour, 0)`) or `(1, 0, 0)`
       when the hands are empty, so the inventory is part of the observation.
+    * `observation="roles"`: that view flattened (147 values), followed by one 7×7 map per
+      proposition of the cells showing the object it names (`ltlx.envs.minigrid.views`),
+      `Box(0, high, (588,), uint8)`. The maps are what `agent.dqn.goal_inputs: propositions`
+      reads by role (`EnvInfo.proposition_blocks`).
     * `observation="full"`: the same encoding of the whole 13×7 grid, `Box(0, FULL_HIGH, (13, 7, 3),
       uint8)`, as MiniGrid's `FullyObsWrapper` gives it: the agent's cell reads `(10, c, direction)`,
       where `c` is the carried key's colour index or `EMPTY_HANDS`. The state is then Markov in the
@@ -130,8 +137,8 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
         """Build the env.
 
         Args:
-            observation: "rgb" (the paper's setting), "symbolic" (about 3× faster per step) or
-                "full" (symbolic, the whole grid).
+            observation: "rgb" (the paper's setting), "symbolic" (about 3× faster per step),
+                "roles" (symbolic, with a map per proposition) or "full" (symbolic, the whole grid).
             max_steps: episode limit (truncation); must be a positive int, as MiniGrid asserts.
             layout_seed: if given, every reset builds the layout sampled from this seed, whatever
                 seed `reset` gets; this is how a task suite pins one layout per task.
@@ -176,6 +183,10 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
         if self.observation_mode is Observation.RGB:
             side = VIEW_SIZE * obs_tile_size
             self.observation_space = spaces.Box(0, 255, (side, side, 3), np.uint8)
+        elif self.observation_mode is Observation.ROLES:
+            view_high = np.broadcast_to(np.array(SYMBOLIC_HIGH, dtype=np.uint8), (VIEW_SIZE, VIEW_SIZE, 3)).reshape(-1)
+            high = np.concatenate([view_high, np.full(len(PROPOSITIONS) * VIEW_CELLS, MAP_HIGH, dtype=np.uint8)])
+            self.observation_space = spaces.Box(np.zeros_like(high), high, high.shape, np.uint8)
         else:
             # Object, colour and state indices as MiniGrid encodes them; the tight bounds tell a
             # learner how many values each channel takes (e.g. for one-hot inputs).
@@ -277,4 +288,5 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             grid[self.agent_pos[0], self.agent_pos[1]] = (OBJECT_TO_IDX["agent"], held, self.agent_dir)
             return grid
         grid, vis_mask = self.gen_obs_grid()
-        return grid.encode(vis_mask)
+        view = grid.encode(vis_mask)
+        return role_observation(view) if self.observation_mode is Observation.ROLES else view
