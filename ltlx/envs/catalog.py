@@ -118,9 +118,9 @@ _MINIGRID_PROPS = tuple(
         ]
     )
 )
-_MINIGRID_ROLE_BLOCKS = tuple((147 + 49 * k, 147 + 49 * (k + 1)) for k in range(len(_MINIGRID_PROPS)))
-"""MiniGrid's `roles` observation: the 7×7×3 symbolic view (147 values), then one 7×7 map per
-proposition (`ltlx.envs.minigrid.views`)."""
+_MINIGRID_ROLE_BLOCKS = tuple((147 + 52 * k, 147 + 52 * (k + 1)) for k in range(len(_MINIGRID_PROPS)))
+"""MiniGrid's `roles` observation: the 7×7×3 symbolic view (147 values), then per proposition a
+7×7 map and three relation bits (`ltlx.envs.minigrid.views`)."""
 _TOY_PROPS = ("a", "b", "c")
 
 # The point robot's thrust command saturates at |a0| = 0.05 (MuJoCo clamps the motor's force to

@@ -56,8 +56,8 @@ def _swap_colours(obs: np.ndarray, goals: np.ndarray) -> tuple[np.ndarray, np.nd
     return out, goals.reshape(len(goals), -1, types)[:, order].reshape(len(goals), -1)
 
 
-def test_the_maps_follow_the_symbolic_view_one_per_proposition() -> None:
-    assert len(BLOCKS) == len(PROPS) and BLOCKS[0] == (147, 196) and BLOCKS[-1][1] == _env().observation_space.shape[0]
+def test_the_blocks_follow_the_symbolic_view_one_per_proposition() -> None:
+    assert len(BLOCKS) == len(PROPS) and BLOCKS[0] == (147, 199) and BLOCKS[-1][1] == _env().observation_space.shape[0]
     assert INFO.proposition_blocks({"observation": "symbolic"}) == () and INFO.proposition_inputs == ()
 
 
@@ -102,3 +102,13 @@ def test_settings_that_cannot_work_are_refused() -> None:
     with pytest.raises(LearnerMismatch, match="no block per proposition"):
         make_learner("dqn", sym.observation_space, sym.action_space, LAYOUT.dim, sac=SACConfig(),
                      dqn=DQNConfig(goal_inputs="propositions"), env_name="minigrid")  # fmt: skip
+
+
+def test_goals_on_one_object_with_different_relations_are_told_apart() -> None:
+    """reach(facing_red_door) and reach(red_door_unlocked) name the same door: their blocks differ
+    only in the relation bits, and the Q-network must still give them different values."""
+    agent = _agent()
+    obs = _observations(8)
+    face = LAYOUT.encode_many([Goal.of(reach={"facing_red_door": True})] * 8)
+    unlock = LAYOUT.encode_many([Goal.of(reach={"red_door_unlocked": True})] * 8)
+    assert not np.allclose(agent.value(obs, face), agent.value(obs, unlock), atol=1e-4)

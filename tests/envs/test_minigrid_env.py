@@ -348,7 +348,8 @@ def test_full_observation_is_the_whole_grid_with_the_agent_and_its_key() -> None
 def test_roles_observation_is_the_view_then_a_map_per_proposition() -> None:
     """Along the solver's plan, the `roles` observation starts with the symbolic view of the same
     state, and each proposition's map marks exactly the view cells showing its object: doors by
-    state + 1, keys (the carried one at the agent's own cell) and walls by 1."""
+    state + 1, keys (the carried one at the agent's own cell) and walls by 1; three bits after the
+    map name the relation (facing, holding, unlocked)."""
     from minigrid.core.constants import COLOR_TO_IDX, OBJECT_TO_IDX
 
     from ltlx.envs.minigrid.solver import solve
@@ -371,7 +372,9 @@ def test_roles_observation_is_the_view_then_a_map_per_proposition() -> None:
             if kind != "wall":
                 cells &= view[..., 1] == COLOR_TO_IDX["red" if "red" in prop else "green"]
             want = np.where(cells, view[..., 2] + 1 if kind == "door" else 1, 0)
-            np.testing.assert_array_equal(obs[a:b], want.reshape(-1), err_msg=prop)
+            np.testing.assert_array_equal(obs[a : a + 49], want.reshape(-1), err_msg=prop)
+            relation = [r in prop for r in ("facing", "holding", "unlocked")]
+            np.testing.assert_array_equal(obs[a + 49 : b], relation, err_msg=prop)
         door_seen += int(obs[blocks[0][0] : blocks[0][1]].any())
     assert door_seen > 0  # the green door's map was not empty all along
     carried = roles.unwrapped.carrying

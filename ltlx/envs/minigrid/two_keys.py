@@ -15,7 +15,7 @@ from minigrid.minigrid_env import MiniGridEnv
 
 from ltlx.envs.minigrid.actions import Action
 from ltlx.envs.minigrid.labels import PROPOSITIONS, label
-from ltlx.envs.minigrid.views import MAP_HIGH, VIEW_CELLS, role_observation
+from ltlx.envs.minigrid.views import BLOCK_WIDTH, MAP_HIGH, VIEW_CELLS, role_observation
 from ltlx.envs.minigrid.layout import (
     GREEN_WALL_X,
     HEIGHT,
@@ -102,9 +102,9 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
       `Box(0, 255, (7, 7, 3), uint8)`, indexed `[x, y]` with cells `(object, colour, state)`. The
       agent's own cell `[3, 6]` holds the carried object (key: `(5, colour, 0)`) or `(1, 0, 0)`
       when the hands are empty, so the inventory is part of the observation.
-    * `observation="roles"`: that view flattened (147 values), followed by one 7×7 map per
-      proposition of the cells showing the object it names (`ltlx.envs.minigrid.views`),
-      `Box(0, high, (588,), uint8)`. The maps are what `agent.dqn.goal_inputs: propositions`
+    * `observation="roles"`: that view flattened (147 values), followed per proposition by a 7×7
+      map of the cells showing the object it names and three bits for the relation it names
+      (facing, holding, unlocked; `ltlx.envs.minigrid.views`), `Box(0, high, (615,), uint8)`. The maps are what `agent.dqn.goal_inputs: propositions`
       reads by role (`EnvInfo.proposition_blocks`).
     * `observation="full"`: the same encoding of the whole 13×7 grid, `Box(0, FULL_HIGH, (13, 7, 3),
       uint8)`, as MiniGrid's `FullyObsWrapper` gives it: the agent's cell reads `(10, c, direction)`,
@@ -185,7 +185,8 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
             self.observation_space = spaces.Box(0, 255, (side, side, 3), np.uint8)
         elif self.observation_mode is Observation.ROLES:
             view_high = np.broadcast_to(np.array(SYMBOLIC_HIGH, dtype=np.uint8), (VIEW_SIZE, VIEW_SIZE, 3)).reshape(-1)
-            high = np.concatenate([view_high, np.full(len(PROPOSITIONS) * VIEW_CELLS, MAP_HIGH, dtype=np.uint8)])
+            block_high = np.concatenate([np.full(VIEW_CELLS, MAP_HIGH), np.ones(BLOCK_WIDTH - VIEW_CELLS)]).astype(np.uint8)
+            high = np.concatenate([view_high, np.tile(block_high, len(PROPOSITIONS))])
             self.observation_space = spaces.Box(np.zeros_like(high), high, high.shape, np.uint8)
         else:
             # Object, colour and state indices as MiniGrid encodes them; the tight bounds tell a

@@ -10,7 +10,10 @@ proposition, so walking to the door of a reach literal is one skill for both col
 MiniGrid counterpart of ZoneEnv's lidar per zone colour, computed from the view alone: it shows
 what the symbolic view shows, no more.
 
-Maps, in `PROPOSITIONS` order, each 7 × 7 in the view's `[x, y]` order:
+Blocks, in `PROPOSITIONS` order: a 7 × 7 map in the view's `[x, y]` order, then three bits that
+say which relation to that object the proposition names (facing it, holding it, it unlocked).
+Without them `facing_red_door` and `red_door_unlocked` would have the same block, and a network
+reading blocks by role could not tell "stand in front of the door" from "open it".
 * `facing_<c>_door`, `<c>_door_unlocked`: the cells showing the door of colour c, valued by its
   state plus one (1 open, 2 closed, 3 locked);
 * `facing_<c>_key`, `holding_<c>_key`: the cells showing the key of colour c, 1 (the agent's own
@@ -28,6 +31,9 @@ from ltlx.envs.minigrid.labels import PROPOSITIONS
 DOOR, KEY, WALL = OBJECT_TO_IDX["door"], OBJECT_TO_IDX["key"], OBJECT_TO_IDX["wall"]
 VIEW_CELLS = 49
 """Cells of the 7 × 7 view: the width of each proposition's map."""
+RELATIONS = ("facing", "holding", "unlocked")
+"""The relations a proposition names, one bit each after its map."""
+BLOCK_WIDTH = VIEW_CELLS + len(RELATIONS)
 MAP_HIGH = 3
 """Largest value in a map: a locked door (state 2, plus one)."""
 
@@ -41,20 +47,27 @@ def _object_of(prop: str) -> tuple[int, int | None]:
     return kind, COLOR_TO_IDX[colour]
 
 
+def _relation_of(prop: str) -> int:
+    return next(k for k, r in enumerate(RELATIONS) if r in prop)
+
+
 OBJECTS: tuple[tuple[int, int | None], ...] = tuple(_object_of(p) for p in PROPOSITIONS)
 """Per proposition, in `PROPOSITIONS` order, the object its map shows."""
+_RELATION_BITS = np.zeros((len(PROPOSITIONS), len(RELATIONS)), dtype=np.uint8)
+_RELATION_BITS[np.arange(len(PROPOSITIONS)), [_relation_of(p) for p in PROPOSITIONS]] = 1
 
 
-def proposition_maps(view: np.ndarray) -> np.ndarray:
-    """uint8 (len(PROPOSITIONS) · 49,): the maps of a symbolic 7 × 7 × 3 view, one after another."""
+def proposition_blocks(view: np.ndarray) -> np.ndarray:
+    """uint8 (len(PROPOSITIONS) · BLOCK_WIDTH,): each proposition's map of a symbolic 7 × 7 × 3
+    view and its relation bits, one proposition after another."""
     obj, colour, state = (view[..., k].reshape(-1) for k in range(3))
     maps = np.zeros((len(OBJECTS), VIEW_CELLS), dtype=np.uint8)
     for k, (kind, col) in enumerate(OBJECTS):
         at = obj == kind if col is None else (obj == kind) & (colour == col)
         maps[k, at] = state[at] + 1 if kind == DOOR else 1
-    return maps.reshape(-1)
+    return np.concatenate([maps, _RELATION_BITS], axis=1).reshape(-1)
 
 
 def role_observation(view: np.ndarray) -> np.ndarray:
-    """The `roles` observation: the symbolic view flattened, then its `proposition_maps`."""
-    return np.concatenate([view.reshape(-1), proposition_maps(view)])
+    """The `roles` observation: the symbolic view flattened, then its `proposition_blocks`."""
+    return np.concatenate([view.reshape(-1), proposition_blocks(view)])
