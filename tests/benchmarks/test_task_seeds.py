@@ -44,3 +44,11 @@ def test_bad_input_is_one_line_and_exit_code_2(tmp_path: Path, capsys: pytest.Ca
     assert capsys.readouterr().err.strip() == "error: two files have the same training seed"
     assert task_seeds.main([str(tmp_path / "missing.csv")]) == 2
     assert "missing.csv" in capsys.readouterr().err
+
+
+def test_successes_only_gives_mean_steps_to_success(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    rows = [{"run": "r", "method": "ltlx", "seed": 0, "env_step": 1, "suite": "s", "task": "f1", "episode": i,
+             "success": s, "violation": 0, "steps": n} for i, (s, n) in enumerate([(1, 100), (1, 300), (0, 1000)])]  # fmt: skip
+    pd.DataFrame(rows).to_csv(tmp_path / "a.csv", index=False)
+    assert task_seeds.main([str(tmp_path / "a.csv"), "--metric", "steps", "--successes"]) == 0
+    assert "| f1 | 200.0 | 200.000 [200.000, 200.000] |" in capsys.readouterr().out  # the timeout left out

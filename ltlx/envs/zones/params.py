@@ -2,7 +2,7 @@
 
 Everything that differs between LTL2Action/GCRL-LTL's ZoneEnv and DeepLTL's `PointLtl2-v0` is a
 field here, so the two registered ids run the same code (`model.py`, `layout.py`, `sensors.py`)
-with different configuration. Values and their sources: `shared/spec/zoneenv.md` §1, §2, §3, §10.
+with different configuration. The values are those of the two projects' published env code.
 """
 
 from __future__ import annotations
