@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from ltlx.files import write_text_atomic
+from ltlx.cli.output import emit_report
 
 FAMILY = re.compile(r"^[a-z]+-\d+-(?P<family>.+)$")
 
@@ -72,16 +72,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--reference", type=Path, required=True, help="the reference level's CSV (e.g. the oracle's)")
     parser.add_argument("--out", type=Path, help="also write the table to this Markdown file")
     args = parser.parse_args(argv)
-    try:
-        text = table(read(args.csv), read([args.reference]))
-    except (OSError, ValueError, pd.errors.ParserError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(text, end="")
-    if args.out is not None:
-        write_text_atomic(args.out, text)
-    return 0
-
+    return emit_report(lambda: table(read(args.csv), read([args.reference])), args.out)
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

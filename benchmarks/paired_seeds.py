@@ -20,8 +20,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from ltlx.cli.output import emit_report
 from ltlx.eval.stats import mean_ci, paired_test
-from ltlx.files import write_text_atomic
 
 
 def per_seed(paths: list[Path], metric: str) -> pd.Series:
@@ -77,21 +77,16 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--metric", default="success", help="the CSV column to compare (default: success)")
     parser.add_argument("--out", type=Path, help="also write the table to this Markdown file")
     args = parser.parse_args(argv)
-    try:
+
+    def build() -> str:
         groups = []
         for name, given in (("--base", args.base), ("--treated", args.treated)):
             if len(given) < 2:
                 raise ValueError(f"{name}: give a label, then the CSVs")
             groups.append((given[0], per_seed([Path(p) for p in given[1:]], args.metric)))
-        text = table(groups[0], groups[1], args.metric)
-        if args.out is not None:  # before printing: a table that could not be saved is an error
-            write_text_atomic(args.out, text)
-    except (OSError, ValueError, pd.errors.ParserError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(text, end="")
-    return 0
+        return table(groups[0], groups[1], args.metric)
 
+    return emit_report(build, args.out)
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

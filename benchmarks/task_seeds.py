@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from ltlx.cli.output import emit_report
 from ltlx.eval.stats import mean_ci
-from ltlx.files import write_text_atomic
 
 
 def per_task(path: Path, metric: str, successes: bool = False) -> tuple[int, pd.Series]:
@@ -63,16 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--successes", action="store_true", help="average over successful episodes only")
     p.add_argument("--out", type=Path, default=None, help="also write the table to this Markdown file")
     args = p.parse_args(argv)
-    try:
-        text = table(args.csv, args.metric, args.successes)
-    except (OSError, ValueError, KeyError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(text, end="")
-    if args.out is not None:
-        write_text_atomic(args.out, text)
-    return 0
-
+    return emit_report(lambda: table(args.csv, args.metric, args.successes), args.out)
 
 if __name__ == "__main__":
     sys.exit(main())

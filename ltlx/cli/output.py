@@ -11,7 +11,8 @@ from __future__ import annotations
 import enum
 import json
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any, TextIO
 
 from rich.console import Console
@@ -75,3 +76,21 @@ def fit_help_to_destination() -> None:
         import typer.rich_utils
 
         typer.rich_utils.MAX_WIDTH = HELP_PIPE_WIDTH
+
+
+def emit_report(build: Callable[[], str], out: Path | None = None) -> int:
+    """A report command's output and exit code: the text `build()` returns, written to `out` (if
+    given, atomically and before printing, so a report that could not be saved is an error) and
+    printed. Bad input — an unreadable file, a value `build` rejects — is one line on stderr and
+    exit code 2, never a traceback."""
+    from ltlx.files import write_text_atomic
+
+    try:
+        text = build()
+        if out is not None:
+            write_text_atomic(out, text)
+    except (OSError, ValueError, KeyError) as err:  # pandas' ParserError is a ValueError
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(text, end="")
+    return 0

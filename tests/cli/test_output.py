@@ -5,11 +5,13 @@ from __future__ import annotations
 import io
 import json
 import math
+from pathlib import Path
 
+import pytest
 from rich.console import Console
 
 from ltlx.cli.app import main
-from ltlx.cli.output import console, print_json, table
+from ltlx.cli.output import console, emit_report, print_json, table
 
 LONG = "zones-ltl2action-with-a-very-long-experiment-name"
 
@@ -76,3 +78,20 @@ def test_help_keeps_paragraphs_and_is_not_cut_in_a_pipe(capsys) -> None:
     text = capsys.readouterr().out
     assert "…" not in text
     assert "Every episode: compile the task formula for the env, let the policy plan and pursue it, and score it" in text
+
+
+def test_a_report_is_saved_then_printed_and_bad_input_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "table.md"
+    assert emit_report(lambda: "| a |\n", out) == 0
+    assert capsys.readouterr().out == "| a |\n" and out.read_text() == "| a |\n"
+
+    def bad() -> str:
+        raise ValueError("two files have the same training seed")
+
+    assert emit_report(bad, tmp_path / "never.md") == 2
+    captured = capsys.readouterr()
+    assert captured.err == "error: two files have the same training seed\n" and captured.out == ""
+    assert not (tmp_path / "never.md").exists()
+    # a report that cannot be saved is an error, and nothing is printed as if it had been
+    assert emit_report(lambda: "x", out / "t.md") == 2  # under a file, not a folder
+    assert capsys.readouterr().out == ""
