@@ -74,5 +74,6 @@ def main(argv: list[str]) -> int:
     args = parser.parse_args(argv)
     return emit_report(lambda: table(read(args.csv), read([args.reference])), args.out)
 
+
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -88,5 +88,6 @@ def main(argv: list[str]) -> int:
 
     return emit_report(build, args.out)
 
+
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -65,5 +65,6 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     return emit_report(lambda: table(args.csv, args.metric, args.successes), args.out)
 
+
 if __name__ == "__main__":
     sys.exit(main())

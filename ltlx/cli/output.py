@@ -18,6 +18,8 @@ from typing import Any, TextIO
 from rich.console import Console
 from rich.table import Table
 
+from ltlx.files import write_text_atomic
+
 PIPE_WIDTH = 10_000
 """Console width when not on a terminal: wide enough that no table cell is ever wrapped or cut."""
 
@@ -83,8 +85,6 @@ def emit_report(build: Callable[[], str], out: Path | None = None) -> int:
     given, atomically and before printing, so a report that could not be saved is an error) and
     printed. Bad input — an unreadable file, a value `build` rejects — is one line on stderr and
     exit code 2, never a traceback."""
-    from ltlx.files import write_text_atomic
-
     try:
         text = build()
         if out is not None:

@@ -104,8 +104,9 @@ class TwoKeysTwoDoorsEnv(MiniGridEnv):
       when the hands are empty, so the inventory is part of the observation.
     * `observation="roles"`: that view flattened (147 values), followed per proposition by a 7×7
       map of the cells showing the object it names and three bits for the relation it names
-      (facing, holding, unlocked; `ltlx.envs.minigrid.views`), `Box(0, high, (615,), uint8)`. The maps are what `agent.dqn.goal_inputs: propositions`
-      reads by role (`EnvInfo.proposition_blocks`).
+      (facing, holding, unlocked; `ltlx.envs.minigrid.views`), `Box(0, high, (615,), uint8)`.
+      These blocks are what `agent.dqn.goal_inputs: propositions` reads by role
+      (`EnvInfo.proposition_blocks`).
     * `observation="full"`: the same encoding of the whole 13×7 grid, `Box(0, FULL_HIGH, (13, 7, 3),
       uint8)`, as MiniGrid's `FullyObsWrapper` gives it: the agent's cell reads `(10, c, direction)`,
       where `c` is the carried key's colour index or `EMPTY_HANDS`. The state is then Markov in the

@@ -57,7 +57,7 @@ _RELATION_BITS = np.zeros((len(PROPOSITIONS), len(RELATIONS)), dtype=np.uint8)
 _RELATION_BITS[np.arange(len(PROPOSITIONS)), [_relation_of(p) for p in PROPOSITIONS]] = 1
 
 
-def proposition_blocks(view: np.ndarray) -> np.ndarray:
+def role_blocks(view: np.ndarray) -> np.ndarray:
     """uint8 (len(PROPOSITIONS) · BLOCK_WIDTH,): each proposition's map of a symbolic 7 × 7 × 3
     view and its relation bits, one proposition after another."""
     obj, colour, state = (view[..., k].reshape(-1) for k in range(3))
@@ -69,5 +69,5 @@ def proposition_blocks(view: np.ndarray) -> np.ndarray:
 
 
 def role_observation(view: np.ndarray) -> np.ndarray:
-    """The `roles` observation: the symbolic view flattened, then its `proposition_blocks`."""
-    return np.concatenate([view.reshape(-1), proposition_blocks(view)])
+    """The `roles` observation: the symbolic view flattened, then its `role_blocks`."""
+    return np.concatenate([view.reshape(-1), role_blocks(view)])
