@@ -22,10 +22,13 @@ eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run 
     python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder
+    python3 benchmarks/minigrid_ladder.py stages OUT/visits_*.csv --out stages.md
 
 `visits` reads a run's replay buffer from its checkpoint and counts the transitions in each stage
 on the way to the task (red key held, red door open, ..., facing the green door with the green
-key, green door open): a learner cannot master a stage its data never reaches.
+key, green door open): a learner cannot master a stage its data never reaches. `stages` tables
+those files over seeds: per stage, each method's share of replay steps, seed by seed and on
+average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ import numpy as np
 
 from ltlx.agents.build import make_learner
 from ltlx.buffers.replay import SegmentReplayBuffer
+from ltlx.cli.output import emit_report
 from ltlx.config.registry import load_registry
 from ltlx.config.run_dir import load_run_config
 from ltlx.envs.catalog import ENVS
@@ -332,6 +336,50 @@ def replay_visits(run: Path, out: Path) -> None:
         print(f"  {row['stage']}: {row['steps']:,} of {len(labels):,} replay steps")
 
 
+def run_method(run: str) -> str:
+    """The method of a run folder's name (EXPERIMENT__METHOD__seedK__TIME)."""
+    parts = run.split("__")
+    if len(parts) < 3 or not parts[2].startswith("seed"):
+        raise ValueError(f"{run!r} is not a run folder name (EXPERIMENT__METHOD__seedK__TIME)")
+    return parts[1]
+
+
+def stages_table(paths: Sequence[Path]) -> str:
+    """Markdown: per stage, each method's replay share per run and its mean, and Welch's test of
+    ltlx against protogoal over runs (the `visits` files of one study, one file per run)."""
+    import pandas as pd
+
+    from ltlx.eval.stats import welch_test
+
+    frames = []
+    for path in paths:
+        data = pd.read_csv(path)
+        missing = set(VISIT_COLUMNS) - set(data.columns)
+        if missing:
+            raise ValueError(f"{path}: not a visits CSV (no {', '.join(sorted(missing))} column)")
+        frames.append(data.assign(method=[run_method(str(r)) for r in data["run"]]))
+    if not frames:
+        raise ValueError("no visits files given")
+    rows = pd.concat(frames, ignore_index=True)
+    if rows.duplicated(["run", "stage"]).any():
+        raise ValueError("a run is given twice")
+    methods = sorted(rows["method"].unique())
+    lines = ["| stage | " + " | ".join(f"{m}: share of replay steps per run; mean" for m in methods) + " | ltlx − protogoal (Welch) |",
+             "|---|" + "---|" * len(methods) + "---|"]  # fmt: skip
+    for stage, _ in STAGES:
+        at_stage = rows[rows["stage"] == stage]
+        shares = {m: at_stage[at_stage["method"] == m].sort_values("run")["share"].to_numpy(dtype=float) for m in methods}
+        cells = [" / ".join(f"{v:.2%}" for v in shares[m]) + f"; **{shares[m].mean():.2%}**" for m in methods]
+        a, b = shares.get("ltlx", np.array([])), shares.get("protogoal", np.array([]))
+        if len(a) >= 2 and len(b) >= 2:
+            test = welch_test(a, b)
+            verdict = f"{test.difference:+.2%}, t = {test.t:.2f}, p = {test.p_value:.3g}, Hedges' g = {test.hedges_g:.2f}"
+        else:
+            verdict = "fewer than two runs on a side: no test"
+        lines.append(f"| {stage} | " + " | ".join(cells) + f" | {verdict} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="rung", required=True)
@@ -366,7 +414,12 @@ def main(argv: list[str]) -> int:
     visits = sub.add_parser("visits", help="how often each stage on the way to the task occurs in runs' replay buffers")
     visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
+    stages.add_argument("files", type=Path, nargs="+", help="visits_RUN.csv files, one per run")
+    stages.add_argument("--out", type=Path, help="also write the Markdown table here")
     args = parser.parse_args(argv)
+    if args.rung == "stages":
+        return emit_report(lambda: stages_table(args.files), args.out)
     if args.rung == "oracle":
         train_oracle_rung(args)
     elif args.rung == "evaluate":

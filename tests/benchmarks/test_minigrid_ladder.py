@@ -116,3 +116,45 @@ def test_the_ladder_can_hand_its_learner_the_whole_grid() -> None:
     assert outcome.self_loop_share == 0.0  # the agent's cell holds its direction: every turn changes the observation
     assert ladder.env_kwargs("reference", "full") == {"observation": "full", "layout": "reference"}
     assert ladder.env_kwargs("random") == {"observation": "symbolic"}
+
+
+def _visits_file(tmp_path, run: str, red_door_share: float):
+    import csv
+
+    path = tmp_path / f"visits_{run}.csv"
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=ladder.VISIT_COLUMNS)
+        writer.writeheader()
+        for stage, _ in ladder.STAGES:
+            share = red_door_share if stage == "red door unlocked" else 0.0
+            writer.writerow({"run": run, "env_step": 1000, "replay_steps": 1000, "stage": stage, "steps": int(share * 1000), "share": share})
+    return path
+
+
+def test_stages_table_gives_each_methods_shares_and_welchs_test_of_ltlx_against_protogoal(tmp_path) -> None:
+    files = [
+        _visits_file(tmp_path, "minigrid__ltlx__seed0__T", 0.02),
+        _visits_file(tmp_path, "minigrid__ltlx__seed1__T", 0.04),
+        _visits_file(tmp_path, "minigrid__protogoal__seed0__T", 0.10),
+        _visits_file(tmp_path, "minigrid__protogoal__seed1__T", 0.14),
+    ]
+    table = ladder.stages_table(files)
+    row = next(line for line in table.splitlines() if line.startswith("| red door unlocked |"))
+    assert "2.00% / 4.00%; **3.00%**" in row and "10.00% / 14.00%; **12.00%**" in row
+    from ltlx.eval.stats import welch_test
+
+    expected = welch_test([0.02, 0.04], [0.10, 0.14])
+    assert f"{expected.difference:+.2%}, t = {expected.t:.2f}, p = {expected.p_value:.3g}" in row
+    one_seed = ladder.stages_table(files[:3])
+    assert "fewer than two runs on a side: no test" in one_seed
+
+
+def test_stages_refuses_a_run_given_twice_and_files_that_are_not_visits(tmp_path) -> None:
+    twice = _visits_file(tmp_path, "minigrid__ltlx__seed0__T", 0.02)
+    with pytest.raises(ValueError, match="given twice"):
+        ladder.stages_table([twice, twice])
+    other = tmp_path / "other.csv"
+    other.write_text("run,success\nx,1\n")
+    with pytest.raises(ValueError, match="not a visits CSV"):
+        ladder.stages_table([other])
+    assert ladder.main(["stages", str(other)]) == 2
