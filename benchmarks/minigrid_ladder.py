@@ -264,7 +264,7 @@ def read_run(run: Path, out: Path) -> None:
     import pandas as pd
 
     goals = pd.read_csv(run / "goals.csv")
-    method = "protogoal" if "__protogoal__" in run.name else "ltlx"
+    method = run_method(run.name)
     rows: list[dict[str, object]] = []
     texts = {name: str(goal) for name, goal in SUBGOALS}
     previous = {name: 0 for name in texts}
