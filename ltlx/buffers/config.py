@@ -49,6 +49,15 @@ class ReplayConfig:
     propositions that were false all along, each a one-step success under R; on MiniGrid's nine
     propositions that leaves about one relabelled goal in nine for what the agent changed."""
 
+    relabel_rarity: float = 0.0
+    """Exponent β of a rarity bias in hindsight reach literals: each candidate literal is drawn
+    with weight (1 + n)^−β, n the number of transitions so far that brought it about (false at s_i,
+    true after the step). 0 draws uniformly. Most of what an agent brings about is common (on
+    MiniGrid, turning to face a wall); the few segments that reach a rare stage (the second door)
+    also pass many common literals, and a uniform draw spends most of their rows on those, so the
+    rare goal gets almost no positive targets. Weighting by rarity gives the learner its rarest
+    achievements first, as MEGA's low-density achieved goals do for exploration."""
+
     reach_literals: int = 1
     """Most reach literals in one hindsight goal: each relabelled goal gets m of the candidate
     literals, m drawn uniformly from 1..min(reach_literals, candidates), e.g. reach(holding_key &
@@ -99,6 +108,8 @@ class ReplayConfig:
             raise ValueError(f"violation_share must be in [0, 1], got {self.violation_share}")
         if not 0.0 <= self.stay_share <= 1.0:
             raise ValueError(f"stay_share must be in [0, 1], got {self.stay_share}")
+        if not self.relabel_rarity >= 0.0:
+            raise ValueError(f"relabel_rarity must be >= 0, got {self.relabel_rarity}")
         if self.reach_literals < 1:
             raise ValueError(f"reach_literals must be >= 1, got {self.reach_literals}")
         if self.n_step < 1:

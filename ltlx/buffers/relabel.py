@@ -9,6 +9,10 @@ space) and builds a goal that the agent really did satisfy from s_i:
   `changed_only`, only from those that were false at s_i, the literals the segment brought about
   (a literal that already holds at s_i is a one-step success under R, and with reach(!p) in the
   space most literals are such: every proposition that is simply false all along);
+- with `literal_weights`, the draw is weighted instead of uniform (weighted sampling without
+  replacement by exponential keys, u^(1/w)): `ReplayConfig.relabel_rarity` weighs each literal by
+  how seldom the agent has brought it about, so the few segments that reach a rare goal teach that
+  goal rather than the common literals they also pass;
 - with `reach_literals` k > 1, a conjunction: a number m drawn uniformly from 1..min(k, number of
   candidates), and m distinct candidate literals (reach(a & b) when a and b both hold at step j).
   The task graph's edges ask for such conjunctions (Table 1: F(a & F b) has the edge a & b), and a
@@ -59,6 +63,7 @@ def hindsight_goals(
     rng: np.random.Generator,
     start_labels: np.ndarray | None = None,
     reach_literals: int = 1,
+    literal_weights: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Build one hindsight goal per row.
 
@@ -68,6 +73,8 @@ def hindsight_goals(
     start_labels: bool (B, P), the label of s_i; if given, reach literals that already held there
                   are not candidates (`changed_only` above), so a row may get no goal.
     reach_literals: the most reach literals in one goal (1: a single reach literal).
+    literal_weights: float (P, 2), positive weights of the reach literals (p, !p); None draws
+                  uniformly (and consumes the generator exactly as the weighted draw does).
     Returns (goals, ok): multi-hot float32 (B, layout.dim), and whether row b got a goal (False
     where l[j] offers no reach literal of the space; that row's goal is all zeros).
     """
@@ -76,8 +83,10 @@ def hindsight_goals(
     num_types = len(types)
     goals = np.zeros((batch, num_props, num_types), dtype=np.float32)
 
-    # Reach: candidate literals as a (B, P, 2) mask over (p, !p); pick uniformly per row by taking
-    # the largest uniform noise values restricted to the candidates.
+    # Reach: candidate literals as a (B, P, 2) mask over (p, !p); pick per row by taking the
+    # largest keys restricted to the candidates: uniform noise u, or log(u) / w for weights w
+    # (the same order as u^(1/w), which draws m literals without replacement with probability
+    # proportional to w; for equal weights it is the order of u itself).
     reach_candidates = np.zeros((batch, num_props, 2), dtype=bool)
     if GoalType.REACH_POS in types:
         reach_candidates[:, :, 0] = reach_labels
@@ -86,17 +95,25 @@ def hindsight_goals(
     if start_labels is not None:
         start = np.asarray(start_labels, dtype=bool)
         reach_candidates &= np.stack([~start, start], axis=-1)
-    noise = np.where(reach_candidates, rng.random(reach_candidates.shape), -1.0).reshape(batch, -1)
-    ok = reach_candidates.reshape(batch, -1).any(axis=1)
+    keys = rng.random(reach_candidates.shape)
+    if literal_weights is not None:
+        weights = np.asarray(literal_weights, dtype=np.float64)
+        if weights.shape != (num_props, 2) or not (weights > 0).all():
+            raise ValueError(f"literal_weights must be positive with shape ({num_props}, 2), got {weights.shape}")
+        # u is clipped above 0 so that every candidate's key stays above the non-candidates' -inf
+        keys = np.log(np.maximum(keys, np.finfo(np.float64).tiny)) / weights[None]
+    candidate = reach_candidates.reshape(batch, -1)
+    noise = np.where(candidate, keys.reshape(batch, -1), -np.inf)
+    ok = candidate.any(axis=1)
     if reach_literals == 1:
         chosen = np.zeros((batch, num_props * 2), dtype=bool)
         chosen[np.arange(batch), noise.argmax(axis=1)] = True
     else:
-        # The m highest noise values among the candidates: m distinct literals drawn uniformly.
+        # The m highest keys among the candidates: m distinct literals, drawn as the keys weigh them.
         available = reach_candidates.reshape(batch, -1).sum(axis=1)
         size = 1 + np.floor(rng.random(batch) * np.minimum(reach_literals, np.maximum(available, 1))).astype(np.int64)
         order = np.argsort(-noise, axis=1, kind="stable").argsort(axis=1, kind="stable")
-        chosen = (order < size[:, None]) & (noise >= 0.0)
+        chosen = (order < size[:, None]) & candidate
     chosen &= ok[:, None]
     chosen = chosen.reshape(batch, num_props, 2)
     for column, goal_type in ((0, GoalType.REACH_POS), (1, GoalType.REACH_NEG)):

@@ -11,6 +11,8 @@ Transition n is stored iff n >= total - capacity. Per transition we keep:
 - `seg_start`, `seg_end`: the absolute bounds [start, end) of its segment;
 - `true_cum` (P,): how often each proposition was true in all labels added up to and including
   n, so the count over labels i..j is true_cum[j] - true_cum[i] + label[i];
+- `onset_total` (P, 2), for the buffer as a whole: how many transitions ever added brought each
+  literal (p, !p) about, false at s_i and true at the reached label (`ReplayConfig.relabel_rarity`);
 - `rank`: how many *achieved* steps (see relabel.achieved_mask) were added up to and including
   n, and `seg_end_rank`, `seg_start_rank` the counts at the segment's end and before its start.
   `achieved_at[(r - 1) % capacity]` is the absolute index of the r-th achieved step, so drawing
@@ -112,6 +114,7 @@ class SegmentReplayBuffer:
         """Transitions ever added (the next absolute index)."""
         self.total_achieved = 0
         self._true_total = np.zeros(props, dtype=np.int64)
+        self._onset_total = np.zeros((props, 2), dtype=np.int64)
 
     def __len__(self) -> int:
         return min(self.total, self.config.capacity)
@@ -167,6 +170,7 @@ class SegmentReplayBuffer:
         }
         for name, values in columns.items():
             self._data[name][slot] = values
+        self._onset_total += _onsets(labels, columns["start_label"])
         self._data["achieved_at"][(rank[achieved] - 1) % cap] = idx[achieved]
 
         self.total += length
@@ -334,8 +338,14 @@ class SegmentReplayBuffer:
             d["label"][j_slot], counts, window, self.layout, self.config.maintain_prob, rng,
             start_labels=d["start_label"][slot] if self.config.relabel_changed else None,
             reach_literals=self.config.reach_literals,
+            literal_weights=self.literal_weights() if self.config.relabel_rarity > 0 else None,
         )
         return goals, ok & has_goal
+
+    def literal_weights(self) -> np.ndarray:
+        """float (P, 2): the weight (1 + onsets)^−β of each reach literal (p, !p) in hindsight
+        draws, β = `ReplayConfig.relabel_rarity` (all 1 when β = 0)."""
+        return (1.0 + self._onset_total) ** -float(self.config.relabel_rarity)
 
     def sample_indices(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """`n` absolute indices of stored transitions, uniformly with replacement."""
@@ -358,6 +368,7 @@ class SegmentReplayBuffer:
             "total": self.total,
             "total_achieved": self.total_achieved,
             "true_total": torch.from_numpy(self._true_total.copy()),
+            "onset_total": torch.from_numpy(self._onset_total.copy()),
             # Only the filled slots: until the ring wraps they are the first n.
             "data": {k: torch.from_numpy(np.ascontiguousarray(v[:n])) for k, v in self._data.items()},
         }
@@ -371,3 +382,14 @@ class SegmentReplayBuffer:
         self.total = int(state["total"])
         self.total_achieved = int(state["total_achieved"])
         self._true_total = state["true_total"].numpy().copy()
+        if "onset_total" in state:
+            self._onset_total = state["onset_total"].numpy().copy()
+        else:  # a checkpoint written before the counts were kept: count what it stores
+            self._onset_total = _onsets(self._data["label"][:n], self._data["start_label"][:n])
+
+
+def _onsets(labels: np.ndarray, start_labels: np.ndarray) -> np.ndarray:
+    """int (P, 2): per literal (p, !p), the transitions (rows of labels / start_labels) that
+    brought it about: p false at the start and true after, or the reverse for !p."""
+    labels, start = np.asarray(labels, dtype=bool), np.asarray(start_labels, dtype=bool)
+    return np.stack([(labels & ~start).sum(axis=0), (~labels & start).sum(axis=0)], axis=-1).astype(np.int64)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from ltlx.buffers.config import RelabelStrategy, ReplayConfig
+from ltlx.buffers.relabel import hindsight_goals
 from ltlx.buffers.replay import SegmentReplayBuffer
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
 
@@ -58,7 +59,7 @@ def _fill(buffer: SegmentReplayBuffer, rng: np.random.Generator, segments: int, 
 
 def _buffer(
     space: GoalSpace, strategy: RelabelStrategy, capacity: int = 10_000, ratio: float = 0.8, violations: bool = True,
-    changed: bool = False, termination_reward: float = 0.0, reach_literals: int = 1,
+    changed: bool = False, termination_reward: float = 0.0, reach_literals: int = 1, rarity: float = 0.0,
 ) -> SegmentReplayBuffer:
     layout = GoalLayout(PROPS, space)
     return SegmentReplayBuffer(
@@ -67,6 +68,7 @@ def _buffer(
         config=ReplayConfig(
             capacity=capacity, strategy=strategy, relabel_ratio=ratio, maintain_prob=0.5, hindsight_violations=violations,
             relabel_changed=changed, termination_reward=termination_reward, reach_literals=reach_literals,
+            relabel_rarity=rarity,
         ),
     )
 
@@ -167,6 +169,107 @@ def test_conjunctive_hindsight_goals_hold_together_at_an_achieved_step(changed: 
         sizes.append(len(props))
     counts = np.bincount(sizes, minlength=4)
     assert counts[1] > 0 and counts[2] > 0 and counts[3] > 0
+
+
+def _onsets_by_hand(truth: Stored) -> dict[tuple[str, bool], int]:
+    counts = {(p, v): 0 for p in PROPS for v in (True, False)}
+    for start, label in zip(truth.start_labels, truth.labels, strict=True):
+        for p in PROPS:
+            if (p in label) != (p in start):
+                counts[(p, p in label)] += 1
+    return counts
+
+
+def test_literal_weights_count_what_transitions_brought_about_and_survive_a_checkpoint() -> None:
+    buffer = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=60, changed=True, rarity=0.5)
+    truth = _fill(buffer, np.random.default_rng(21), segments=30)
+    counts = _onsets_by_hand(truth)  # every transition ever added, overwritten ones too
+    expected = np.array([[(1 + counts[(p, True)]) ** -0.5, (1 + counts[(p, False)]) ** -0.5] for p in PROPS])
+    np.testing.assert_allclose(buffer.literal_weights(), expected)
+    copy = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=60, changed=True, rarity=0.5)
+    copy.load_state_dict(buffer.state_dict())
+    np.testing.assert_array_equal(copy.literal_weights(), buffer.literal_weights())
+    a, b = buffer.sample(100, np.random.default_rng(9)), copy.sample(100, np.random.default_rng(9))
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_rarity_draws_rare_literals_in_proportion_to_their_weights() -> None:
+    """Two candidates, a brought about 99 times as often as b: with β = 1 the draw follows the
+    weights 1/(1 + n), so b, a uniform draw's half, now takes its rarity's share."""
+    rng = np.random.default_rng(4)
+    layout = GoalLayout(PROPS, GoalSpace.REACH)
+    reach = np.zeros((20_000, len(PROPS)), dtype=bool)
+    reach[:, :2] = True  # a and b both hold at the achieved step
+    start = np.zeros_like(reach)
+    weights = np.ones((len(PROPS), 2))
+    weights[0, 0], weights[1, 0] = 1 / 100, 1 / 1  # a: 99 onsets, b: none
+    goals, ok = hindsight_goals(
+        reach, np.zeros_like(reach, dtype=np.int64), np.zeros(len(reach), dtype=np.int64), layout, 0.5, rng,
+        start_labels=start, literal_weights=weights,
+    )
+    assert ok.all()
+    share_b = np.mean([layout.decode(g).reach == (("b", True),) for g in goals[:4000]])
+    assert share_b == pytest.approx(100 / 101, abs=0.01)
+    uniform, _ = hindsight_goals(
+        reach, np.zeros_like(reach, dtype=np.int64), np.zeros(len(reach), dtype=np.int64), layout, 0.5,
+        np.random.default_rng(4), start_labels=start,
+    )
+    assert np.mean([layout.decode(g).reach == (("b", True),) for g in uniform[:4000]]) == pytest.approx(0.5, abs=0.03)
+
+
+@pytest.mark.parametrize("reach_literals", [1, 3])
+def test_equal_literal_weights_draw_exactly_the_uniform_goals(reach_literals: int) -> None:
+    rng = np.random.default_rng(8)
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    reach = rng.random((500, len(PROPS))) < 0.5
+    start = rng.random((500, len(PROPS))) < 0.5
+    counts = rng.integers(0, 2, (500, len(PROPS)))
+    window = np.ones(500, dtype=np.int64)
+    args = (reach, counts, window, layout, 0.5)
+    plain = hindsight_goals(*args, np.random.default_rng(1), start_labels=start, reach_literals=reach_literals)
+    weighted = hindsight_goals(
+        *args, np.random.default_rng(1), start_labels=start, reach_literals=reach_literals,
+        literal_weights=np.full((len(PROPS), 2), 0.25),
+    )
+    for x, y in zip(plain, weighted, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_rarity_relabelling_keeps_goals_achieved_and_favours_rare_literals() -> None:
+    """In the buffer: with β = 1 every hindsight goal still held at an achieved step, and the
+    literals brought about least often are drawn more often than uniformly."""
+    rng = np.random.default_rng(5)
+    rare = _buffer(GoalSpace.REACH, RelabelStrategy.FUTURE, ratio=1.0, changed=True, rarity=1.0)
+    truth = _fill(rare, rng, segments=300)
+    onsets = _onsets_by_hand(truth)
+    rarest = min(PROPS, key=lambda p: onsets[(p, True)])
+    commonest = max(PROPS, key=lambda p: onsets[(p, True)])
+    assert onsets[(rarest, True)] < onsets[(commonest, True)]
+    uniform = _buffer(GoalSpace.REACH, RelabelStrategy.FUTURE, ratio=1.0, changed=True)
+    _fill(uniform, np.random.default_rng(5), segments=300)
+
+    def share(buffer: SegmentReplayBuffer, prop: str) -> float:
+        batch = buffer.sample(4000, np.random.default_rng(6))
+        rows = np.flatnonzero(batch.relabelled)
+        for b in rows:
+            goal = buffer.layout.decode(batch.goal[b])
+            assert _consistent_steps(goal, int(batch.index[b]), truth, backwards=False, violations=True)
+        return np.mean([buffer.layout.decode(batch.goal[b]).reach[0][0] == prop for b in rows])
+
+    assert share(rare, rarest) > share(uniform, rarest)
+    assert share(rare, commonest) < share(uniform, commonest)
+
+
+def test_literal_weights_of_the_wrong_shape_or_sign_and_negative_rarity_are_refused() -> None:
+    layout = GoalLayout(PROPS, GoalSpace.REACH)
+    labels = np.ones((3, len(PROPS)), dtype=bool)
+    zeros = np.zeros((3, len(PROPS)), dtype=np.int64)
+    for weights in (np.ones((2, 2)), np.zeros((len(PROPS), 2))):
+        with pytest.raises(ValueError, match="literal_weights"):
+            hindsight_goals(labels, zeros, np.zeros(3, np.int64), layout, 0.5, np.random.default_rng(0), literal_weights=weights)
+    with pytest.raises(ValueError, match="relabel_rarity"):
+        ReplayConfig(relabel_rarity=-0.5)
 
 
 def test_reach_literals_below_one_is_refused() -> None:
