@@ -3,7 +3,7 @@
     python3 benchmarks/zone_legs.py --run RUN --suite infinite --episodes 3 --out legs_ltlx.csv
     python3 benchmarks/zone_legs.py --method oracle --suite infinite --episodes 3 --out legs_oracle.csv
     python3 benchmarks/zone_legs.py --replay RUN [--after STEP] [--before STEP] --out legs_training.csv
-    python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--out summary.md]
+    python3 benchmarks/zone_legs.py --summarise legs_ltlx.csv legs_oracle.csv [--by-task] [--out summary.md]
     python3 benchmarks/zone_legs.py --chance 2000
 
 Runs `ltlx eval`'s protocol (`evaluate_suite`, the same layouts) with the policy wrapped so that
@@ -31,7 +31,9 @@ its zone and how often it entered a forbidden one. Read on a run's replay, it sa
 training practised reaching past a forbidden zone at all. `--chance N` gives the rate chance
 offers: over N layouts of the faithful env (seeds 0..N−1, the robot where it starts), each with
 one forbidden colour and one target colour drawn at random (`random.Random(0)`), the share whose
-line to the nearest target zone runs through a forbidden zone.
+line to the nearest target zone runs through a forbidden zone. `--by-task` adds a table per
+method and task, over all its legs: the median start distance, the median steps and detour
+(path over start distance, legs from 0.5 m or more) of the entered legs, and the steps spent on legs never entered.
 """
 
 from __future__ import annotations
@@ -415,6 +417,34 @@ def by_constraint(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) if len(lines) > 2 else ""
 
 
+def by_task(rows: list[dict[str, Any]]) -> str:
+    """Markdown: per method and task, every leg (from any distance): how far its zone was when it
+    began, how long the entered ones took and how far they drove against the straight line, and
+    the steps spent on legs that never entered their zone. A patrol's visits are its laps, so
+    these say whether a method loses them on longer legs, slower ones or failed ones."""
+    lines = [
+        "| method | task | legs | entered | start distance, median (m) | steps of an entered leg, median "
+        f"| path / start distance, entered from ≥ {MIN_DISTANCE} m (median) | steps on legs not entered |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for row in rows:
+        groups.setdefault((row["method"], row["task"]), []).append(row)
+    for (method, task), legs in groups.items():
+        entered = [r for r in legs if int(r["entered"])]
+        detour = [float(r["path"]) / float(r["start_distance"]) for r in entered if float(r["start_distance"]) >= MIN_DISTANCE]
+        lost = sum(int(r["steps"]) for r in legs if not int(r["entered"]))
+
+        def median(values: list[float], digits: int) -> str:
+            return f"{np.median(values):.{digits}f}" if values else "–"
+
+        lines.append(
+            f"| {method} | `{task.replace('|', chr(92) + '|')}` | {len(legs)} | {len(entered)} | {median([float(r['start_distance']) for r in legs], 2)} "
+            f"| {median([int(r['steps']) for r in entered], 0)} | {median(detour, 2)} | {lost} |"
+        )
+    return "\n".join(lines)
+
+
 def read_rows(paths: list[Path]) -> list[dict[str, Any]]:
     return [row for path in paths for row in read_csv_rows(path, COLUMNS, "zone_legs")]
 
@@ -434,6 +464,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--episodes", type=int, default=3, help="episodes per task (as ltlx eval --episodes)")
     parser.add_argument("--num-envs", type=int, default=16)
     parser.add_argument("--out", type=Path, help="the leg CSV (with --summarise: the Markdown table)")
+    parser.add_argument("--by-task", action="store_true", help="with --summarise: also a table per method and task")
     args = parser.parse_args(argv)
     try:
         if args.chance is not None:
@@ -442,7 +473,8 @@ def main(argv: list[str]) -> int:
             print(f"{chance_on_the_line(args.chance):.4f} of {args.chance} start states: a forbidden zone on the line to the target")
             return 0
         if args.summarise:
-            table = tables(read_rows(args.summarise))
+            rows = read_rows(args.summarise)
+            table = tables(rows) + ("\n\n" + by_task(rows) if args.by_task else "")
             print(table)
             if args.out is not None:
                 with atomic_path(args.out) as tmp:

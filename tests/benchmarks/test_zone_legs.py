@@ -69,6 +69,24 @@ def test_the_summary_counts_far_legs_entered_slow_and_parked(tmp_path: Path) -> 
     assert table[3] == "| oracle | s | 1 | 1 | 50 | 1.00 | 0 | 0 |"
 
 
+def test_the_task_table_sets_start_distance_detour_and_lost_steps_per_task(tmp_path: Path) -> None:
+    def row(task: str, distance: float, steps: int, entered: int, path: float) -> dict[str, object]:
+        return {"method": "ltlx", "suite": "s", "task": task, "episode": 0, "leg": 0, "goal": "reach(J)", "zone": "J",
+                "start_distance": distance, "steps": steps, "entered": entered, "path": path, "speed": 1.0}  # fmt: skip
+
+    rows = [
+        row("GF J & GF R", 1.0, 90, 1, 2.0), row("GF J & GF R", 0.5, 50, 1, 1.0), row("GF J & GF R", 2.0, 300, 0, 5.0),
+        row("FG (J | R)", 0.1, 20, 1, 0.5),  # too near for a detour; its pipe is escaped for Markdown
+    ]
+    path = tmp_path / "legs.csv"
+    legs.write_csv_atomic(path, legs.COLUMNS, rows)
+    table = legs.by_task(legs.read_rows([path])).splitlines()
+    assert table[2] == "| ltlx | `GF J & GF R` | 3 | 2 | 1.00 | 70 | 2.00 | 300 |"  # detours 2.0 and 2.0
+    assert table[3] == "| ltlx | `FG (J \\| R)` | 1 | 1 | 0.10 | 20 | – | 0 |"
+    assert legs.main(["--summarise", str(path), "--by-task", "--out", str(tmp_path / "t.md")]) == 0
+    assert table[2] in (tmp_path / "t.md").read_text()
+
+
 def test_bad_input_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "eval.csv").write_text("method,seed,task,success\nltlx,0,a,1\n")
     assert legs.main(["--summarise", str(tmp_path / "eval.csv")]) == 2
