@@ -245,16 +245,6 @@ class ExplorerConfig:
     greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's
     egocentric view) can loop between two states for the rest of an episode; a little randomness
     breaks such loops. Continuous-action policies always act with their mean."""
-    eval_lookahead: float | None = None
-    """Evaluation only, continuous actions: a tolerance δ on the current edge's value for the sake
-    of the plan's next edge. Among candidate actions (blends of the greedy action for the current
-    goal and the greedy action for the next one), those whose Q(s, g, a) is within δ of the greedy
-    action's are kept, and the one with the highest Q(s, g_next, a) is taken: a lexicographic
-    composition of the two edges' values. The low-level policy pursues one edge at a time and
-    training ends a reach goal the moment it holds, so nothing in it values the speed and heading
-    it arrives with; a patrol's next leg pays for them (on DeepLTL's two-zone patrol the policy
-    swings out in a loop after each zone). null: the greedy action for the current goal alone.
-    Discrete-action policies ignore it."""
     stay_goal: str = "maintain"
     """Evaluation of infinite tasks: the goal a *stay* step (remain in an accepting node, e.g. the
     loop of `FG y`) gives the policy. "maintain": the stay edge's own goal, maintain(y & !j) — a
@@ -280,8 +270,6 @@ class ExplorerConfig:
     def __post_init__(self) -> None:
         if not 0.0 <= self.eval_epsilon <= 1.0:
             raise ValueError(f"eval_epsilon: must be in [0, 1], got {self.eval_epsilon}")
-        if self.eval_lookahead is not None and not self.eval_lookahead >= 0.0:
-            raise ValueError(f"eval_lookahead: must be >= 0 or null, got {self.eval_lookahead}")
         if self.eval_retries is not None and self.eval_retries < 0:
             raise ValueError(f"eval_retries: must be >= 0 or null, got {self.eval_retries}")
         for name, allowed in (

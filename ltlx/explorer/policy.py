@@ -186,65 +186,11 @@ class PursuitTaskPolicy:
         zeros = np.zeros(self.layout.dim, dtype=np.float32)
         goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
         actions = self.agent.act(obs, goals, explore=False, step=0)
-        if self.explorer.config.eval_lookahead is not None and self.explorer.actions.num_actions is None:
-            actions = self._look_ahead(obs, goals, actions, self.explorer.config.eval_lookahead)
         epsilon, num_actions = self.explorer.config.eval_epsilon, self.explorer.actions.num_actions
         for i, env in self.envs.items():
             if env.rng is not None and i < n and env.rng.random() < epsilon:
                 actions[i] = env.rng.integers(num_actions)
         return actions
-
-    def next_goal(self, i: int) -> Goal | None:
-        """The goal the policy will be handed for sub-env i's next plan step (a lasso's cycle wraps
-        round), strengthened at the label the current goal's reach literals leave it in; None
-        where the task has ended, the current step is a stay, the plan ends with this step, or
-        the next step is an ε-jump."""
-        env = self.envs.get(i)
-        if env is None or env.last.done or env.last.goal is None or env.last.stay or env.pursuit.plan is None:
-            return None  # a stay has no arrival to prepare: it lasts as long as it holds
-        plan, position = env.pursuit.plan, env.pursuit.position + 1
-        if position >= len(plan.steps):
-            if plan.loop is None or not plan.cycle:
-                return None
-            position = plan.loop
-        step = plan.steps[position]
-        if step.epsilon:
-            return None
-        if step.stay and self.explorer.config.stay_goal == "reach":
-            return stay_as_reach(step.goal)
-        arrived = {p for p in env.label if (p, False) not in env.last.goal.reach}
-        arrived |= {p for p, value in env.last.goal.reach if value}
-        return self.explorer.policy_goal(step.goal, frozenset(arrived))
-
-    LOOKAHEAD_BLENDS = (0.0, 0.25, 0.5, 0.75, 1.0)
-    """Candidate actions for `eval_lookahead`: (1 − t)·a(g) + t·a(g_next) for each t; t = 0, the
-    greedy action for the current goal, is always a candidate, so δ = 0 keeps it."""
-
-    def _look_ahead(self, obs: np.ndarray, goals: np.ndarray, actions: np.ndarray, delta: float) -> np.ndarray:
-        """`explorer.eval_lookahead`: per sub-env with a next goal, the blend of the two greedy
-        actions that is best for the next goal among those within δ of the best for this one."""
-        rows, next_goals = [], []
-        for i in range(len(obs)):
-            goal = self.next_goal(i)
-            if goal is not None:
-                rows.append(i)
-                next_goals.append(self.layout.encode(goal))
-        if not rows:
-            return actions
-        here, ahead = goals[rows], np.stack(next_goals)
-        greedy_ahead = self.agent.act(obs[rows], ahead, explore=False, step=0)
-        blends = np.asarray(self.LOOKAHEAD_BLENDS, dtype=actions.dtype)[None, :, None]
-        candidates = (1.0 - blends) * actions[rows][:, None] + blends * greedy_ahead[:, None]  # (R, C, A)
-        count = candidates.shape[1]
-        flat_obs = np.repeat(obs[rows], count, axis=0)
-        flat = candidates.reshape(len(rows) * count, -1)
-        q_here = self.agent.action_value(flat_obs, np.repeat(here, count, axis=0), flat).reshape(len(rows), count)
-        q_ahead = self.agent.action_value(flat_obs, np.repeat(ahead, count, axis=0), flat).reshape(len(rows), count)
-        allowed = q_here >= q_here[:, :1] - delta
-        best = np.where(allowed, q_ahead, -np.inf).argmax(axis=1)
-        out = actions.copy()
-        out[rows] = candidates[np.arange(len(rows)), best]
-        return out
 
 
 class LtlxTaskPolicy(PursuitTaskPolicy):
@@ -328,7 +274,6 @@ def load_task_policy(run_dir: str | os.PathLike[str], device: str | torch.device
 EVALUATION_RULES: dict[str, tuple[type, ...]] = {
     "eval_retries": (int, type(None)),
     "eval_epsilon": (float, int),
-    "eval_lookahead": (float, int, type(None)),
     "forced_edges": (bool,),
     "stay_goal": (str,),
     "mastered_controllable": (bool,),
