@@ -29,6 +29,8 @@ on the way to the task (red key held, red door open, ..., facing the green door 
 key, green door open): a learner cannot master a stage its data never reaches. `stages` tables
 those files over seeds: per stage, each method's share of replay steps, seed by seed and on
 average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more.
+`rungs` sets oracle-rung files side by side: per subgoal, successes / attempts at every
+evaluation point and over all of them.
 """
 
 from __future__ import annotations
@@ -380,6 +382,38 @@ def stages_table(paths: Sequence[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
+    """Markdown: the oracle rung's files side by side, one row per file and subgoal: successes /
+    attempts at each evaluation point and summed over them (task: episodes solved of those run),
+    up to env step `up_to` where given, so runs stopped at different budgets compare at one."""
+    import pandas as pd
+
+    frames = []
+    for path in paths:
+        data = pd.read_csv(path)
+        missing = set(COLUMNS) - set(data.columns)
+        if missing:
+            raise ValueError(f"{path}: not an oracle-rung CSV (no {', '.join(sorted(missing))} column)")
+        frames.append(data if up_to is None else data[data["env_step"] <= up_to])
+    if not frames:
+        raise ValueError("no oracle-rung files given")
+    steps = sorted({int(s) for f in frames for s in f["env_step"]})
+    head = " | ".join(f"{s // 1000}k" for s in steps)
+    lines = [f"| rung, seed | subgoal | {head} | over the points |", "|---|---|" + "---:|" * (len(steps) + 1)]
+    for path, data in zip(paths, frames, strict=True):
+        for (rung, seed), of_run in data.groupby(["rung", "seed"], sort=False):
+            for subgoal in [g for g, _ in SUBGOALS] + ["task"]:
+                rows = of_run[of_run["subgoal"] == subgoal].set_index("env_step")
+                cells = [
+                    f"{int(rows.at[s, 'successes'])}/{int(rows.at[s, 'attempts'])}" if s in rows.index and rows.at[s, "attempts"] else "–"
+                    for s in steps
+                ]
+                a, k = int(rows["attempts"].sum()), int(rows["successes"].sum())
+                total = f"{k}/{a} ({k / a:.0%})" if a else "–"
+                lines.append(f"| {rung}, {seed} | {subgoal} | " + " | ".join(cells) + f" | {total} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="rung", required=True)
@@ -417,7 +451,13 @@ def main(argv: list[str]) -> int:
     stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
     stages.add_argument("files", type=Path, nargs="+", help="visits_RUN.csv files, one per run")
     stages.add_argument("--out", type=Path, help="also write the Markdown table here")
+    table = sub.add_parser("rungs", help="the oracle rung's CSVs side by side, per subgoal and evaluation point")
+    table.add_argument("files", type=Path, nargs="+", help="oracle-VARIANT_seedK.csv files")
+    table.add_argument("--up-to", type=int, help="only evaluation points up to this env step")
+    table.add_argument("--out", type=Path, help="also write the Markdown table here")
     args = parser.parse_args(argv)
+    if args.rung == "rungs":
+        return emit_report(lambda: rungs_table(args.files, args.up_to), args.out)
     if args.rung == "stages":
         return emit_report(lambda: stages_table(args.files), args.out)
     if args.rung == "oracle":

@@ -158,3 +158,36 @@ def test_stages_refuses_a_run_given_twice_and_files_that_are_not_visits(tmp_path
     with pytest.raises(ValueError, match="not a visits CSV"):
         ladder.stages_table([other])
     assert ladder.main(["stages", str(other)]) == 2
+
+
+def _rung_file(tmp_path, name: str, points: dict[int, dict[str, tuple[int, int]]]):
+    import csv
+
+    path = tmp_path / f"oracle-{name}_seed1.csv"
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=ladder.COLUMNS)
+        writer.writeheader()
+        for step, outcome in points.items():
+            for subgoal in [g for g, _ in ladder.SUBGOALS] + ["task"]:
+                attempts, successes = outcome.get(subgoal, (0, 0))
+                rate = successes / attempts if attempts else float("nan")
+                writer.writerow({"rung": f"oracle-{name}", "seed": 1, "env_step": step, "subgoal": subgoal,
+                                 "attempts": attempts, "successes": successes, "success_rate": rate})  # fmt: skip
+    return path
+
+
+def test_rungs_table_sets_oracle_files_side_by_side_up_to_a_budget(tmp_path) -> None:
+    plain = _rung_file(tmp_path, "plain", {0: {"pick up red key": (40, 3)}, 25000: {"pick up red key": (40, 20), "unlock red door": (20, 5)},
+                                           50000: {"pick up red key": (40, 30)}})  # fmt: skip
+    treated = _rung_file(tmp_path, "treated", {0: {"pick up red key": (40, 4), "task": (40, 0)}, 25000: {"pick up red key": (40, 10), "task": (40, 1)}})
+    table = ladder.rungs_table([plain, treated]).splitlines()
+    assert table[0] == "| rung, seed | subgoal | 0k | 25k | 50k | over the points |"
+    assert "| oracle-plain, 1 | pick up red key | 3/40 | 20/40 | 30/40 | 53/120 (44%) |" in table
+    assert "| oracle-plain, 1 | unlock red door | – | 5/20 | – | 5/20 (25%) |" in table
+    assert "| oracle-treated, 1 | task | 0/40 | 1/40 | – | 1/80 (1%) |" in table
+    assert "| oracle-plain, 1 | unlock green door | – | – | – | – |" in table
+    capped = ladder.rungs_table([plain], up_to=25000)
+    assert "50k" not in capped and "| oracle-plain, 1 | pick up red key | 3/40 | 20/40 | 23/80 (29%) |" in capped
+    other = tmp_path / "other.csv"
+    other.write_text("run,success\nx,1\n")
+    assert ladder.main(["rungs", str(other)]) == 2
