@@ -384,8 +384,9 @@ def stages_table(paths: Sequence[Path]) -> str:
 
 def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
     """Markdown: the oracle rung's files side by side, one row per file and subgoal: successes /
-    attempts at each evaluation point and summed over them (task: episodes solved of those run),
-    up to env step `up_to` where given, so runs stopped at different budgets compare at one."""
+    attempts at each evaluation point (to the nearest thousand env steps) and summed over them
+    (task: episodes solved of those run), up to env step `up_to` where given, so runs stopped at
+    different budgets compare at one."""
     import pandas as pd
 
     frames = []
@@ -394,6 +395,9 @@ def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
         missing = set(COLUMNS) - set(data.columns)
         if missing:
             raise ValueError(f"{path}: not an oracle-rung CSV (no {', '.join(sorted(missing))} column)")
+        # An evaluation lands a few env steps past its point (the vector env steps all its
+        # sub-envs at once), so points are compared at the nearest thousand.
+        data = data.assign(env_step=(data["env_step"] / 1000).round().astype(int) * 1000)
         frames.append(data if up_to is None else data[data["env_step"] <= up_to])
     if not frames:
         raise ValueError("no oracle-rung files given")

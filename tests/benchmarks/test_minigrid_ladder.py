@@ -179,9 +179,9 @@ def _rung_file(tmp_path, name: str, points: dict[int, dict[str, tuple[int, int]]
 def test_rungs_table_sets_oracle_files_side_by_side_up_to_a_budget(tmp_path) -> None:
     plain = _rung_file(tmp_path, "plain", {0: {"pick up red key": (40, 3)}, 25000: {"pick up red key": (40, 20), "unlock red door": (20, 5)},
                                            50000: {"pick up red key": (40, 30)}})  # fmt: skip
-    treated = _rung_file(tmp_path, "treated", {0: {"pick up red key": (40, 4), "task": (40, 0)}, 25000: {"pick up red key": (40, 10), "task": (40, 1)}})
+    treated = _rung_file(tmp_path, "treated", {0: {"pick up red key": (40, 4), "task": (40, 0)}, 25003: {"pick up red key": (40, 10), "task": (40, 1)}})
     table = ladder.rungs_table([plain, treated]).splitlines()
-    assert table[0] == "| rung, seed | subgoal | 0k | 25k | 50k | over the points |"
+    assert table[0] == "| rung, seed | subgoal | 0k | 25k | 50k | over the points |"  # 25003 evaluates the 25k point
     assert "| oracle-plain, 1 | pick up red key | 3/40 | 20/40 | 30/40 | 53/120 (44%) |" in table
     assert "| oracle-plain, 1 | unlock red door | – | 5/20 | – | 5/20 (25%) |" in table
     assert "| oracle-treated, 1 | task | 0/40 | 1/40 | – | 1/80 (1%) |" in table
