@@ -194,6 +194,18 @@ def test_literal_weights_count_what_transitions_brought_about_and_survive_a_chec
         np.testing.assert_array_equal(x, y)
 
 
+def test_a_checkpoint_without_onset_counts_counts_the_transitions_it_stores() -> None:
+    buffer = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=10_000, rarity=1.0)
+    truth = _fill(buffer, np.random.default_rng(22), segments=20)
+    state = buffer.state_dict()
+    del state["onset_total"]
+    copy = _buffer(GoalSpace.FULL, RelabelStrategy.FUTURE, capacity=10_000, rarity=1.0)
+    copy.load_state_dict(state)
+    counts = _onsets_by_hand(truth)  # nothing was overwritten: the stored transitions are all of them
+    expected = np.array([[1 / (1 + counts[(p, True)]), 1 / (1 + counts[(p, False)])] for p in PROPS])
+    np.testing.assert_allclose(copy.literal_weights(), expected)
+
+
 def test_rarity_draws_rare_literals_in_proportion_to_their_weights() -> None:
     """Two candidates, a brought about 99 times as often as b: with β = 1 the draw follows the
     weights 1/(1 + n), so b, a uniform draw's half, now takes its rarity's share."""
