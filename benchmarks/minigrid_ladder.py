@@ -43,6 +43,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -346,6 +347,18 @@ def run_method(run: str) -> str:
     return parts[1]
 
 
+def read_table(path: Path, columns: Sequence[str], kind: str) -> Any:
+    """The CSV at `path` as a pandas DataFrame; ValueError saying it is not `kind` when one of
+    `columns` is missing."""
+    import pandas as pd
+
+    data = pd.read_csv(path)
+    missing = set(columns) - set(data.columns)
+    if missing:
+        raise ValueError(f"{path}: not {kind} (no {', '.join(sorted(missing))} column)")
+    return data
+
+
 def stages_table(paths: Sequence[Path]) -> str:
     """Markdown: per stage, each method's replay share per run and its mean, and Welch's test of
     ltlx against protogoal over runs (the `visits` files of one study, one file per run)."""
@@ -355,10 +368,7 @@ def stages_table(paths: Sequence[Path]) -> str:
 
     frames = []
     for path in paths:
-        data = pd.read_csv(path)
-        missing = set(VISIT_COLUMNS) - set(data.columns)
-        if missing:
-            raise ValueError(f"{path}: not a visits CSV (no {', '.join(sorted(missing))} column)")
+        data = read_table(path, VISIT_COLUMNS, "a visits CSV")
         frames.append(data.assign(method=[run_method(str(r)) for r in data["run"]]))
     if not frames:
         raise ValueError("no visits files given")
@@ -387,14 +397,9 @@ def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
     attempts at each evaluation point (to the nearest thousand env steps) and summed over them
     (task: episodes solved of those run), up to env step `up_to` where given, so runs stopped at
     different budgets compare at one."""
-    import pandas as pd
-
     frames = []
     for path in paths:
-        data = pd.read_csv(path)
-        missing = set(COLUMNS) - set(data.columns)
-        if missing:
-            raise ValueError(f"{path}: not an oracle-rung CSV (no {', '.join(sorted(missing))} column)")
+        data = read_table(path, COLUMNS, "an oracle-rung CSV")
         # An evaluation lands a few env steps past its point (the vector env steps all its
         # sub-envs at once), so points are compared at the nearest thousand.
         data = data.assign(env_step=(data["env_step"] / 1000).round().astype(int) * 1000)
