@@ -54,7 +54,7 @@ from ltlx.config.registry import load_registry
 from ltlx.config.run_dir import load_run_config
 from ltlx.envs.catalog import ENVS
 from ltlx.envs.vector import make_vector_env
-from ltlx.files import write_csv_atomic
+from ltlx.files import read_csv_rows, write_csv_atomic
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace, goal_reward
 from ltlx.train.lowlevel import LowLevelConfig, train_lowlevel
@@ -348,15 +348,12 @@ def run_method(run: str) -> str:
 
 
 def read_table(path: Path, columns: Sequence[str], kind: str) -> Any:
-    """The CSV at `path` as a pandas DataFrame; ValueError saying it is not `kind` when one of
-    `columns` is missing."""
+    """The CSV at `path` as a pandas DataFrame; `read_csv_rows`' ValueError ("not a KIND CSV")
+    when one of `columns` is missing."""
     import pandas as pd
 
-    data = pd.read_csv(path)
-    missing = set(columns) - set(data.columns)
-    if missing:
-        raise ValueError(f"{path}: not {kind} (no {', '.join(sorted(missing))} column)")
-    return data
+    read_csv_rows(path, columns, kind)
+    return pd.read_csv(path)
 
 
 def stages_table(paths: Sequence[Path]) -> str:
@@ -368,7 +365,7 @@ def stages_table(paths: Sequence[Path]) -> str:
 
     frames = []
     for path in paths:
-        data = read_table(path, VISIT_COLUMNS, "a visits CSV")
+        data = read_table(path, VISIT_COLUMNS, "visits")
         frames.append(data.assign(method=[run_method(str(r)) for r in data["run"]]))
     if not frames:
         raise ValueError("no visits files given")
@@ -399,7 +396,7 @@ def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
     different budgets compare at one."""
     frames = []
     for path in paths:
-        data = read_table(path, COLUMNS, "an oracle-rung CSV")
+        data = read_table(path, COLUMNS, "oracle-rung")
         # An evaluation lands a few env steps past its point (the vector env steps all its
         # sub-envs at once), so points are compared at the nearest thousand.
         data = data.assign(env_step=(data["env_step"] / 1000).round().astype(int) * 1000)

@@ -417,6 +417,10 @@ def by_constraint(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines) if len(lines) > 2 else ""
 
 
+def _median(values: list[float], digits: int) -> str:
+    return f"{np.median(values):.{digits}f}" if values else "–"
+
+
 def by_task(rows: list[dict[str, Any]]) -> str:
     """Markdown: per method and task, every leg (from any distance): how far its zone was when it
     began, how long the entered ones took and how far they drove against the straight line, and
@@ -434,13 +438,9 @@ def by_task(rows: list[dict[str, Any]]) -> str:
         entered = [r for r in legs if int(r["entered"])]
         detour = [float(r["path"]) / float(r["start_distance"]) for r in entered if float(r["start_distance"]) >= MIN_DISTANCE]
         lost = sum(int(r["steps"]) for r in legs if not int(r["entered"]))
-
-        def median(values: list[float], digits: int) -> str:
-            return f"{np.median(values):.{digits}f}" if values else "–"
-
         lines.append(
-            f"| {method} | `{task.replace('|', chr(92) + '|')}` | {len(legs)} | {len(entered)} | {median([float(r['start_distance']) for r in legs], 2)} "
-            f"| {median([int(r['steps']) for r in entered], 0)} | {median(detour, 2)} | {lost} |"
+            f"| {method} | `{task.replace('|', chr(92) + '|')}` | {len(legs)} | {len(entered)} | {_median([float(r['start_distance']) for r in legs], 2)} "
+            f"| {_median([int(r['steps']) for r in entered], 0)} | {_median(detour, 2)} | {lost} |"
         )
     return "\n".join(lines)
 

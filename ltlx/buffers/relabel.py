@@ -110,7 +110,7 @@ def hindsight_goals(
         chosen[np.arange(batch), noise.argmax(axis=1)] = True
     else:
         # The m highest keys among the candidates: m distinct literals, drawn as the keys weigh them.
-        available = reach_candidates.reshape(batch, -1).sum(axis=1)
+        available = candidate.sum(axis=1)
         size = 1 + np.floor(rng.random(batch) * np.minimum(reach_literals, np.maximum(available, 1))).astype(np.int64)
         order = np.argsort(-noise, axis=1, kind="stable").argsort(axis=1, kind="stable")
         chosen = (order < size[:, None]) & candidate
