@@ -68,6 +68,18 @@ SUBGOALS: tuple[tuple[str, Goal], ...] = (
     ("pick up green key", Goal.of(reach={"holding_green_key": True})),
     ("unlock green door", Goal.of(reach={"green_door_unlocked": True})),
 )
+HELD_SUBGOALS: tuple[tuple[str, Goal], ...] = (
+    SUBGOALS[0],
+    ("unlock red door", Goal.of(reach={"red_door_unlocked": True}, maintain={"holding_red_key": True})),
+    SUBGOALS[2],
+    SUBGOALS[3],
+    ("unlock green door", Goal.of(reach={"green_door_unlocked": True}, maintain={"holding_green_key": True})),
+)
+"""The same order with each door's goal keeping its key in hand until the door opens, as an optimal
+solver does: dropping the key on the way is then a violation (R = -1) that ends the goal and hands
+the agent the subgoal of picking the key up again, instead of a pursuit of a door it can no longer
+open that runs on to its time limit."""
+SUBGOAL_SETS = {"bare": SUBGOALS, "held": HELD_SUBGOALS}
 COLUMNS = ("rung", "seed", "env_step", "subgoal", "attempts", "successes", "success_rate")
 
 
@@ -83,11 +95,12 @@ def next_subgoal(names: frozenset[str]) -> int:
 class OracleSubgoals:
     """A `GoalSampler`: the next subgoal of the optimal order, read from each sub-env's label."""
 
-    def __init__(self, layout: GoalLayout) -> None:
+    def __init__(self, layout: GoalLayout, subgoals: Sequence[tuple[str, Goal]] = SUBGOALS) -> None:
         self.codec = LabelCodec(layout.propositions)
+        self.subgoals = subgoals
 
     def sample(self, env_ids: np.ndarray, obs: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> list[Goal]:
-        return [SUBGOALS[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
+        return [self.subgoals[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
 
 
 def env_kwargs(layout: str, observation: str = "symbolic") -> dict[str, object]:
@@ -111,11 +124,12 @@ class LadderOutcome:
 
 def ladder_episodes(
     agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random",
-    observation: str = "symbolic",
+    observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS,
 ) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
-    generator seeded by `seed`)."""
+    generator seeded by `seed`). A subgoal ends when reached or, for `HELD_SUBGOALS`, when its
+    maintain literal breaks; either way the oracle then sets the next one from the label."""
     env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
@@ -129,7 +143,7 @@ def ladder_episodes(
             attempts[current[i]] += 1
         active = np.arange(num_envs) < n
         while active.any():
-            goals = layout.encode_many(SUBGOALS[k][1] for k in current)
+            goals = layout.encode_many(subgoals[k][1] for k in current)
             actions = agent.act(obs, goals, explore=False, step=0)  # type: ignore[attr-defined]
             random = rng.random(num_envs) < epsilon
             actions[random] = rng.integers(env.single_action_space.n, size=int(random.sum()))
@@ -147,8 +161,8 @@ def ladder_episodes(
                     active[i] = False
                 elif truncated[i]:
                     active[i] = False
-                elif reward[0] > 0:
-                    successes[current[i]] += 1
+                elif reward[0] != 0:
+                    successes[current[i]] += int(reward[0] > 0)
                     current[i] = next_subgoal(codec.names(labels[i]))
                     attempts[current[i]] += 1
     env.close()
@@ -182,8 +196,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         eval_every=args.eval_every, eval_episodes=8, checkpoint_every=args.eval_every,
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
-    variant = "-".join(v for v in (args.layout if args.layout != "random" else "",
-                                   args.observation if args.observation != "symbolic" else "", args.variant) if v)  # fmt: skip
+    variant = "-".join(v for v in (args.layout if args.layout != "random" else "", args.observation if args.observation != "symbolic" else "",
+                                   args.subgoals if args.subgoals != "bare" else "", args.variant) if v)  # fmt: skip
     name = f"oracle{'-' + variant if variant else ''}_seed{args.seed}"
     table = args.out / f"{name}.csv"
     done = set()
@@ -195,7 +209,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         if step in done:
             return
         outcome = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
-                                  epsilon=args.eval_epsilon, env_layout=args.layout, observation=args.observation)  # fmt: skip
+                                  epsilon=args.eval_epsilon, env_layout=args.layout, observation=args.observation,
+                                  subgoals=SUBGOAL_SETS[args.subgoals])  # fmt: skip
         attempts, successes, task = outcome.attempts, outcome.successes, outcome.task_success
         rung = name.rsplit("_seed", 1)[0]
         rows = [
@@ -209,7 +224,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
         print(f"step {step:>8}: task {task:.2f}  " + "  ".join(f"{g} {s}/{a}" for (g, _), a, s in zip(SUBGOALS, attempts, successes, strict=True)), flush=True)
 
     train_lowlevel(
-        env, agent, buffer, OracleSubgoals(layout), low, run_dir=args.out / f"{name}_run", resume=True,
+        env, agent, buffer, OracleSubgoals(layout, SUBGOAL_SETS[args.subgoals]), low, run_dir=args.out / f"{name}_run", resume=True,
         on_evaluate=on_evaluate,
     )  # fmt: skip
 
@@ -249,7 +264,7 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
-                                  env_layout=args.layout, observation=args.observation)  # fmt: skip
+                                  env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals])  # fmt: skip
         named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), strict=True),
                  ("task", args.episodes, round(outcome.task_success * args.episodes))]  # fmt: skip
         guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
@@ -437,6 +452,9 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic",
                         help="symbolic: the agent's 7x7 view; roles: that view and a map per proposition (with "
                              "--set agent.dqn.goal_inputs=propositions); full: the whole grid (the variant name then says so)")  # fmt: skip
+    oracle.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare",
+                        help="bare: each subgoal a reach goal alone; held: each door's goal also keeps its key in hand "
+                             "(the variant name then says so)")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
     check.add_argument("--run", type=Path, required=True,
                        help="the oracle rung's run folder (OUT/oracle_seedK_run) or an explorer run folder (its policy.pt's learner)")  # fmt: skip
@@ -448,6 +466,7 @@ def main(argv: list[str]) -> int:
     check.add_argument("--set", action="append", default=[], help="the overrides the rung was trained with")
     check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
     check.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic", help="the observation the rung was trained with")
+    check.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare", help="the subgoals to hand the learner")
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

@@ -191,3 +191,52 @@ def test_rungs_table_sets_oracle_files_side_by_side_up_to_a_budget(tmp_path) -> 
     other = tmp_path / "other.csv"
     other.write_text("run,success\nx,1\n")
     assert ladder.main(["rungs", str(other)]) == 2
+
+
+class _Scripted:
+    """A fixed action sequence, then turning left for ever (one sub-env)."""
+
+    def __init__(self, actions: list[int]) -> None:
+        self.actions, self.step = list(actions), 0
+
+    def act(self, obs, goal, explore, step):  # type: ignore[no-untyped-def]
+        from ltlx.envs.minigrid.actions import Action
+
+        action = self.actions[self.step] if self.step < len(self.actions) else Action.TURN_LEFT
+        self.step += 1
+        return np.full(len(obs), int(action))
+
+
+def test_held_subgoals_end_a_door_pursuit_when_its_key_is_dropped_and_set_the_pickup_again() -> None:
+    from ltlx.envs.minigrid import TwoKeysTwoDoorsEnv, solve
+    from ltlx.envs.minigrid.actions import Action
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+
+    env = TwoKeysTwoDoorsEnv(**ladder.env_kwargs("reference"))
+    _, info = env.reset(seed=0)
+    to_the_key = []
+    for action in solve(env):  # the solver's actions up to the red key's pickup
+        to_the_key.append(int(action))
+        _, _, _, _, info = env.step(int(action))
+        if "holding_red_key" in info["label"]:
+            break
+    script = [*to_the_key, Action.DROP, Action.PICKUP]  # drop it where it was, and take it again
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    held = ladder.ladder_episodes(_Scripted(script), layout, episodes=1, seed=0, num_envs=1, env_layout="reference", subgoals=ladder.HELD_SUBGOALS)
+    bare = ladder.ladder_episodes(_Scripted(script), layout, episodes=1, seed=0, num_envs=1, env_layout="reference")
+    # held: red key reached, its door's pursuit broken by the drop, the key set and reached again, its door set again
+    assert held.attempts.tolist() == [2, 2, 0, 0, 0] and held.successes.tolist() == [2, 0, 0, 0, 0]
+    # bare: the door's pursuit runs on through the drop and the second pickup
+    assert bare.attempts.tolist() == [1, 1, 0, 0, 0] and bare.successes.tolist() == [1, 0, 0, 0, 0]
+    assert [g for g, _ in ladder.HELD_SUBGOALS] == [g for g, _ in ladder.SUBGOALS]
+
+
+def test_the_oracle_sampler_hands_out_the_chosen_subgoal_set() -> None:
+    from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    labels = np.array([[p in ("holding_green_key", "red_door_unlocked") for p in ladder.PROPS]])
+    bare = ladder.OracleSubgoals(layout).sample(np.arange(1), np.zeros((1, 1)), labels, np.random.default_rng(0))
+    held = ladder.OracleSubgoals(layout, ladder.HELD_SUBGOALS).sample(np.arange(1), np.zeros((1, 1)), labels, np.random.default_rng(0))
+    assert bare == [Goal.of(reach={"green_door_unlocked": True})]
+    assert held == [Goal.of(reach={"green_door_unlocked": True}, maintain={"holding_green_key": True})]
