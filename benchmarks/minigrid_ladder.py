@@ -120,6 +120,9 @@ class LadderOutcome:
     """Share of the steps (those that did not end an episode) after which the observation was the
     same as before: an action that changed nothing. In a deterministic env a greedy policy that
     takes one takes it again, so a high share means pursuits stalled in place until they timed out."""
+    let_go: np.ndarray
+    """Per subgoal: the attempts during which the agent let go of the key that the subgoal's held
+    form (`HELD_SUBGOALS`) keeps, i.e. dropped the key it was to open a door with."""
 
 
 def ladder_episodes(
@@ -134,6 +137,8 @@ def ladder_episodes(
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
+    let_go = np.zeros(len(SUBGOALS), dtype=np.int64)
+    held = layout.encode_many(goal for _, goal in HELD_SUBGOALS)
     solved, steps, unchanged = 0, 0, 0
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
@@ -141,6 +146,7 @@ def ladder_episodes(
         current = [next_subgoal(codec.names(row)) for row in codec.matrix(info["label"], num_envs)]
         for i in range(n):
             attempts[current[i]] += 1
+        dropped = np.zeros(num_envs, dtype=bool)  # this attempt has let go of its key
         active = np.arange(num_envs) < n
         while active.any():
             goals = layout.encode_many(subgoals[k][1] for k in current)
@@ -155,6 +161,10 @@ def ladder_episodes(
             unchanged += int((going & (obs == before).reshape(num_envs, -1).all(axis=1)).sum())
             for i in np.flatnonzero(active):
                 reward, _ = goal_reward(labels[i : i + 1], goals[i : i + 1], layout)
+                kept, _ = goal_reward(labels[i : i + 1], held[current[i] : current[i] + 1], layout)
+                if kept[0] < 0 and not dropped[i]:
+                    let_go[current[i]] += 1
+                    dropped[i] = True
                 if terminated[i]:  # the env ends the episode when the whole task holds
                     successes[current[i]] += 1
                     solved += 1
@@ -165,8 +175,9 @@ def ladder_episodes(
                     successes[current[i]] += int(reward[0] > 0)
                     current[i] = next_subgoal(codec.names(labels[i]))
                     attempts[current[i]] += 1
+                    dropped[i] = False
     env.close()
-    return LadderOutcome(attempts, successes, solved / episodes, unchanged / steps if steps else float("nan"))
+    return LadderOutcome(attempts, successes, solved / episodes, unchanged / steps if steps else float("nan"), let_go)
 
 
 def write_rows(path: Path, rows: Sequence[dict[str, object]]) -> None:
@@ -229,7 +240,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     )  # fmt: skip
 
 
-EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgoal", "attempts", "successes", "success_rate", "self_loop_share")
+EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgoal", "attempts", "successes", "success_rate", "self_loop_share",
+                    "let_go")  # fmt: skip
 
 
 def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symbolic") -> tuple[object, int]:
@@ -265,13 +277,14 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
                                   env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals])  # fmt: skip
-        named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), strict=True),
-                 ("task", args.episodes, round(outcome.task_success * args.episodes))]  # fmt: skip
+        named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), outcome.let_go.tolist(), strict=True),
+                 ("task", args.episodes, round(outcome.task_success * args.episodes), "")]  # fmt: skip
         guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
         rows += [{"run": args.run.name, "env_step": step, "self_loop_guard": guard, "eval_epsilon": epsilon, "subgoal": g, "attempts": a, "successes": s,
-                  "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share} for g, a, s in named]  # fmt: skip
+                  "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share, "let_go": dropped}
+                 for g, a, s, dropped in named]  # fmt: skip
         print(f"eval ε {epsilon}: task {outcome.task_success:.2f}  self-loop steps {outcome.self_loop_share:.0%}  "
-              + "  ".join(f"{g} {s}/{a}" for g, a, s in named[:-1]))
+              + "  ".join(f"{g} {s}/{a}" + (f" (let go of the key {dropped})" if dropped else "") for g, a, s, dropped in named[:-1]))
     if args.out is not None:
         write_csv_atomic(args.out, EVALUATE_COLUMNS, rows)
         print(args.out)

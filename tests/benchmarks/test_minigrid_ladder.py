@@ -228,6 +228,8 @@ def test_held_subgoals_end_a_door_pursuit_when_its_key_is_dropped_and_set_the_pi
     assert held.attempts.tolist() == [2, 2, 0, 0, 0] and held.successes.tolist() == [2, 0, 0, 0, 0]
     # bare: the door's pursuit runs on through the drop and the second pickup
     assert bare.attempts.tolist() == [1, 1, 0, 0, 0] and bare.successes.tolist() == [1, 0, 0, 0, 0]
+    # both count the door attempt that let go of the key: held's first, bare's only one
+    assert held.let_go.tolist() == [0, 1, 0, 0, 0] and bare.let_go.tolist() == [0, 1, 0, 0, 0]
     assert [g for g, _ in ladder.HELD_SUBGOALS] == [g for g, _ in ladder.SUBGOALS]
 
 
