@@ -12,13 +12,16 @@ Rung (a) is trained here, on the run engine (`ltlx.train.lowlevel.train_lowlevel
 state's label as the oracle would, and writes per-subgoal success (how often a subgoal that was
 set got reached) and task success to OUT/oracle_seed{K}.csv. `--layout reference` trains and
 evaluates on the paper's one fixed layout instead of a layout drawn per episode (the variant name
-then starts with `reference`). For (b) and (c) the same table comes
+then starts with `reference`). `--subgoals held` gives each door's subgoal a maintain literal,
+keep its key in hand, so that dropping the key ends the pursuit (R = -1) instead of leaving the
+agent pursuing a door it can no longer open. For (b) and (c) the same table comes
 from the run's goals.csv (the pursuits of each subgoal's goal during training, per log row) and its
 eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run name>.csv.
 
     python3 benchmarks/minigrid_ladder.py oracle --steps 300000 --seed 0 --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py oracle --variant onehot --set agent.dqn.encoder=onehot ...
     python3 benchmarks/minigrid_ladder.py oracle --layout reference ...   # the paper's single layout
+    python3 benchmarks/minigrid_ladder.py oracle --subgoals held ...      # door goals keep their key
     python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder
@@ -30,7 +33,8 @@ key, green door open): a learner cannot master a stage its data never reaches. `
 those files over seeds: per stage, each method's share of replay steps, seed by seed and on
 average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more.
 `rungs` sets oracle-rung files side by side: per subgoal, successes / attempts at every
-evaluation point and over all of them.
+evaluation point and over all of them. `evaluate` also counts, per subgoal, the attempts that let
+go of the key its held form keeps.
 """
 
 from __future__ import annotations
