@@ -129,14 +129,28 @@ class LadderOutcome:
     form (`HELD_SUBGOALS`) keeps, i.e. dropped the key it was to open a door with."""
 
 
+def above_floor(agent: object, obs: np.ndarray, goals: np.ndarray, num_actions: int, floor: float) -> np.ndarray:
+    """Bool (n, num_actions): the actions with Q(s, g, a) > `floor`, every action in rows where
+    none is. With R in {-1, 0, 1} and termination, Q near -1 predicts a broken maintain literal,
+    so a floor of -0.5 keeps a random step from dropping the key a door's goal keeps
+    (`agent.dqn.random_action_floor` is the same rule for the learner's exploring steps)."""
+    n = len(obs)
+    q = np.stack([agent.action_value(obs, goals, np.full(n, a)) for a in range(num_actions)], axis=1)  # type: ignore[attr-defined]
+    allowed = q > floor
+    allowed[~allowed.any(axis=1)] = True
+    return allowed
+
+
 def ladder_episodes(
     agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random",
-    observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS,
+    observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS, random_floor: float | None = None,
 ) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
     generator seeded by `seed`). A subgoal ends when reached or, for `HELD_SUBGOALS`, when its
-    maintain literal breaks; either way the oracle then sets the next one from the label."""
+    maintain literal breaks; either way the oracle then sets the next one from the label. With
+    `random_floor`, a random action is drawn among those the learner values above the floor
+    (`above_floor`), all where none is."""
     env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
@@ -155,8 +169,12 @@ def ladder_episodes(
         while active.any():
             goals = layout.encode_many(subgoals[k][1] for k in current)
             actions = agent.act(obs, goals, explore=False, step=0)  # type: ignore[attr-defined]
-            random = rng.random(num_envs) < epsilon
-            actions[random] = rng.integers(env.single_action_space.n, size=int(random.sum()))
+            random = np.flatnonzero(rng.random(num_envs) < epsilon)
+            if random_floor is None:
+                actions[random] = rng.integers(env.single_action_space.n, size=len(random))
+            elif len(random):
+                allowed = above_floor(agent, obs[random], goals[random], int(env.single_action_space.n), random_floor)
+                actions[random] = [rng.choice(np.flatnonzero(row)) for row in allowed]
             before = obs
             obs, _, terminated, truncated, info = env.step(actions)
             labels = codec.matrix(info["label"], num_envs)
@@ -245,7 +263,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
 
 
 EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgoal", "attempts", "successes", "success_rate", "self_loop_share",
-                    "let_go")  # fmt: skip
+                    "let_go", "eval_floor")  # fmt: skip
 
 
 def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symbolic") -> tuple[object, int]:
@@ -280,12 +298,14 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
-                                  env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals])  # fmt: skip
+                                  env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals],
+                                  random_floor=args.eval_floor)  # fmt: skip
         named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), outcome.let_go.tolist(), strict=True),
                  ("task", args.episodes, round(outcome.task_success * args.episodes), "")]  # fmt: skip
         guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
         rows += [{"run": args.run.name, "env_step": step, "self_loop_guard": guard, "eval_epsilon": epsilon, "subgoal": g, "attempts": a, "successes": s,
-                  "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share, "let_go": dropped}
+                  "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share, "let_go": dropped,
+                  "eval_floor": "" if args.eval_floor is None else args.eval_floor}
                  for g, a, s, dropped in named]  # fmt: skip
         print(f"eval ε {epsilon}: task {outcome.task_success:.2f}  self-loop steps {outcome.self_loop_share:.0%}  "
               + "  ".join(f"{g} {s}/{a}" + (f" (let go of the key {dropped})" if dropped else "") for g, a, s, dropped in named[:-1]))
@@ -484,6 +504,8 @@ def main(argv: list[str]) -> int:
     check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
     check.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic", help="the observation the rung was trained with")
     check.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare", help="the subgoals to hand the learner")
+    check.add_argument("--eval-floor", type=float, help="draw the evaluation ε's random actions among those valued above this "
+                       "(e.g. -0.5: none predicted to break a held subgoal); default: uniform")  # fmt: skip
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")
     runs.add_argument("--runs", type=Path, nargs="+", required=True)
     runs.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))

@@ -242,3 +242,38 @@ def test_the_oracle_sampler_hands_out_the_chosen_subgoal_set() -> None:
     held = ladder.OracleSubgoals(layout, ladder.HELD_SUBGOALS).sample(np.arange(1), np.zeros((1, 1)), labels, np.random.default_rng(0))
     assert bare == [Goal.of(reach={"green_door_unlocked": True})]
     assert held == [Goal.of(reach={"green_door_unlocked": True}, maintain={"holding_green_key": True})]
+
+
+class _Valued(_Always):
+    """A fixed greedy action, and Q(s, g, a) from a table by action (the same in every state)."""
+
+    def __init__(self, action: int, q: list[float]) -> None:
+        super().__init__(action)
+        self.q = np.asarray(q, dtype=np.float32)
+
+    def action_value(self, obs, goal, action):  # type: ignore[no-untyped-def]
+        return self.q[np.asarray(action)]
+
+
+def test_random_actions_above_the_floor_leave_out_those_valued_below_it() -> None:
+    obs, goals = np.zeros((2, 3)), np.zeros((2, 4))
+    agent = _Valued(0, [-0.9, 0.2, -0.6, 0.4])
+    assert ladder.above_floor(agent, obs, goals, 4, -0.5).tolist() == [[False, True, False, True]] * 2
+    # where every action is below it, the floor does not apply
+    assert ladder.above_floor(_Valued(0, [-0.9, -0.8]), obs, goals, 2, -0.5).tolist() == [[True, True]] * 2
+
+
+def test_an_evaluation_floor_keeps_random_steps_from_dropping_the_key() -> None:
+    from ltlx.envs.minigrid.actions import Action
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    q = [0.0] * len(Action)
+    q[Action.DROP] = -0.9
+    # always random (ε = 1), on the reference layout: the red key is reached and held at times
+    uniform = ladder.ladder_episodes(_Valued(Action.TURN_LEFT, q), layout, episodes=4, seed=0, num_envs=2, epsilon=1.0,
+                                     env_layout="reference", subgoals=ladder.HELD_SUBGOALS)  # fmt: skip
+    floored = ladder.ladder_episodes(_Valued(Action.TURN_LEFT, q), layout, episodes=4, seed=0, num_envs=2, epsilon=1.0,
+                                     env_layout="reference", subgoals=ladder.HELD_SUBGOALS, random_floor=-0.5)  # fmt: skip
+    assert uniform.let_go.sum() > 0
+    assert floored.let_go.sum() == 0 and floored.successes[0] > 0
