@@ -181,10 +181,10 @@ def ladder_episodes(
             going = active & ~terminated & ~truncated
             steps += int(going.sum())
             unchanged += int((going & (obs == before).reshape(num_envs, -1).all(axis=1)).sum())
+            reward, _ = goal_reward(labels, goals, layout)
+            kept, _ = goal_reward(labels, held[current], layout)
             for i in np.flatnonzero(active):
-                reward, _ = goal_reward(labels[i : i + 1], goals[i : i + 1], layout)
-                kept, _ = goal_reward(labels[i : i + 1], held[current[i] : current[i] + 1], layout)
-                if kept[0] < 0 and not dropped[i]:
+                if kept[i] < 0 and not dropped[i]:
                     let_go[current[i]] += 1
                     dropped[i] = True
                 if terminated[i]:  # the env ends the episode when the whole task holds
@@ -193,8 +193,8 @@ def ladder_episodes(
                     active[i] = False
                 elif truncated[i]:
                     active[i] = False
-                elif reward[0] != 0:
-                    successes[current[i]] += int(reward[0] > 0)
+                elif reward[i] != 0:
+                    successes[current[i]] += int(reward[i] > 0)
                     current[i] = next_subgoal(codec.names(labels[i]))
                     attempts[current[i]] += 1
                     dropped[i] = False
