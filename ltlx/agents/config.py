@@ -62,8 +62,19 @@ class SACConfig:
     distance_inputs "both"."""
     role_width: int = 32
     """The width of each proposition's embedding under goal_inputs "propositions"."""
+    next_goal_share: float = 0.0
+    """Condition the actor and critic on the goal that follows as well: π(a | s, g, g'), with g'
+    the plan's next edge goal where the explorer pursues a plan (none after its last edge). In
+    that share of each minibatch's rows g' is another row's goal, and a row whose own goal g is
+    achieved is worth, instead of R = 1, what the critic gives g' at the state reached:
+    Q(s, a, g, g') = E[γ^(T−1) · V(s_T, g')], the value of doing both in turn. A reach goal
+    that ends the moment its zone is entered then values arriving ready for the next leg (speed
+    and heading). The other rows have no g' and learn Q(s, a, g) as before. 0: no next goal,
+    the networks read g alone (`ltlx.agents.sac.SACAgent`)."""
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.next_goal_share <= 1.0:
+            raise ValueError(f"next_goal_share must be in [0, 1], got {self.next_goal_share}")
         if self.action_range not in ACTION_RANGES:
             raise ValueError(f"action_range must be one of {', '.join(ACTION_RANGES)}, got {self.action_range!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

@@ -85,6 +85,11 @@ class DQNAgent:
     """With `config.self_loop_guard`: the actions each sub-env's current observation rules out."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
+    @property
+    def reads_next_goal(self) -> bool:
+        """Double DQN reads the current goal alone."""
+        return False
+
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
         """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones; with

@@ -146,6 +146,17 @@ class PropositionRoles(nn.Module):
         return torch.cat([shared, by_type, unnamed, roles.sum(1)], dim=-1)
 
 
+def pair_goals(goal: torch.Tensor, next_goal: torch.Tensor | None, num_props: int) -> torch.Tensor:
+    """The input of networks that read a goal and the one after it (`SACConfig.next_goal_share`):
+    per proposition, its entries of `goal` followed by its entries of `next_goal` (all zeros:
+    no next goal), so that `PropositionRoles` reads the pair as one goal of twice the types.
+    Networks without roles read the same vector (num_props 1: the two goals end to end)."""
+    if next_goal is None:
+        next_goal = torch.zeros_like(goal)
+    n = goal.shape[0]
+    return torch.cat([goal.reshape(n, num_props, -1), next_goal.reshape(n, num_props, -1)], dim=-1).reshape(n, -1)
+
+
 def mix_goal(z: torch.Tensor, goal: torch.Tensor, roles: PropositionRoles | None) -> torch.Tensor:
     """The goal-conditioned networks' input: the encoded observation followed by the goal, or read
     through `roles` (`PropositionRoles`) when the learner has them."""
@@ -330,14 +341,18 @@ class FrozenCriticBody(nn.Module):
     are deep copies with gradients off, so later training of the learner leaves ψ unchanged.
     """
 
-    def __init__(self, encoder: nn.Module, body: nn.Sequential, roles: PropositionRoles | None = None, goal_dim: int = 0) -> None:
+    def __init__(
+        self, encoder: nn.Module, body: nn.Sequential, roles: PropositionRoles | None = None, goal_dim: int = 0, paired: bool = False
+    ) -> None:  # fmt: skip
         """`roles` and `goal_dim`: the critic's `PropositionRoles` and goal size, if it reads the
-        observation through the goal (a missing goal is then read as all zeros)."""
+        observation through the goal (a missing goal is then read as all zeros). `paired`: the
+        critic reads a goal and the next one (`pair_goals`); a goal given alone has no next goal."""
         super().__init__()
         self.encoder = copy.deepcopy(encoder)
         self.body = copy.deepcopy(body)
         self.roles = copy.deepcopy(roles)
         self.goal_dim = goal_dim
+        self.paired = paired
         self.requires_grad_(False)
 
     def embed(self, obs: torch.Tensor) -> torch.Tensor:
@@ -348,6 +363,8 @@ class FrozenCriticBody(nn.Module):
         return self.head(self.embed(obs), goal)
 
     def head(self, z: torch.Tensor, goal: torch.Tensor | None = None) -> torch.Tensor:
+        if goal is not None and self.paired:
+            goal = pair_goals(torch.atleast_2d(goal.float()), None, self.roles.num_props if self.roles is not None else 1)
         if self.roles is not None:
             g = z.new_zeros(len(z), self.goal_dim) if goal is None else goal.float().expand(len(z), -1)
             parts = [self.roles(z, g)]

@@ -26,9 +26,16 @@ class Learner(Protocol):
     loss_names: tuple[str, ...]
     """The keys of `update`'s result, so metrics.csv has fixed columns from the first row."""
 
+    @property
+    def reads_next_goal(self) -> bool:
+        """Whether `act` also takes `next_goal=` (n, dim), the goal each row pursues after its
+        current one (`SACConfig.next_goal_share`); callers pass it only then."""
+        ...
+
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, **noise: np.ndarray) -> np.ndarray:
         """Actions for a batch of (obs, goal) rows. `noise`: `noise=ε` from the training loop's
-        colored-noise stream, passed only when one is configured (continuous actions)."""
+        colored-noise stream, passed only when one is configured (continuous actions); and
+        `next_goal=` for a learner that `reads_next_goal`."""
         ...
 
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:

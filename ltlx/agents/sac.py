@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from ltlx.agents.config import SACConfig
-from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, PropositionRoles, SquashedGaussianActor, TwinQCritic
+from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, PropositionRoles, SquashedGaussianActor, TwinQCritic, pair_goals
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -82,31 +82,73 @@ class SACAgent:
         "losses/critic", "losses/actor", "losses/alpha", "losses/q_mean", "losses/alpha_value",
     )
 
+    @property
+    def reads_next_goal(self) -> bool:
+        """Whether the networks read the goal that follows as well (`SACConfig.next_goal_share`)."""
+        return self.config.next_goal_share > 0
+
+    def _goal_input(self, goal: Any, next_goal: Any = None) -> torch.Tensor:
+        """The networks' goal input for goals (n, dim) and, if they read one, next goals (n, dim)
+        (None or all-zero rows: none)."""
+        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        if not self.reads_next_goal:
+            if next_goal is not None:
+                raise ValueError("this learner reads no next goal (agent.sac.next_goal_share is 0)")
+            return g
+        nxt = None if next_goal is None else torch.as_tensor(next_goal, dtype=torch.float32, device=self.device)
+        return pair_goals(g, nxt, self.critic.roles.num_props if self.critic.roles is not None else 1)
+
     @torch.no_grad()
-    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, noise: np.ndarray | None = None) -> np.ndarray:
+    def act(
+        self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, noise: np.ndarray | None = None,
+        next_goal: np.ndarray | None = None,
+    ) -> np.ndarray:  # fmt: skip
         """Actions for a batch of (obs, goal); `explore` samples, otherwise the mean action.
 
         `noise` (B, action_dim), when exploring, is the standard normal ε of the sample
         (a = tanh(μ + σ ε)); pass colored noise (`exploration_noise.ColoredNoise`) to correlate
-        it in time. None draws white noise.
+        it in time. None draws white noise. `next_goal` (B, dim): the goal each row pursues
+        after `goal`, for a learner that `reads_next_goal` (None: none).
         """
         o = torch.as_tensor(obs, dtype=torch.float32, device=self.device)
-        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        g = self._goal_input(goal, next_goal)
         eps = None if noise is None else torch.as_tensor(noise, dtype=torch.float32, device=self.device)
         action, _ = self.actor(o, g, deterministic=not explore, eps=eps)
         return action.cpu().numpy()
 
+    @torch.no_grad()
+    def _with_next_goals(self, batch: Batch[torch.Tensor], next_obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The minibatch's goals paired with next goals, and the rewards the pairs earn: in
+        `next_goal_share` of the rows the next goal is another row's goal, and where the row's own
+        goal is achieved its R = 1 (discounted over an n-step window) becomes R · V(s', g'), with
+        V from the target critic at the actor's mean action for g' alone. Violations keep R = −1."""
+        goal, reward = batch.goal, batch.reward
+        n = len(goal)
+        paired = torch.rand(n, device=self.device) < self.config.next_goal_share
+        others = goal[torch.randperm(n, device=self.device)]
+        next_goal = torch.where(paired[:, None], others, torch.zeros_like(others))
+        arrived = paired & batch.terminal & (reward > 0)
+        if arrived.any():
+            s, g = next_obs[arrived], self._goal_input(next_goal[arrived])
+            a, _ = self.actor(s, g, deterministic=True)
+            follow_on = torch.minimum(*self.critic_target(s, g, a)).clamp(-1.0, 1.0)
+            reward = reward.clone()
+            reward[arrived] = reward[arrived] * follow_on
+        return self._goal_input(goal, next_goal), reward
+
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
         """One gradient step on critic, actor and α from a (relabelled) minibatch."""
         cfg = self.config
-        obs, goal, next_obs = batch.obs.float(), batch.goal, batch.next_obs.float()
+        obs, goal, next_obs, reward = batch.obs.float(), batch.goal, batch.next_obs.float(), batch.reward
         alpha = self.log_alpha.exp().detach()
+        if self.reads_next_goal:
+            goal, reward = self._with_next_goals(batch, next_obs)
 
         with torch.no_grad():
             next_action, next_logp = self.actor(next_obs, goal)
             nq1, nq2 = self.critic_target(next_obs, goal, next_action)
             target = soft_td_target(
-                batch.reward, batch.terminal, nq1, nq2, next_logp, alpha, cfg.gamma ** batch.steps.float(),
+                reward, batch.terminal, nq1, nq2, next_logp, alpha, cfg.gamma ** batch.steps.float(),
                 backup_entropy=cfg.backup_entropy,
             )
         q1, q2 = self.critic(obs, goal, batch.action.float())
@@ -144,29 +186,31 @@ class SACAgent:
         }
 
     @torch.no_grad()
-    def value(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """V(s, g) = min(Q1, Q2)(s, g, π's mean action) per row (float32 (n,))."""
+    def value(self, obs: np.ndarray, goal: np.ndarray, next_goal: np.ndarray | None = None) -> np.ndarray:
+        """V(s, g) = min(Q1, Q2)(s, g, π's mean action) per row (float32 (n,)); with `next_goal`
+        (a learner that `reads_next_goal`), V(s, g, g')."""
         o = torch.as_tensor(obs, device=self.device).float()
-        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        g = self._goal_input(goal, next_goal)
         action, _ = self.actor(o, g, deterministic=True)
         return torch.minimum(*self.critic(o, g, action)).cpu().numpy()
 
     @torch.no_grad()
-    def action_value(self, obs: np.ndarray, goal: np.ndarray, action: np.ndarray) -> np.ndarray:
-        """min(Q1, Q2)(s, g, a) per row (float32 (n,))."""
+    def action_value(self, obs: np.ndarray, goal: np.ndarray, action: np.ndarray, next_goal: np.ndarray | None = None) -> np.ndarray:
+        """min(Q1, Q2)(s, g, a) per row (float32 (n,)); `next_goal` as for `value`."""
         o = torch.as_tensor(obs, device=self.device).float()
-        g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
+        g = self._goal_input(goal, next_goal)
         a = torch.as_tensor(action, dtype=torch.float32, device=self.device)
         return torch.minimum(*self.critic(o, g, a)).cpu().numpy()
 
     def frozen_features(self) -> FrozenCriticBody:
         """The first critic (Q1) without its output layer; its input's goal and action slots are
-        the ones `FrozenCriticBody` fills with zeros."""
-        return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1], self.critic.roles, self.critic.goal_dim)
+        the ones `FrozenCriticBody` fills with zeros (and the next goal, where it reads one)."""
+        return FrozenCriticBody(self.critic.encoder, self.critic.q1[:-1], self.critic.roles, self.critic.goal_dim, paired=self.reads_next_goal)
 
     def spec(self) -> dict[str, Any]:
         obs_dim = int(self.critic.encoder.obs_dim)
-        spec = {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": int(self.critic.goal_dim),
+        goal_dim = int(self.critic.goal_dim) // (2 if self.reads_next_goal else 1)
+        spec = {"algo": "sac", "obs_shape": [obs_dim], "goal_dim": goal_dim,
                 "action_dim": int(self.actor.mean.out_features), "config": plain_fields(self.config)}  # fmt: skip
         if self.actor.action_scale is not None:
             spec["action_scale"] = [float(s) for s in self.actor.action_scale.tolist()]
@@ -219,9 +263,11 @@ def make_sac(
     (`EnvInfo.action_spans`), the actor's range under `config.action_range` "responsive" (kept in
     the agent's `spec()`). `proposition_inputs`: each proposition's sensor block
     (`EnvInfo.proposition_inputs`), read by role under `config.goal_inputs` "propositions" (kept in
-    the spec too).
+    the spec too). `goal_dim` is the size of one goal; networks that read the next goal as well
+    (`config.next_goal_share` > 0) take two.
     """
     dev = torch.device(device)
+    goal_dim *= 2 if config.next_goal_share > 0 else 1
     coding = config.distance_inputs
     spans = distance_spans if coding != "raw" else None
     scale = None

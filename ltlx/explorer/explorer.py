@@ -25,7 +25,7 @@ from ltlx.explorer.goal_stats import GoalTracker, condition, strengthen
 from ltlx.explorer.hypotheses import Hypothesis, HypothesisQueue, HypothesisSampler, pick_best
 from ltlx.explorer.lspi import FeatureMap, discretise, lspi_seek_avoid, state_values
 from ltlx.explorer.plausibility import GvfSummary, PlausibilityRules, Verdict, judge
-from ltlx.explorer.pursuit import Event, Pursuit, PursuitStep
+from ltlx.explorer.pursuit import Event, Pursuit, PursuitStep, stay_as_reach
 from ltlx.explorer.recombination import recombine
 from ltlx.ltl.labels import LabelCodec
 from ltlx.taskgraph.goals import Goal, GoalLayout
@@ -59,6 +59,9 @@ class Task:
     policy_goal: Goal | None = None
     """The goal handed to the low-level policy: the pursuit's edge goal, strengthened at the state
     where it was set (`strengthen_goals`); it changes only when the edge goal does."""
+    next_policy_goal: Goal | None = None
+    """What the low-level policy will pursue after `policy_goal` (`Explorer.next_policy_goal`),
+    for a learner that `reads_next_goal`; None: none."""
 
     @property
     def goal(self) -> Goal | None:
@@ -362,6 +365,7 @@ class Explorer:
             self._log(h, step=step, pursued=True, outcome=task.last.event.value, env=env)
             return None
         task.policy_goal = self.policy_goal(task.last.goal, names)
+        task.next_policy_goal = self.next_policy_goal(pursuit, task.last, task.policy_goal, names)
         return task
 
     def new_hypothesis_id(self) -> int:
@@ -378,6 +382,22 @@ class Explorer:
             return goal
         return strengthen(goal, label, self.layout.space)
 
+    def next_policy_goal(self, pursuit: Pursuit, step: PursuitStep, goal: Goal | None, label: frozenset[str]) -> Goal | None:
+        """What the low-level policy will pursue once `goal` (the policy goal of the pursuit's
+        `step`) is achieved, for a learner that `reads_next_goal`: the plan's next edge goal,
+        strengthened at the label where `goal` will be achieved (`label` with `goal`'s reach
+        literals made true), a stay's in the form `stay_goal` says. None after a plan's last edge,
+        during a stay, and for a learner that reads no next goal."""
+        if goal is None or step.stay or not self.agent.reads_next_goal:
+            return None
+        upcoming = pursuit.upcoming
+        if upcoming is None:
+            return None
+        arrival = (set(label) | {p for p, v in goal.reach if v}) - {p for p, v in goal.reach if not v}
+        if upcoming.stay and self.config.stay_goal == "reach":
+            return stay_as_reach(upcoming.goal)
+        return self.policy_goal(upcoming.goal, frozenset(arrival))
+
     def advance(self, task: Task, obs: np.ndarray, label: np.ndarray) -> PursuitStep:
         """Feed the label of the state just reached (obs) to the task's pursuit."""
         previous = task.last.goal
@@ -387,6 +407,7 @@ class Explorer:
         task.last = task.pursuit.step(task.label, task.weigh)
         if task.last.goal != previous or task.last.event in (Event.EDGE_DONE, Event.OFF_PLAN, Event.TIMEOUT):
             task.policy_goal = self.policy_goal(task.last.goal, task.label)
+            task.next_policy_goal = self.next_policy_goal(task.pursuit, task.last, task.policy_goal, task.label)
         return task.last
 
     def end_task(self, task: Task, env: int, outcome: str, step: int) -> None:

@@ -55,6 +55,9 @@ class SubEnvPursuit:
     label: frozenset[str]
     goal_vec: np.ndarray
     """Kept across episodes: a task that ends at once keeps acting with the previous goal."""
+    next_vec: np.ndarray | None = None
+    """The goal vector of what follows `goal_vec` (`Explorer.next_policy_goal`), kept with it;
+    None: no next goal (a learner that reads one then gets all zeros)."""
     tick: int = 0
     """act() advances this episode: tells a caching edge weigher that the state has changed."""
     fresh: bool = True
@@ -146,7 +149,8 @@ class PursuitTaskPolicy:
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
         previous = self.envs.get(i)
         goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
-        env = SubEnvPursuit(obs=np.asarray(obs_i), label=self.explorer.labels.read(label_i), goal_vec=goal_vec)
+        next_vec = previous.next_vec if previous is not None else None
+        env = SubEnvPursuit(obs=np.asarray(obs_i), label=self.explorer.labels.read(label_i), goal_vec=goal_vec, next_vec=next_vec)
         if self.explorer.config.eval_epsilon > 0 and self.explorer.actions.num_actions is not None:
             first = zlib.crc32(np.ascontiguousarray(obs_i).tobytes()) ^ zlib.crc32(compiled.formula.encode())
             env.rng = np.random.default_rng([self.eval_seed, first])
@@ -166,6 +170,8 @@ class PursuitTaskPolicy:
                 goal = self.explorer.policy_goal(step.goal, env.label)
             if goal is not None:
                 env.goal_vec = self.layout.encode(goal)
+                upcoming = self.explorer.next_policy_goal(env.pursuit, step, goal, env.label)
+                env.next_vec = None if upcoming is None else self.layout.encode(upcoming)
 
     def current_goal(self, i: int) -> Goal | None:
         return self.envs[i].last.goal if i in self.envs else None
@@ -185,7 +191,12 @@ class PursuitTaskPolicy:
                 self._record(env, env.last, env.pursuit.step(env.label, env.weigh))
         zeros = np.zeros(self.layout.dim, dtype=np.float32)
         goals = np.stack([self.envs[i].goal_vec if i in self.envs else zeros for i in range(n)])
-        actions = self.agent.act(obs, goals, explore=False, step=0)
+        if self.agent.reads_next_goal:
+            upcoming = [self.envs[i].next_vec if i in self.envs else None for i in range(n)]
+            next_goals = np.stack([zeros if v is None else v for v in upcoming])
+            actions = self.agent.act(obs, goals, explore=False, step=0, next_goal=next_goals)
+        else:
+            actions = self.agent.act(obs, goals, explore=False, step=0)
         epsilon, num_actions = self.explorer.config.eval_epsilon, self.explorer.actions.num_actions
         for i, env in self.envs.items():
             if env.rng is not None and i < n and env.rng.random() < epsilon:

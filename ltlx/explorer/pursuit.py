@@ -50,7 +50,7 @@ from typing import Literal
 from ltlx.taskgraph.compile import CompiledFormula
 from ltlx.taskgraph.goals import Goal
 from ltlx.taskgraph.model import TaskEdge, TaskGraph
-from ltlx.taskgraph.plan import EdgeWeight, Plan, lasso_path, shortest_path, unit_weight
+from ltlx.taskgraph.plan import EdgeWeight, Plan, PlanStep, lasso_path, shortest_path, unit_weight
 
 
 class Event(enum.Enum):
@@ -155,6 +155,24 @@ class Pursuit:
             return None, None
         step = self.plan.steps[self.position]
         return self.compiled.task_graph.edge(step.src, step.dst), step.goal
+
+    @property
+    def upcoming(self) -> PlanStep | None:
+        """The plan's step after the current one: on a lasso's last step, its cycle's first;
+        ε-steps are skipped (they read no label). None where the plan ends with the current step
+        (its last edge reaches a goal node) or there is no plan."""
+        if self.plan is None or self.position >= len(self.plan.steps):
+            return None
+        steps, k = self.plan.steps, self.position
+        for _ in range(len(steps)):
+            k += 1
+            if k >= len(steps):
+                if self.plan.loop is None or not self.plan.cycle:
+                    return None
+                k = self.plan.loop
+            if not steps[k].epsilon:
+                return steps[k]
+        return None
 
     def reset(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
         """Start an episode: read the first state's label, then plan."""

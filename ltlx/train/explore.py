@@ -188,11 +188,19 @@ class Exploration:
         self.tasks[i] = self.explorer.start_task(i, obs, label, self.rng, step)
         self.goals[i] = self.layout.encode(self.tasks[i].goal)  # type: ignore[arg-type]
 
+    def _next_goals(self) -> np.ndarray:
+        """Each sub-env's next policy goal (all zeros: none), for a learner that reads one."""
+        zeros = np.zeros(self.layout.dim, dtype=np.float32)
+        return np.stack([zeros if t.next_policy_goal is None else self.layout.encode(t.next_policy_goal) for t in self.tasks])
+
     def collect(self, step: int) -> int:
         explorer, layout, c, rng = self.explorer, self.layout, self.clock, self.rng
         n = self.env.num_envs
         tick = time.perf_counter()
-        actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **explore_kwargs(self.noise))
+        kwargs = explore_kwargs(self.noise)
+        if self.agent.reads_next_goal:
+            kwargs["next_goal"] = self._next_goals()
+        actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **kwargs)
         tock = time.perf_counter()
         next_obs, reward, terminated, truncated, info = self.env.step(actions)
         tenv = time.perf_counter()

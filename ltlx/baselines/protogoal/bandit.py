@@ -47,10 +47,13 @@ class GoalStep(PursuitStep):
 
 class GoalPursuit:
     """Pursue one goal until its reward is non-zero or the step budget runs out (the `Pursuit`
-    interface the training loop drives: reset / step → PursuitStep, `node`, `replans`)."""
+    interface the training loop drives: reset / step → PursuitStep, `node`, `replans`,
+    `upcoming`)."""
 
     node = 0
     replans = 0
+    upcoming = None
+    """One goal has no step after it."""
 
     def __init__(self, goal: Goal, *, step_budget: int) -> None:
         if step_budget < 1:
