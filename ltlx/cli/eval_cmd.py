@@ -320,7 +320,7 @@ def eval_command(
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
     draw: Path | None = typer.Option(None, "--draw", metavar="DIR", help="ZoneEnv suites: draw every episode that did not succeed, the layout from above and the path coloured by the goal pursued, as DIR/TASK-epNNNN-OUTCOME.png (with several runs, DIR/RUN/...)."),
     draw_all: bool = typer.Option(False, "--draw-all", help="With --draw: draw the successful episodes too."),
-    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), next_goal (false: a learner that reads the next goal gets none), mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 

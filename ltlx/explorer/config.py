@@ -254,6 +254,11 @@ class ExplorerConfig:
     literals, reach(y) ∧ maintain(!j), the shape co-safe training practises and the way GCRL-LTL
     pursues a stay; it holds already wherever the stay is pursued, so the policy acts on a goal
     it has only ever seen achieved."""
+    next_goal: bool = True
+    """Hand a learner that reads the next goal (`agent.sac.next_goal_share` > 0) the plan's next
+    edge goal, in training and evaluation (`Explorer.next_policy_goal`). False: none, all zeros,
+    so the same weights act on the current goal alone: the evaluation that tells what the
+    conditioning does from what the training with it did."""
     forced_edges: bool = True
     """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
     or on every label seen in training that its source can be entered with — costs 0 to plan, and a

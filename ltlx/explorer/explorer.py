@@ -387,8 +387,8 @@ class Explorer:
         `step`) is achieved, for a learner that `reads_next_goal`: the plan's next edge goal,
         strengthened at the label where `goal` will be achieved (`label` with `goal`'s reach
         literals made true), a stay's in the form `stay_goal` says. None after a plan's last edge,
-        during a stay, and for a learner that reads no next goal."""
-        if goal is None or step.stay or not self.agent.reads_next_goal:
+        during a stay, for a learner that reads no next goal, and with `next_goal` false."""
+        if goal is None or step.stay or not self.config.next_goal or not self.agent.reads_next_goal:
             return None
         upcoming = pursuit.upcoming
         if upcoming is None:

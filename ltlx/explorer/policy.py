@@ -287,6 +287,7 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
     "eval_epsilon": (float, int),
     "forced_edges": (bool,),
     "stay_goal": (str,),
+    "next_goal": (bool,),
     "mastered_controllable": (bool,),
     "tau_proven": (float, int, type(None)),
 }

@@ -113,6 +113,27 @@ def test_continuous_explorer_with_the_zoneenv_recipe_resumes_exactly(tmp_path: P
         pd.testing.assert_frame_equal(_steady(tmp_path / "straight" / name), _steady(tmp_path / "resumed" / name))
 
 
+def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_it(tmp_path: Path) -> None:
+    cfg = toy("total_steps=2400", "checkpoint_every=2400", "explorer.log_every=400", "explorer.refresh_every=400",
+              "explorer.lspi.warmup=400", "explorer.lspi.every=800", "agent.learning_starts=200", "env.num_envs=4",
+              "env.name=toy-continuous", "eval_suite=toy-continuous", "agent.sac.hidden=[32, 32]", "agent.batch_size=64",
+              "agent.sac.next_goal_share=0.5")  # fmt: skip
+    result = train_explorer(cfg, run_dir=tmp_path)
+    assert result.finished
+    m = pd.read_csv(tmp_path / METRICS_NAME)
+    assert m["losses/critic"].iloc[1:].notna().all()
+    policy = load_task_policy(tmp_path)
+    assert policy.agent.reads_next_goal
+    env = gym.make_vec("ltlx/ToyContinuous-v0", num_envs=2)
+    formulas = [compile_formula("F(a & F b)", propositions=PROPS), compile_formula("F c", propositions=PROPS)]
+    run_policy_episodes(env, policy, formulas, propositions=PROPS, seeds=[5, 6], max_steps=1)
+    env.close()
+    sequence, single = policy.envs[0], policy.envs[1]
+    assert len(sequence.pursuit.plan.steps) == 2 and sequence.pursuit.position == 0
+    np.testing.assert_array_equal(sequence.next_vec, policy.layout.encode(sequence.pursuit.upcoming.goal))
+    assert single.next_vec is None  # F c: one edge, nothing after it
+
+
 def test_colored_noise_is_refused_for_discrete_actions() -> None:
     from ltlx.train.explore import ConfigMismatch, build_components
 
