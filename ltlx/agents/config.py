@@ -64,13 +64,14 @@ class SACConfig:
     """The width of each proposition's embedding under goal_inputs "propositions"."""
     next_goal_share: float = 0.0
     """Condition the actor and critic on the goal that follows as well: π(a | s, g, g'), with g'
-    the plan's next edge goal where the explorer pursues a plan (none after its last edge). In
-    that share of each minibatch's rows g' is another row's goal, and a row whose own goal g is
-    achieved is worth, instead of R = 1, what the critic gives g' at the state reached:
-    Q(s, a, g, g') = E[γ^(T−1) · V(s_T, g')], the value of doing both in turn. A reach goal
-    that ends the moment its zone is entered then values arriving ready for the next leg (speed
-    and heading). The other rows have no g' and learn Q(s, a, g) as before. 0: no next goal,
-    the networks read g alone (`ltlx.agents.sac.SACAgent`)."""
+    the goal the pursuit will hand out after g (`Explorer.next_policy_goal`; none after a plan's
+    last edge). In that share of each minibatch's rows g' is another row's goal (where g is
+    achieved, one neither achieved nor broken at the state reached: `SegmentReplayBuffer`), and a
+    row whose own goal is achieved is worth, instead of R = 1, what the critic gives g' at the
+    state reached: Q(s, a, g, g') = E[γ^(T−1) · V(s_T, g')], the value of doing both in turn. A
+    reach goal that ends the moment its zone is entered then values arriving ready for the next
+    leg (speed and heading). The other rows have no g' and learn Q(s, a, g) as before. 0: no
+    next goal, the networks read g alone (`ltlx.agents.sac.SACAgent`)."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.next_goal_share <= 1.0:

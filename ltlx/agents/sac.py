@@ -118,16 +118,14 @@ class SACAgent:
 
     @torch.no_grad()
     def _with_next_goals(self, batch: Batch[torch.Tensor], next_obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """The minibatch's goals paired with next goals, and the rewards the pairs earn: in
-        `next_goal_share` of the rows the next goal is another row's goal, and where the row's own
-        goal is achieved its R = 1 (discounted over an n-step window) becomes R · V(s', g'), with
-        V from the target critic at the actor's mean action for g' alone. Violations keep R = −1."""
+        """The minibatch's goals paired with its next goals (`Batch.next_goal`, drawn by the
+        buffer; none given: none), and the rewards the pairs earn: where a row's own goal is
+        achieved and a next goal follows, its R = 1 (discounted over an n-step window) becomes
+        R · V(s', g'), with V from the target critic at the actor's mean action for g' alone.
+        Violations keep R = −1."""
         goal, reward = batch.goal, batch.reward
-        n = len(goal)
-        paired = torch.rand(n, device=self.device) < self.config.next_goal_share
-        others = goal[torch.randperm(n, device=self.device)]
-        next_goal = torch.where(paired[:, None], others, torch.zeros_like(others))
-        arrived = paired & batch.terminal & (reward > 0)
+        next_goal = batch.next_goal if batch.next_goal is not None else torch.zeros_like(goal)
+        arrived = (next_goal != 0).any(dim=1) & batch.terminal & (reward > 0)
         if arrived.any():
             s, g = next_obs[arrived], self._goal_input(next_goal[arrived])
             a, _ = self.actor(s, g, deterministic=True)

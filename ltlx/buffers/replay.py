@@ -65,9 +65,12 @@ class Batch(NamedTuple, Generic[ArrayT]):
     steps: ArrayT
     """Env steps from `obs` to `next_obs` (int64): 1, or up to `n_step` for n-step returns, so the
     learner bootstraps with γ^steps; `reward` is then the discounted sum over those steps."""
+    next_goal: ArrayT | None = None
+    """The goal pursued after `goal` (all zeros: none), for a learner that reads one; None from a
+    buffer that draws none (`next_goal_share` 0)."""
 
     def to_torch(self, device: torch.device | str) -> Batch[torch.Tensor]:
-        return Batch(*(torch.as_tensor(x, device=device) for x in self))
+        return Batch(*(None if x is None else torch.as_tensor(x, device=device) for x in self))
 
 
 class SegmentReplayBuffer:
@@ -84,10 +87,16 @@ class SegmentReplayBuffer:
         reward_fn: RewardFn,
         config: ReplayConfig,
         gamma: float | None = None,
+        next_goal_share: float = 0.0,
     ) -> None:
-        """`gamma`: the learner's discount, which n-step returns (config.n_step > 1) are summed with."""
+        """`gamma`: the learner's discount, which n-step returns (config.n_step > 1) are summed with.
+        `next_goal_share`: the share of each minibatch's rows given a next goal (`_next_goals`),
+        for a learner that reads one (`SACConfig.next_goal_share`)."""
         if config.n_step > 1 and (gamma is None or not 0.0 < gamma <= 1.0):
             raise ValueError(f"n-step returns need the learner's discount 0 < gamma <= 1, got {gamma}")
+        if not 0.0 <= next_goal_share <= 1.0:
+            raise ValueError(f"next_goal_share must be in [0, 1], got {next_goal_share}")
+        self.next_goal_share = next_goal_share
         self.layout = layout
         self.reward_fn = reward_fn
         self.config = config
@@ -206,6 +215,7 @@ class SegmentReplayBuffer:
             relabelled[posed] = True
 
         reward, terminal, last = self._returns(idx, goal)
+        next_goal = self._next_goals(goal, reward, terminal, last, rng) if self.next_goal_share > 0 else None
         return Batch(
             obs=d["obs"][slot],
             action=d["action"][slot],
@@ -216,7 +226,36 @@ class SegmentReplayBuffer:
             relabelled=relabelled,
             index=idx,
             steps=last - idx + 1,
+            next_goal=next_goal,
         )
+
+    NEXT_GOAL_DRAWS = 4
+    """How many other rows' goals `_next_goals` tries at a row whose goal is achieved."""
+
+    def _next_goals(
+        self, goal: np.ndarray, reward: np.ndarray, terminal: np.ndarray, last: np.ndarray, rng: np.random.Generator
+    ) -> np.ndarray:  # fmt: skip
+        """Next goals for `next_goal_share` of the rows (all zeros in the others): another row's
+        goal. Where the row's own goal is achieved, the learner values that success by the next
+        goal's value at the state reached, so there the next goal must be one a plan could pose
+        next: neither achieved nor broken at the label reached (say, not maintain(!green) at the
+        moment green is entered). Up to `NEXT_GOAL_DRAWS` other rows' goals are tried; where none
+        qualifies, the row has no next goal."""
+        batch = len(goal)
+        out = np.zeros_like(goal)
+        paired = np.flatnonzero(rng.random(batch) < self.next_goal_share)
+        out[paired] = goal[rng.integers(0, batch, size=paired.size)]
+        arrived = paired[terminal[paired] & (reward[paired] > 0)]
+        if arrived.size:
+            k = self.NEXT_GOAL_DRAWS
+            candidates = goal[rng.integers(0, batch, size=(arrived.size, k))]  # (A, k, dim)
+            label = self._data["label"][last[arrived] % self.config.capacity]
+            r, _ = self.reward_fn(np.repeat(label, k, axis=0), candidates.reshape(arrived.size * k, -1))
+            open_there = np.asarray(r).reshape(arrived.size, k) == 0
+            first = open_there.argmax(axis=1)
+            chosen = candidates[np.arange(arrived.size), first]
+            out[arrived] = np.where(open_there.any(axis=1)[:, None], chosen, 0.0)
+        return out
 
     def _returns(self, idx: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(reward, terminal, last): the n-step return of `goal` from transition idx, whether it

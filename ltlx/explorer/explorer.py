@@ -365,7 +365,7 @@ class Explorer:
             self._log(h, step=step, pursued=True, outcome=task.last.event.value, env=env)
             return None
         task.policy_goal = self.policy_goal(task.last.goal, names)
-        task.next_policy_goal = self.next_policy_goal(pursuit, task.last, task.policy_goal, names)
+        task.next_policy_goal = self.next_policy_goal(pursuit, task.last, task.policy_goal, names, task.weigh)
         return task
 
     def new_hypothesis_id(self) -> int:
@@ -382,21 +382,26 @@ class Explorer:
             return goal
         return strengthen(goal, label, self.layout.space)
 
-    def next_policy_goal(self, pursuit: Pursuit, step: PursuitStep, goal: Goal | None, label: frozenset[str]) -> Goal | None:
+    def next_policy_goal(
+        self, pursuit: Pursuit, step: PursuitStep, goal: Goal | None, label: frozenset[str], weigh: EdgeWeight = unit_weight
+    ) -> Goal | None:  # fmt: skip
         """What the low-level policy will pursue once `goal` (the policy goal of the pursuit's
-        `step`) is achieved, for a learner that `reads_next_goal`: the plan's next edge goal,
-        strengthened at the label where `goal` will be achieved (`label` with `goal`'s reach
-        literals made true), a stay's in the form `stay_goal` says. None after a plan's last edge,
-        during a stay, for a learner that reads no next goal, and with `next_goal` false."""
+        `step`, set at `label`) is achieved, for a learner that `reads_next_goal`: the pursuit's
+        `upcoming` step at the label `goal` most likely ends at (the one seen most often among
+        those that satisfy it; else `label` with `goal`'s reach literals made true), strengthened
+        there, a stay's in the form `stay_goal` says. None after a plan's last edge, during a
+        stay, for a learner that reads no next goal, and with `next_goal` false."""
         if goal is None or step.stay or not self.config.next_goal or not self.agent.reads_next_goal:
             return None
-        upcoming = pursuit.upcoming
+        arrival = self.tracker.likeliest_label(goal)
+        if arrival is None:
+            arrival = frozenset((set(label) | {p for p, v in goal.reach if v}) - {p for p, v in goal.reach if not v})
+        upcoming = pursuit.upcoming(arrival, weigh)
         if upcoming is None:
             return None
-        arrival = (set(label) | {p for p, v in goal.reach if v}) - {p for p, v in goal.reach if not v}
         if upcoming.stay and self.config.stay_goal == "reach":
             return stay_as_reach(upcoming.goal)
-        return self.policy_goal(upcoming.goal, frozenset(arrival))
+        return self.policy_goal(upcoming.goal, arrival)
 
     def advance(self, task: Task, obs: np.ndarray, label: np.ndarray) -> PursuitStep:
         """Feed the label of the state just reached (obs) to the task's pursuit."""
@@ -407,7 +412,7 @@ class Explorer:
         task.last = task.pursuit.step(task.label, task.weigh)
         if task.last.goal != previous or task.last.event in (Event.EDGE_DONE, Event.OFF_PLAN, Event.TIMEOUT):
             task.policy_goal = self.policy_goal(task.last.goal, task.label)
-            task.next_policy_goal = self.next_policy_goal(task.pursuit, task.last, task.policy_goal, task.label)
+            task.next_policy_goal = self.next_policy_goal(task.pursuit, task.last, task.policy_goal, task.label, task.weigh)
         return task.last
 
     def end_task(self, task: Task, env: int, outcome: str, step: int) -> None:

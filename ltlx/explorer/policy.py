@@ -170,7 +170,7 @@ class PursuitTaskPolicy:
                 goal = self.explorer.policy_goal(step.goal, env.label)
             if goal is not None:
                 env.goal_vec = self.layout.encode(goal)
-                upcoming = self.explorer.next_policy_goal(env.pursuit, step, goal, env.label)
+                upcoming = self.explorer.next_policy_goal(env.pursuit, step, goal, env.label, env.weigh)
                 env.next_vec = None if upcoming is None else self.layout.encode(upcoming)
 
     def current_goal(self, i: int) -> Goal | None:

@@ -156,23 +156,37 @@ class Pursuit:
         step = self.plan.steps[self.position]
         return self.compiled.task_graph.edge(step.src, step.dst), step.goal
 
-    @property
-    def upcoming(self) -> PlanStep | None:
-        """The plan's step after the current one: on a lasso's last step, its cycle's first;
-        ε-steps are skipped (they read no label). None where the plan ends with the current step
-        (its last edge reaches a goal node) or there is no plan."""
-        if self.plan is None or self.position >= len(self.plan.steps):
+    def upcoming(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PlanStep | None:
+        """The step this pursuit will hand out after the current one, if the current edge ends at
+        a state labelled `label` (the label the agent is expected to arrive with).
+
+        The automaton first moves on by itself from the edge's end as far as that label takes it
+        (an accepting node left at once, as in `GF a & GF b`, where the plan's own next edge is
+        then never pursued); from where it rests, the plan's next step if the plan goes on from
+        there (round a lasso's cycle again), else the first step of a plan made there with
+        `weigh`, as the pursuit will replan; ε-steps are skipped (they read no label). None
+        during a stay, where the task ends there (a goal node, a rejecting sink), or where
+        nothing is planned."""
+        if self.plan is None or self.position >= len(self.plan.steps) or self.plan.steps[self.position].stay:
             return None
-        steps, k = self.plan.steps, self.position
-        for _ in range(len(steps)):
-            k += 1
-            if k >= len(steps):
-                if self.plan.loop is None or not self.plan.cycle:
-                    return None
-                k = self.plan.loop
-            if not steps[k].epsilon:
-                return steps[k]
-        return None
+        label = frozenset(label)
+        graph, automaton = self.compiled.task_graph, self.compiled.automaton
+        node = self.plan.steps[self.position].dst
+        for _ in range(automaton.num_states):
+            if node in graph.goal_nodes or node in graph.rejecting:
+                return None
+            moved = automaton.step(node, label)
+            if moved == node:
+                break
+            node = moved
+        k = self.position + 1
+        if k >= len(self.plan.steps) and self.plan.loop is not None and self.plan.cycle:
+            k = self.plan.loop
+        steps = self.plan.steps[k:] if k < len(self.plan.steps) and self.plan.steps[k].src == node else ()
+        if not steps:
+            plan = self.planner(graph, node, weigh)
+            steps = plan.steps if plan is not None else ()
+        return next((step for step in steps if not step.epsilon), None)
 
     def reset(self, label: Iterable[str], weigh: EdgeWeight = unit_weight) -> PursuitStep:
         """Start an episode: read the first state's label, then plan."""

@@ -109,7 +109,7 @@ def build_components(config: ExperimentConfig) -> Components:
     buffer = SegmentReplayBuffer(
         obs_shape=obs_shape, obs_dtype=obs_space.dtype, action_shape=action_shape, action_dtype=action_dtype,
         layout=layout, reward_fn=functools.partial(goal_reward, layout=layout), config=config.agent.replay,
-        gamma=agent.config.gamma,
+        gamma=agent.config.gamma, next_goal_share=config.agent.sac.next_goal_share if agent.reads_next_goal else 0.0,
     )  # fmt: skip
     return Components(env, agent, buffer, layout, actions, obs_shape)
 

@@ -88,47 +88,45 @@ def test_renaming_the_propositions_in_both_goals_changes_no_value() -> None:
     np.testing.assert_allclose(agent.value(renamed, rename(goals), rename(nxt)), agent.value(obs, goals, nxt), rtol=1e-5, atol=1e-6)
 
 
-def _batch(reward: list[float], terminal: list[bool], seed: int = 0) -> Batch[torch.Tensor]:
+def _batch(reward: list[float], terminal: list[bool], seed: int = 0, paired: list[bool] | None = None) -> Batch[torch.Tensor]:
+    """Rows with GOALS in turn; where `paired`, the next goal is the following row's goal."""
     n = len(reward)
     rng = np.random.default_rng(seed)
     goals = LAYOUT.encode_many([GOALS[k % len(GOALS)] for k in range(n)])
+    nxt = np.where(np.asarray(paired if paired is not None else [True] * n)[:, None], np.roll(goals, -1, axis=0), 0.0)
     return Batch(
         obs=_obs(n, seed), action=rng.uniform(-1, 1, (n, 2)).astype(np.float32), next_obs=_obs(n, seed + 1), goal=goals,
         reward=np.asarray(reward, dtype=np.float32), terminal=np.asarray(terminal), relabelled=np.zeros(n, dtype=bool),
-        index=np.arange(n), steps=np.ones(n, dtype=np.int64),
+        index=np.arange(n), steps=np.ones(n, dtype=np.int64), next_goal=nxt.astype(np.float32),
     ).to_torch("cpu")  # fmt: skip
 
 
 def test_an_achieved_goal_is_worth_what_the_next_goal_is_worth_where_it_was_achieved() -> None:
-    agent = _agent(1.0)  # every row paired
-    batch = _batch([1.0, 0.9, -1.0, 0.0, 1.0, 0.0, 0.9, -1.0], [True, True, True, False, True, False, True, True])
-    torch.manual_seed(3)
+    agent = _agent(0.5)
+    paired_rows = [True, True, True, True, True, True, False, True]
+    batch = _batch([1.0, 0.9, -1.0, 0.0, 1.0, 0.0, 0.9, -1.0], [True, True, True, False, True, False, True, True], paired=paired_rows)
     paired, reward = agent._with_next_goals(batch, batch.next_obs)
     n, props = len(batch.goal), len(LAYOUT.propositions)
     halves = paired.reshape(n, props, 2, -1)
     torch.testing.assert_close(halves[:, :, 0].reshape(n, -1), batch.goal)
-    nxt = halves[:, :, 1].reshape(n, -1)
-    assert all(any(torch.equal(nxt[i], batch.goal[j]) for j in range(n)) for i in range(n))  # another row's goal
+    torch.testing.assert_close(halves[:, :, 1].reshape(n, -1), batch.next_goal)
     # the target critic is still the critic's copy: V(s', g') is the learner's own value
-    follow_on = agent.value(batch.next_obs.numpy(), nxt.numpy())
+    follow_on = agent.value(batch.next_obs.numpy(), batch.next_goal.numpy())
     expected = batch.reward.numpy().copy()
-    arrived = (expected > 0) & batch.terminal.numpy()
+    arrived = (expected > 0) & batch.terminal.numpy() & np.asarray(paired_rows)
     expected[arrived] *= np.clip(follow_on[arrived], -1.0, 1.0)
     np.testing.assert_allclose(reward.numpy(), expected, rtol=1e-5, atol=1e-6)
+    assert reward[6] == pytest.approx(0.9)  # no next goal: the success as it was
     assert (reward.numpy()[[2, 7]] == -1.0).all() and (reward.numpy()[[3, 5]] == 0.0).all()
     assert not np.allclose(reward.numpy()[arrived], batch.reward.numpy()[arrived])
 
 
-def test_rows_without_a_next_goal_keep_their_reward_and_read_zeros() -> None:
+def test_a_batch_without_next_goals_trains_every_row_on_its_goal_alone() -> None:
     agent = _agent(0.5)
-    n = 400
-    batch = _batch([1.0] * n, [True] * n)
-    torch.manual_seed(0)
+    batch = _batch([1.0, 0.0, 1.0, -1.0], [True, False, True, True])._replace(next_goal=None)
     paired, reward = agent._with_next_goals(batch, batch.next_obs)
-    nxt = paired.reshape(n, len(LAYOUT.propositions), 2, -1)[:, :, 1].reshape(n, -1)
-    alone = nxt.abs().sum(1) == 0
-    assert 0.4 < alone.float().mean().item() < 0.6
-    assert (reward[alone] == 1.0).all() and not (reward[~alone] == 1.0).all()
+    torch.testing.assert_close(reward, batch.reward)
+    torch.testing.assert_close(paired, pair_goals(batch.goal, None, len(LAYOUT.propositions)))
 
 
 def test_training_on_pairs_takes_a_step_on_every_network() -> None:

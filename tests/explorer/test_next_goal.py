@@ -46,20 +46,34 @@ def test_the_upcoming_step_is_the_next_one_and_none_after_a_paths_last() -> None
     pursuit = Pursuit(compile_formula("F(a & F(!a & b))", GoalSpace.FULL, propositions=PROPS))
     pursuit.reset(frozenset())
     first, second = pursuit.plan.steps
-    assert pursuit.upcoming == second
+    assert pursuit.upcoming({"a"}) == second
     pursuit.step({"a"})
-    assert pursuit.current[1] == second.goal and pursuit.upcoming is None
+    assert pursuit.current[1] == second.goal and pursuit.upcoming({"b"}) is None
+    sequence = Pursuit(compile_formula("F(a & F b)", GoalSpace.FULL, propositions=PROPS))
+    sequence.reset(frozenset(), one_zone)
+    assert len(sequence.plan.steps) == 2 and sequence.upcoming({"a"}) == sequence.plan.steps[1]
+    assert sequence.upcoming({"a", "b"}) is None  # a & b: the automaton goes on to the goal by itself
 
 
-def test_a_lassos_last_step_is_followed_by_its_cycles_first() -> None:
-    pursuit = Pursuit(compile_formula("GF a & GF b", GoalSpace.FULL, propositions=PROPS, infinite=True))
+def test_a_lasso_goes_round_and_an_accepting_node_left_at_once_is_planned_from_where_it_goes() -> None:
+    compiled = compile_formula("GF a & GF b", GoalSpace.FULL, propositions=PROPS, infinite=True)
+    pursuit = Pursuit(compiled)
     pursuit.reset(frozenset(), one_zone)
     plan = pursuit.plan
-    assert plan.loop is not None and len(plan.cycle) >= 2
-    for k in range(len(plan.steps)):
-        pursuit.position = k
-        expected = plan.steps[k + 1] if k + 1 < len(plan.steps) else plan.steps[plan.loop]
-        assert pursuit.upcoming == expected
+    assert plan.loop is not None and len(plan.cycle) == 2 and plan.loop + 2 == len(plan.steps)
+    leave, into_b = plan.cycle  # out of the accepting node, then reach(b) back into it
+    assert into_b.goal == Goal.of(reach={"b": True}) and compiled.automaton.step(into_b.dst, {"a", "b"}) == into_b.dst
+    pursuit.position = plan.loop
+    assert pursuit.upcoming({"a"}, one_zone) == into_b
+    pursuit.position = len(plan.steps) - 1
+    assert pursuit.upcoming({"a", "b"}, one_zone) == leave  # where a & b held, the cycle would go round as planned
+    # In b alone the accepting node (self-loop a & b) is left at once by its !a exit: the plan's
+    # own exit is never pursued, a plan made where the automaton goes is
+    after = compiled.automaton.step(into_b.dst, {"b"})
+    assert after != into_b.dst
+    replanned = pursuit.upcoming({"b"}, one_zone)
+    assert replanned is not None and replanned != leave
+    assert replanned == pursuit.planner(compiled.task_graph, after, one_zone).steps[0] and replanned.src == after
 
 
 def test_the_next_goal_is_strengthened_where_the_current_one_will_be_achieved() -> None:
@@ -70,7 +84,7 @@ def test_the_next_goal_is_strengthened_where_the_current_one_will_be_achieved() 
     assert goal == Goal.of(reach={"a": True})
     # !a holds now, but not where reach(a) ends: the next goal keeps both reach literals
     assert explorer.next_policy_goal(pursuit, step, goal, frozenset()) == Goal.of(reach={"a": False, "b": True})
-    assert explorer.policy_goal(pursuit.upcoming.goal, frozenset()) == Goal.of(reach={"b": True}, maintain={"a": False})
+    assert explorer.policy_goal(pursuit.upcoming({"a"}).goal, frozenset()) == Goal.of(reach={"b": True}, maintain={"a": False})
     assert _explorer(0.0).next_policy_goal(pursuit, step, goal, frozenset()) is None
     withheld = _explorer(0.5)
     apply_evaluation_rules(withheld, {"explorer.next_goal": False})  # what `ltlx eval --set` applies

@@ -130,7 +130,9 @@ def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_i
     env.close()
     sequence, single = policy.envs[0], policy.envs[1]
     assert len(sequence.pursuit.plan.steps) == 2 and sequence.pursuit.position == 0
-    np.testing.assert_array_equal(sequence.next_vec, policy.layout.encode(sequence.pursuit.upcoming.goal))
+    expected = policy.explorer.next_policy_goal(sequence.pursuit, sequence.last, sequence.last.goal, sequence.label, sequence.weigh)
+    assert expected is not None
+    np.testing.assert_array_equal(sequence.next_vec, policy.layout.encode(expected))
     assert single.next_vec is None  # F c: one edge, nothing after it
 
 

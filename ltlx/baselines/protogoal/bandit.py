@@ -52,8 +52,10 @@ class GoalPursuit:
 
     node = 0
     replans = 0
-    upcoming = None
-    """One goal has no step after it."""
+
+    def upcoming(self, label: frozenset[str], weigh: object = unit_weight) -> None:
+        """One goal has no step after it."""
+        return None
 
     def __init__(self, goal: Goal, *, step_budget: int) -> None:
         if step_budget < 1:
