@@ -601,3 +601,45 @@ def test_stay_share_needs_maintain_p_in_the_space_and_a_share_in_zero_to_one() -
     assert all(buffer.layout.decode(g).reach for g in batch.goal)  # no stay goal posed
     with pytest.raises(ValueError, match="stay_share"):
         ReplayConfig(stay_share=-0.1)
+
+
+def _next_goal_buffer(share: float) -> tuple[SegmentReplayBuffer, Stored]:
+    layout = GoalLayout(PROPS, GoalSpace.FULL)
+    buffer = SegmentReplayBuffer(
+        obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=layout,
+        reward_fn=functools.partial(goal_reward, layout=layout), config=ReplayConfig(relabel_ratio=0.8, n_step=3, maintain_prob=0.5),
+        gamma=0.9, next_goal_share=share,
+    )  # fmt: skip
+    return buffer, _fill(buffer, np.random.default_rng(31), segments=120, p_true=0.3)
+
+
+def test_next_goals_are_other_rows_goals_open_where_the_row_s_own_goal_was_achieved() -> None:
+    buffer, truth = _next_goal_buffer(1.0)
+    batch = buffer.sample(3000, np.random.default_rng(32))
+    assert batch.next_goal is not None
+    goals = {g.tobytes() for g in batch.goal}
+    arrived = 0
+    for b in range(len(batch.index)):
+        nxt = batch.next_goal[b]
+        if not nxt.any():
+            continue
+        assert nxt.tobytes() in goals  # another row's goal
+        if batch.terminal[b] and batch.reward[b] > 0:
+            arrived += 1
+            reached = truth.labels[int(batch.index[b] + batch.steps[b] - 1)]
+            assert buffer.layout.decode(nxt).reward(reached) == 0  # neither achieved nor broken there
+    unpaired_arrivals = sum(1 for b in range(len(batch.index)) if batch.terminal[b] and batch.reward[b] > 0 and not batch.next_goal[b].any())
+    assert arrived > 200 and unpaired_arrivals < arrived  # most arrivals find one in four draws
+
+
+def test_a_next_goal_share_pairs_that_share_of_the_rows_and_none_draws_nothing() -> None:
+    buffer, _ = _next_goal_buffer(0.5)
+    batch = buffer.sample(4000, np.random.default_rng(33))
+    ongoing = ~batch.terminal
+    assert 0.45 < batch.next_goal[ongoing].any(axis=1).mean() < 0.55
+    plain, _ = _next_goal_buffer(0.0)
+    unpaired = plain.sample(500, np.random.default_rng(34))
+    assert unpaired.next_goal is None and unpaired.to_torch("cpu").next_goal is None
+    with pytest.raises(ValueError, match="next_goal_share"):
+        SegmentReplayBuffer(obs_shape=(1,), obs_dtype=np.float32, action_shape=(1,), action_dtype=np.float32, layout=plain.layout,
+                            reward_fn=plain.reward_fn, config=ReplayConfig(), next_goal_share=1.5)  # fmt: skip
