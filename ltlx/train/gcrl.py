@@ -85,6 +85,9 @@ def train_gcrl(
     if learner.sac.goal_inputs != "flat":
         # GCRL-LTL's reach(p) primitives are one goal each, and its saved policy is rebuilt flat.
         raise LearnerMismatch(f"agent.sac.goal_inputs {learner.sac.goal_inputs!r}: GCRL-LTL's reach policies read the goal flat; use flat")
+    if learner.sac.next_goal_share > 0:
+        # Its Büchi loops pursue one reach(p) at a time, with nothing that says which comes next.
+        raise LearnerMismatch("agent.sac.next_goal_share: GCRL-LTL's reach policies read one goal; use 0")
     agent = make_sac(obs_dim, layout.dim, action_dim, learner.sac, device=device, obs_scale=obs_scale, distance_spans=spans)
     buffer = SegmentReplayBuffer(
         obs_shape=(obs_dim,), obs_dtype=np.float32, action_shape=(action_dim,), action_dtype=np.float32,

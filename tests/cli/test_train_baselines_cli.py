@@ -50,6 +50,13 @@ def test_gcrl_trains_and_is_evaluated_on_ltl_tasks(tmp_path: Path, capsys: pytes
     assert (last[cols].to_numpy() == rows[cols].to_numpy()).all()
 
 
+def test_gcrl_refuses_a_learner_that_reads_a_next_goal(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "toy-gcrl", "--steps", "100", "--set", "agent.sac.next_goal_share=0.5", "--results", str(tmp_path), "-q"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "next_goal_share" in err and "GCRL-LTL" in err
+    assert not list(tmp_path.rglob("checkpoint.pt"))
+
+
 def test_protogoal_trains_through_the_explorer_loop_evaluates_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     sets = ["--set", "checkpoint_every=600", "--set", "eval_every=600"]
     assert main(["train", "toy-protogoal", "--steps", "1200", *sets, "--results", str(tmp_path), "-q"]) == 0
