@@ -72,10 +72,18 @@ class SACConfig:
     reach goal that ends the moment its zone is entered then values arriving ready for the next
     leg (speed and heading). The other rows have no g' and learn Q(s, a, g) as before. 0: no
     next goal, the networks read g alone (`ltlx.agents.sac.SACAgent`)."""
+    next_goal_weight: float = 1.0
+    """How much of an achieved goal's worth, under next_goal_share, the next goal decides: R · (1 −
+    w + w · V(s', g')). 1: the value of doing both in turn, γ^(T−1) · V(s_T, g'), whose scale is
+    the product of the two legs' (a fifth of one leg's where each is worth about 0.45), so the
+    actor's entropy term weighs five times as much against it; below 1, a success keeps 1 − w of
+    its own worth and the next goal orders the arrivals within the rest."""
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.next_goal_share <= 1.0:
             raise ValueError(f"next_goal_share must be in [0, 1], got {self.next_goal_share}")
+        if not 0.0 < self.next_goal_weight <= 1.0:
+            raise ValueError(f"next_goal_weight must be in (0, 1], got {self.next_goal_weight}")
         if self.action_range not in ACTION_RANGES:
             raise ValueError(f"action_range must be one of {', '.join(ACTION_RANGES)}, got {self.action_range!r}")
         if not 0.0 < self.gamma <= 1.0 or not 0.0 < self.tau <= 1.0:

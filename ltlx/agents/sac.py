@@ -121,8 +121,8 @@ class SACAgent:
         """The minibatch's goals paired with its next goals (`Batch.next_goal`, drawn by the
         buffer; none given: none), and the rewards the pairs earn: where a row's own goal is
         achieved and a next goal follows, its R = 1 (discounted over an n-step window) becomes
-        R · V(s', g'), with V from the target critic at the actor's mean action for g' alone.
-        Violations keep R = −1."""
+        R · (1 − w + w · V(s', g')), w = `next_goal_weight`, with V from the target critic at the
+        actor's mean action for g' alone. Violations keep R = −1."""
         goal, reward = batch.goal, batch.reward
         next_goal = batch.next_goal if batch.next_goal is not None else torch.zeros_like(goal)
         arrived = (next_goal != 0).any(dim=1) & batch.terminal & (reward > 0)
@@ -130,8 +130,9 @@ class SACAgent:
             s, g = next_obs[arrived], self._goal_input(next_goal[arrived])
             a, _ = self.actor(s, g, deterministic=True)
             follow_on = torch.minimum(*self.critic_target(s, g, a)).clamp(-1.0, 1.0)
+            w = self.config.next_goal_weight
             reward = reward.clone()
-            reward[arrived] = reward[arrived] * follow_on
+            reward[arrived] = reward[arrived] * (1.0 - w + w * follow_on)
         return self._goal_input(goal, next_goal), reward
 
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:

@@ -122,7 +122,7 @@ def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
                            "hidden": [16], "encoder": "cnn"}}  # fmt: skip
     sac, dqn = build_learner(sac_spec), build_learner(dqn_spec)
     assert isinstance(sac, SACAgent) and sac.config.hidden == (16, 8) and not sac.config.backup_entropy
-    defaults = {"distance_inputs": "raw", "action_range": "full", "goal_inputs": "flat", "role_width": 32, "next_goal_share": 0.0}
+    defaults = {"distance_inputs": "raw", "action_range": "full", "goal_inputs": "flat", "role_width": 32, "next_goal_share": 0.0, "next_goal_weight": 1.0}
     assert sac.spec() == {**sac_spec, "config": {**sac_spec["config"], **defaults}}
     assert isinstance(dqn, DQNAgent) and dqn.config.value_bounds == (-1.0, 1.0)
     # options added since then take their defaults, which reproduce the networks those files hold

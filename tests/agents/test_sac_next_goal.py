@@ -20,9 +20,9 @@ LAYOUT = GoalLayout(INFO.propositions, GoalSpace.FULL)
 OBS_DIM = 76
 
 
-def _agent(share: float, goal_inputs: str = "propositions", seed: int = 0):  # type: ignore[no-untyped-def]
+def _agent(share: float, goal_inputs: str = "propositions", seed: int = 0, weight: float = 1.0):  # type: ignore[no-untyped-def]
     torch.manual_seed(seed)
-    cfg = SACConfig(goal_inputs=goal_inputs, next_goal_share=share, hidden=(32, 32))
+    cfg = SACConfig(goal_inputs=goal_inputs, next_goal_share=share, next_goal_weight=weight, hidden=(32, 32))
     return make_sac(OBS_DIM, LAYOUT.dim, 2, cfg, obs_scale=INFO.observation_scale(OBS_DIM), proposition_inputs=INFO.proposition_inputs)
 
 
@@ -45,6 +45,8 @@ def test_a_learner_without_next_goal_inputs_keeps_its_networks_and_refuses_a_nex
     plain = _agent(0.0)
     assert not plain.reads_next_goal and plain.critic.goal_dim == LAYOUT.dim
     goals = LAYOUT.encode_many(GOALS)
+    with pytest.raises(ValueError, match="next_goal_weight"):
+        SACConfig(next_goal_weight=0.0)
     with pytest.raises(ValueError, match="next_goal_share"):
         plain.act(_obs(4), goals, explore=False, step=0, next_goal=goals)
     paired = _agent(0.5)
@@ -101,8 +103,9 @@ def _batch(reward: list[float], terminal: list[bool], seed: int = 0, paired: lis
     ).to_torch("cpu")  # fmt: skip
 
 
-def test_an_achieved_goal_is_worth_what_the_next_goal_is_worth_where_it_was_achieved() -> None:
-    agent = _agent(0.5)
+@pytest.mark.parametrize("weight", [1.0, 0.5])
+def test_an_achieved_goal_is_worth_what_the_next_goal_is_worth_where_it_was_achieved(weight: float) -> None:
+    agent = _agent(0.5, weight=weight)
     paired_rows = [True, True, True, True, True, True, False, True]
     batch = _batch([1.0, 0.9, -1.0, 0.0, 1.0, 0.0, 0.9, -1.0], [True, True, True, False, True, False, True, True], paired=paired_rows)
     paired, reward = agent._with_next_goals(batch, batch.next_obs)
@@ -114,7 +117,7 @@ def test_an_achieved_goal_is_worth_what_the_next_goal_is_worth_where_it_was_achi
     follow_on = agent.value(batch.next_obs.numpy(), batch.next_goal.numpy())
     expected = batch.reward.numpy().copy()
     arrived = (expected > 0) & batch.terminal.numpy() & np.asarray(paired_rows)
-    expected[arrived] *= np.clip(follow_on[arrived], -1.0, 1.0)
+    expected[arrived] *= 1.0 - weight + weight * np.clip(follow_on[arrived], -1.0, 1.0)
     np.testing.assert_allclose(reward.numpy(), expected, rtol=1e-5, atol=1e-6)
     assert reward[6] == pytest.approx(0.9)  # no next goal: the success as it was
     assert (reward.numpy()[[2, 7]] == -1.0).all() and (reward.numpy()[[3, 5]] == 0.0).all()
