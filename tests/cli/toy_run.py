@@ -16,9 +16,10 @@ TINY_TOY = ["total_steps=800", "env.num_envs=2", "explorer.log_every=400", "expl
             "explorer.lspi.warmup=200", "agent.learning_starts=100"]  # fmt: skip
 
 
-def train_tiny_toy(path: Path) -> Path:
-    """Train the `toy` experiment for 800 steps into run folder `path` (with its resolved config)."""
-    cfg = load_registry().experiment("toy", TINY_TOY)
+def train_tiny_toy(path: Path, *overrides: str) -> Path:
+    """Train the `toy` experiment for 800 steps into run folder `path` (with its resolved config);
+    `overrides`: further config keys, e.g. env.name=toy-continuous."""
+    cfg = load_registry().experiment("toy", [*TINY_TOY, *overrides])
     path.mkdir(parents=True)
     (path / CONFIG_NAME).write_text(yaml.safe_dump(to_plain(cfg), sort_keys=False))
     train_explorer(cfg, run_dir=path)
