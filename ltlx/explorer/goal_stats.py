@@ -242,22 +242,25 @@ class GoalTracker:
         codec = LabelCodec(self.layout.propositions)
         return tuple(codec.decode(code) for code in sorted(self.pattern_counts))
 
+    def _patterns_satisfying(self, goal: Goal) -> dict[int, int]:
+        """The visited label patterns (code: visits) whose label satisfies `goal`'s condition."""
+        props = self.layout.propositions
+        want_true = sum(1 << props.index(p) for p, v in condition(goal) if v)
+        want_false = sum(1 << props.index(p) for p, v in condition(goal) if not v)
+        return {code: n for code, n in self.pattern_counts.items() if (code & want_true) == want_true and not code & want_false}
+
     def likeliest_label(self, goal: Goal) -> frozenset[str] | None:
         """The label visited most often among those that satisfy `goal`'s condition: where a
         pursuit of `goal` most likely ends (ZoneEnv's reach(green): {green}, zones never
         overlapping). None if no visited state's label satisfied it."""
-        props = self.layout.propositions
-        want_true = sum(1 << props.index(p) for p, v in condition(goal) if v)
-        want_false = sum(1 << props.index(p) for p, v in condition(goal) if not v)
-        matching = [(n, code) for code, n in self.pattern_counts.items() if (code & want_true) == want_true and not code & want_false]
-        return LabelCodec(props).decode(max(matching)[1]) if matching else None
+        matching = self._patterns_satisfying(goal)
+        if not matching:
+            return None
+        return LabelCodec(self.layout.propositions).decode(max((n, code) for code, n in matching.items())[1])
 
     def condition_observed(self, goal: Goal) -> bool:
         """Some visited state's label satisfied `goal`'s condition (any conjunction, tracked or not)."""
-        props = self.layout.propositions
-        want_true = sum(1 << props.index(p) for p, v in condition(goal) if v)
-        want_false = sum(1 << props.index(p) for p, v in condition(goal) if not v)
-        return any((code & want_true) == want_true and not code & want_false for code in self.pattern_counts)
+        return bool(self._patterns_satisfying(goal))
 
     # ---- pursuit ---------------------------------------------------------------------------------
 
