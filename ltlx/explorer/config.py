@@ -258,7 +258,9 @@ class ExplorerConfig:
     """Hand a learner that reads the next goal (`agent.sac.next_goal_share` > 0) the plan's next
     edge goal, in training and evaluation (`Explorer.next_policy_goal`). False: none, all zeros,
     so the same weights act on the current goal alone: the evaluation that tells what the
-    conditioning does from what the training with it did."""
+    conditioning does from what the training with it did. Set in training, the learner still
+    learns pairs from the replay while the explorer collects as a single-goal policy would: the
+    pair target alone, as an auxiliary task (BENCHMARKS.md, "Legs that arrive ready for the next")."""
     forced_edges: bool = True
     """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
     or on every label seen in training that its source can be entered with — costs 0 to plan, and a

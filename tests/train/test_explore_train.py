@@ -113,27 +113,50 @@ def test_continuous_explorer_with_the_zoneenv_recipe_resumes_exactly(tmp_path: P
         pd.testing.assert_frame_equal(_steady(tmp_path / "straight" / name), _steady(tmp_path / "resumed" / name))
 
 
-def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_it(tmp_path: Path) -> None:
-    cfg = toy("total_steps=2400", "checkpoint_every=2400", "explorer.log_every=400", "explorer.refresh_every=400",
-              "explorer.lspi.warmup=400", "explorer.lspi.every=800", "agent.learning_starts=200", "env.num_envs=4",
-              "env.name=toy-continuous", "eval_suite=toy-continuous", "agent.sac.hidden=[32, 32]", "agent.batch_size=64",
-              "agent.sac.next_goal_share=0.5")  # fmt: skip
-    result = train_explorer(cfg, run_dir=tmp_path)
-    assert result.finished
-    m = pd.read_csv(tmp_path / METRICS_NAME)
-    assert m["losses/critic"].iloc[1:].notna().all()
-    policy = load_task_policy(tmp_path)
-    assert policy.agent.reads_next_goal
+def _pair_trained_toy(*overrides: str):  # noqa: ANN202
+    return toy("total_steps=2400", "checkpoint_every=2400", "explorer.log_every=400", "explorer.refresh_every=400",
+               "explorer.lspi.warmup=400", "explorer.lspi.every=800", "agent.learning_starts=200", "env.num_envs=4",
+               "env.name=toy-continuous", "eval_suite=toy-continuous", "agent.sac.hidden=[32, 32]", "agent.batch_size=64",
+               "agent.sac.next_goal_share=0.5", *overrides)  # fmt: skip
+
+
+def _policy_after_one_step(run_dir: Path):  # noqa: ANN202
+    """The run's saved policy after one step of `F(a & F b)` (sub-env 0) and `F c` (sub-env 1)."""
+    policy = load_task_policy(run_dir)
     env = gym.make_vec("ltlx/ToyContinuous-v0", num_envs=2)
     formulas = [compile_formula("F(a & F b)", propositions=PROPS), compile_formula("F c", propositions=PROPS)]
     run_policy_episodes(env, policy, formulas, propositions=PROPS, seeds=[5, 6], max_steps=1)
     env.close()
+    return policy
+
+
+def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_it(tmp_path: Path) -> None:
+    result = train_explorer(_pair_trained_toy(), run_dir=tmp_path)
+    assert result.finished
+    m = pd.read_csv(tmp_path / METRICS_NAME)
+    assert m["losses/critic"].iloc[1:].notna().all()
+    policy = _policy_after_one_step(tmp_path)
+    assert policy.agent.reads_next_goal
     sequence, single = policy.envs[0], policy.envs[1]
     assert len(sequence.pursuit.plan.steps) == 2 and sequence.pursuit.position == 0
     expected = policy.explorer.next_policy_goal(sequence.pursuit, sequence.last, sequence.last.goal, sequence.label, sequence.weigh)
     assert expected is not None
     np.testing.assert_array_equal(sequence.next_vec, policy.layout.encode(expected))
     assert single.next_vec is None  # F c: one edge, nothing after it
+
+
+def test_the_pair_target_alone_draws_next_goals_in_the_replay_and_hands_none_in_the_pursuit(tmp_path: Path) -> None:
+    from ltlx.train.explore import build_components
+
+    cfg = _pair_trained_toy("explorer.next_goal=false")
+    parts = build_components(cfg)
+    parts.env.close()
+    assert parts.agent.reads_next_goal and parts.buffer.next_goal_share == 0.5
+    assert train_explorer(cfg, run_dir=tmp_path).finished
+    policy = _policy_after_one_step(tmp_path)
+    assert policy.agent.reads_next_goal
+    sequence = policy.envs[0]
+    assert len(sequence.pursuit.plan.steps) == 2 and sequence.next_vec is None  # two edges, yet no next goal handed
 
 
 def test_colored_noise_is_refused_for_discrete_actions() -> None:
