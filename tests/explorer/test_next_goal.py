@@ -31,10 +31,10 @@ def one_zone(edge: TaskEdge, goal: Goal) -> float:
     return math.inf if sum(v for _, v in goal.reach + goal.maintain) > 1 else 1.0
 
 
-def _explorer(share: float) -> Explorer:
+def _explorer(share: float, next_goal: bool = True) -> Explorer:
     torch.manual_seed(0)
     agent = make_sac(OBS_DIM, LAYOUT.dim, 2, SACConfig(hidden=(16,), next_goal_share=share))
-    explorer = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(box_dim=2))
+    explorer = Explorer(config=ExplorerConfig(next_goal=next_goal), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(box_dim=2))
     # a then b seen reached, so plausibility keeps the edges of F(a & F(!a & b))
     rows = np.array([[p in true for p in PROPS] for true in ((), ("a",), ("b",), ())])
     explorer.observe(np.zeros((3, OBS_DIM), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
@@ -108,6 +108,19 @@ def test_the_evaluation_acts_on_the_goal_and_the_next_one() -> None:
     policy.act(obs, np.array([[True, False, False]]))  # a: on to the plan's last edge, nothing after it
     assert env.next_vec is None
     np.testing.assert_array_equal(policy.act(obs, none), agent.act(obs, env.goal_vec[None], explore=False, step=0))
+
+
+def test_with_next_goal_off_a_learner_that_reads_one_acts_on_the_current_goal_alone() -> None:
+    explorer = _explorer(0.5, next_goal=False)
+    policy = LtlxTaskPolicy(explorer, edge_step_budget=50)
+    compiled = compile_formula("F(a & F(!a & b))", GoalSpace.FULL, propositions=PROPS)
+    obs = np.random.default_rng(0).uniform(0, 1, (1, OBS_DIM)).astype(np.float32)
+    none = np.zeros((1, len(PROPS)), dtype=bool)
+    policy.reset(0, compiled, obs[0], none[0])
+    env = policy.envs[0]
+    assert len(env.pursuit.plan.steps) == 2 and env.next_vec is None  # two edges, yet none handed
+    assert explorer.next_policy_goal(env.pursuit, env.last, env.last.goal, env.label, env.weigh) is None
+    np.testing.assert_array_equal(policy.act(obs, none), explorer.agent.act(obs, env.goal_vec[None], explore=False, step=0))
 
 
 def test_a_learner_that_reads_no_next_goal_is_never_handed_one() -> None:

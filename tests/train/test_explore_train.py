@@ -145,18 +145,17 @@ def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_i
     assert single.next_vec is None  # F c: one edge, nothing after it
 
 
-def test_the_pair_target_alone_draws_next_goals_in_the_replay_and_hands_none_in_the_pursuit(tmp_path: Path) -> None:
+def test_the_pair_target_alone_still_draws_next_goals_in_the_replay() -> None:
+    """explorer.next_goal=false in training: the pursuit hands none (tests/explorer/test_next_goal.py),
+    while the learner still reads pairs and its buffer still draws them."""
     from ltlx.train.explore import build_components
 
-    cfg = _pair_trained_toy("explorer.next_goal=false")
-    parts = build_components(cfg)
+    parts = build_components(_pair_trained_toy("explorer.next_goal=false"))
     parts.env.close()
     assert parts.agent.reads_next_goal and parts.buffer.next_goal_share == 0.5
-    assert train_explorer(cfg, run_dir=tmp_path).finished
-    policy = _policy_after_one_step(tmp_path)
-    assert policy.agent.reads_next_goal
-    sequence = policy.envs[0]
-    assert len(sequence.pursuit.plan.steps) == 2 and sequence.next_vec is None  # two edges, yet no next goal handed
+    off = build_components(toy("env.name=toy-continuous", "eval_suite=toy-continuous", "agent.sac.hidden=[32, 32]"))
+    off.env.close()
+    assert not off.agent.reads_next_goal and off.buffer.next_goal_share == 0.0
 
 
 def test_colored_noise_is_refused_for_discrete_actions() -> None:
