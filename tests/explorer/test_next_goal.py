@@ -91,14 +91,20 @@ def test_the_next_goal_is_strengthened_where_the_current_one_will_be_achieved() 
     assert withheld.next_policy_goal(pursuit, step, goal, frozenset()) is None
 
 
-def test_the_evaluation_acts_on_the_goal_and_the_next_one() -> None:
-    explorer = _explorer(0.5)
+def _started_on_a_sequence(explorer: Explorer):  # noqa: ANN202
+    """An evaluation policy started on F(a & F(!a & b)) with nothing true: the policy, its sub-env,
+    the observation and the empty label."""
     policy = LtlxTaskPolicy(explorer, edge_step_budget=50)
     compiled = compile_formula("F(a & F(!a & b))", GoalSpace.FULL, propositions=PROPS)
     obs = np.random.default_rng(0).uniform(0, 1, (1, OBS_DIM)).astype(np.float32)
     none = np.zeros((1, len(PROPS)), dtype=bool)
     policy.reset(0, compiled, obs[0], none[0])
-    env = policy.envs[0]
+    return policy, policy.envs[0], obs, none
+
+
+def test_the_evaluation_acts_on_the_goal_and_the_next_one() -> None:
+    explorer = _explorer(0.5)
+    policy, env, obs, none = _started_on_a_sequence(explorer)
     np.testing.assert_array_equal(env.goal_vec, LAYOUT.encode(Goal.of(reach={"a": True})))
     np.testing.assert_array_equal(env.next_vec, LAYOUT.encode(Goal.of(reach={"a": False, "b": True})))
     actions = policy.act(obs, none)
@@ -112,12 +118,7 @@ def test_the_evaluation_acts_on_the_goal_and_the_next_one() -> None:
 
 def test_with_next_goal_off_a_learner_that_reads_one_acts_on_the_current_goal_alone() -> None:
     explorer = _explorer(0.5, next_goal=False)
-    policy = LtlxTaskPolicy(explorer, edge_step_budget=50)
-    compiled = compile_formula("F(a & F(!a & b))", GoalSpace.FULL, propositions=PROPS)
-    obs = np.random.default_rng(0).uniform(0, 1, (1, OBS_DIM)).astype(np.float32)
-    none = np.zeros((1, len(PROPS)), dtype=bool)
-    policy.reset(0, compiled, obs[0], none[0])
-    env = policy.envs[0]
+    policy, env, obs, none = _started_on_a_sequence(explorer)
     assert len(env.pursuit.plan.steps) == 2 and env.next_vec is None  # two edges, yet none handed
     assert explorer.next_policy_goal(env.pursuit, env.last, env.last.goal, env.label, env.weigh) is None
     np.testing.assert_array_equal(policy.act(obs, none), explorer.agent.act(obs, env.goal_vec[None], explore=False, step=0))
