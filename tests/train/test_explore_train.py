@@ -120,23 +120,17 @@ def _pair_trained_toy(*overrides: str):  # noqa: ANN202
                "agent.sac.next_goal_share=0.5", *overrides)  # fmt: skip
 
 
-def _policy_after_one_step(run_dir: Path):  # noqa: ANN202
-    """The run's saved policy after one step of `F(a & F b)` (sub-env 0) and `F c` (sub-env 1)."""
-    policy = load_task_policy(run_dir)
-    env = gym.make_vec("ltlx/ToyContinuous-v0", num_envs=2)
-    formulas = [compile_formula("F(a & F b)", propositions=PROPS), compile_formula("F c", propositions=PROPS)]
-    run_policy_episodes(env, policy, formulas, propositions=PROPS, seeds=[5, 6], max_steps=1)
-    env.close()
-    return policy
-
-
 def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_it(tmp_path: Path) -> None:
     result = train_explorer(_pair_trained_toy(), run_dir=tmp_path)
     assert result.finished
     m = pd.read_csv(tmp_path / METRICS_NAME)
     assert m["losses/critic"].iloc[1:].notna().all()
-    policy = _policy_after_one_step(tmp_path)
+    policy = load_task_policy(tmp_path)
     assert policy.agent.reads_next_goal
+    env = gym.make_vec("ltlx/ToyContinuous-v0", num_envs=2)
+    formulas = [compile_formula("F(a & F b)", propositions=PROPS), compile_formula("F c", propositions=PROPS)]
+    run_policy_episodes(env, policy, formulas, propositions=PROPS, seeds=[5, 6], max_steps=1)
+    env.close()
     sequence, single = policy.envs[0], policy.envs[1]
     assert len(sequence.pursuit.plan.steps) == 2 and sequence.pursuit.position == 0
     expected = policy.explorer.next_policy_goal(sequence.pursuit, sequence.last, sequence.last.goal, sequence.label, sequence.weigh)
