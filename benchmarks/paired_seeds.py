@@ -1,6 +1,6 @@
 """An ablation over seeds: one setting against another, seed by seed, with a paired t-test.
 
-    python3 benchmarks/paired_seeds.py --base LABEL EVAL.csv ... --treated LABEL EVAL.csv ... [--metric success] [--out table.md]
+    python3 benchmarks/paired_seeds.py --base LABEL EVAL.csv ... --treated LABEL EVAL.csv ... [--metric success] [--task TASK] [--out table.md]
 
 Reads `ltlx eval` CSVs (one trained run per file, e.g. each seed's final evaluation of a suite),
 takes each file's mean of `--metric` over its episodes at its largest env step, and pairs the two
@@ -8,7 +8,8 @@ settings' files by training seed. Prints one Markdown row per seed (base, treate
 then each setting's mean over the paired seeds with a Student-t interval, and the paired t-test of
 the difference (its interval and two-sided p-value). Pairing is what makes a handful of seeds
 informative: a seed's layouts and random streams are shared by both settings, so the per-seed
-differences vary less than the two settings' values do.
+differences vary less than the two settings' values do. `--task` keeps one task's episodes (e.g.
+one family of an infinite suite, with `--metric accepting_visits`).
 """
 
 from __future__ import annotations
@@ -24,16 +25,19 @@ from ltlx.cli.output import emit_report
 from ltlx.eval.stats import mean_ci, paired_test
 
 
-def per_seed(paths: list[Path], metric: str) -> pd.Series:
-    """metric's mean per training seed (index), one file per seed, at each file's largest env step."""
+def per_seed(paths: list[Path], metric: str, task: str | None = None) -> pd.Series:
+    """metric's mean per training seed (index), one file per seed, at each file's largest env step;
+    with `task`, over that task's episodes only."""
     values: dict[int, float] = {}
     for path in paths:
         data = pd.read_csv(path)
         missing = {"seed", "env_step", metric} - set(data.columns)
         if missing:
             raise ValueError(f"{path}: not an ltlx eval CSV with {metric!r} (no {', '.join(sorted(missing))} column)")
+        if task is not None:
+            data = data[data["task"] == task] if "task" in data.columns else data.iloc[:0]
         if data.empty:
-            raise ValueError(f"{path}: no episodes")
+            raise ValueError(f"{path}: no episodes" + ("" if task is None else f" of task {task!r}"))
         last = data[data["env_step"] == data["env_step"].max()]
         seeds = last["seed"].unique()
         if len(seeds) != 1:
@@ -45,7 +49,7 @@ def per_seed(paths: list[Path], metric: str) -> pd.Series:
     return pd.Series(values, dtype=float).sort_index()
 
 
-def table(base: tuple[str, pd.Series], treated: tuple[str, pd.Series], metric: str) -> str:
+def table(base: tuple[str, pd.Series], treated: tuple[str, pd.Series], metric: str, task: str | None = None) -> str:
     (base_label, a), (treated_label, b) = base, treated
     seeds = sorted(set(a.index) & set(b.index))
     if len(seeds) < 2:
@@ -67,7 +71,8 @@ def table(base: tuple[str, pd.Series], treated: tuple[str, pd.Series], metric: s
         # Equal differences leave the t-test no spread to judge them by: say so rather than print
         # its limit, p = 0 (or 1), which reads as certainty.
         verdict = f"every seed's difference is {test.difference:+.3f}, so the paired t-test has no spread to judge by (no p-value)"
-    return "\n".join(lines) + f"\n\n{metric}, {treated_label} − {base_label} over {len(seeds)} seeds: {verdict}{note}\n"
+    what = metric if task is None else f"{metric} on {task}"
+    return "\n".join(lines) + f"\n\n{what}, {treated_label} − {base_label} over {len(seeds)} seeds: {verdict}{note}\n"
 
 
 def main(argv: list[str]) -> int:
@@ -75,6 +80,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--base", nargs="+", required=True, metavar="LABEL CSV", help="the base setting's label, then its eval CSVs")
     parser.add_argument("--treated", nargs="+", required=True, metavar="LABEL CSV", help="the treated setting's label, then its eval CSVs")
     parser.add_argument("--metric", default="success", help="the CSV column to compare (default: success)")
+    parser.add_argument("--task", help="compare this task's episodes only (the CSVs' task column)")
     parser.add_argument("--out", type=Path, help="also write the table to this Markdown file")
     args = parser.parse_args(argv)
 
@@ -83,8 +89,8 @@ def main(argv: list[str]) -> int:
         for name, given in (("--base", args.base), ("--treated", args.treated)):
             if len(given) < 2:
                 raise ValueError(f"{name}: give a label, then the CSVs")
-            groups.append((given[0], per_seed([Path(p) for p in given[1:]], args.metric)))
-        return table(groups[0], groups[1], args.metric)
+            groups.append((given[0], per_seed([Path(p) for p in given[1:]], args.metric, args.task)))
+        return table(groups[0], groups[1], args.metric, args.task)
 
     return emit_report(build, args.out)
 

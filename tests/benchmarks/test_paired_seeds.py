@@ -46,6 +46,26 @@ def test_differences_that_vary_get_the_t_test(tmp_path: Path, capsys: pytest.Cap
     assert "over 3 seeds: paired t = 3.46, df = 2, two-sided p = 0.074" in capsys.readouterr().out
 
 
+def test_task_keeps_one_task_s_episodes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    def visits(seed: int, patrol: list[int], stay: list[int]) -> Path:
+        rows = [{"seed": seed, "env_step": 300_000, "task": task, "episode": i, "accepting_visits": v}
+                for task, values in (("patrol", patrol), ("stay", stay)) for i, v in enumerate(values)]  # fmt: skip
+        path = tmp_path / f"{seed}_{sum(patrol)}.csv"
+        pd.DataFrame(rows).to_csv(path, index=False)
+        return path
+
+    base = [visits(0, [4, 6], [900, 900]), visits(1, [5, 5], [10, 10])]
+    treated = [visits(0, [6, 6], [0, 0]), visits(1, [6, 8], [0, 0])]
+    argv = ["--base", "default", *map(str, base), "--treated", "pairs", *map(str, treated), "--metric", "accepting_visits"]
+    assert paired.main([*argv, "--task", "patrol"]) == 0
+    text = capsys.readouterr().out
+    # the stays' hundreds of visits are left out: 5.0 -> 6.0 and 5.0 -> 7.0
+    assert "| 0 | 5.000 | 6.000 | +1.000 |" in text and "| 1 | 5.000 | 7.000 | +2.000 |" in text
+    assert "accepting_visits on patrol, pairs − default over 2 seeds: paired t = 3.00" in text
+    assert paired.main([*argv, "--task", "patrol3"]) == 2
+    assert "no episodes of task 'patrol3'" in capsys.readouterr().err
+
+
 def test_bad_input_is_one_line_and_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     a, b = _eval_csv(tmp_path / "a.csv", 0, [1, 0]), _eval_csv(tmp_path / "b.csv", 1, [1, 1])
     again = _eval_csv(tmp_path / "c.csv", 0, [1, 1])
