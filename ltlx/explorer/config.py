@@ -254,13 +254,13 @@ class ExplorerConfig:
     literals, reach(y) ∧ maintain(!j), the shape co-safe training practises and the way GCRL-LTL
     pursues a stay; it holds already wherever the stay is pursued, so the policy acts on a goal
     it has only ever seen achieved."""
-    next_goal: bool = True
+    next_goal: bool = False
     """Hand a learner that reads the next goal (`agent.sac.next_goal_share` > 0) the plan's next
     edge goal, in training and evaluation (`Explorer.next_policy_goal`). False: none, all zeros,
-    so the same weights act on the current goal alone: the evaluation that tells what the
-    conditioning does from what the training with it did. Set in training, the learner still
-    learns pairs from the replay while the explorer collects as a single-goal policy would: the
-    pair target alone, as an auxiliary task (BENCHMARKS.md, "Legs that arrive ready for the next")."""
+    so the policy acts on the current goal alone while the learner still learns pairs from the
+    replay: the pair target as an auxiliary task. Off because, handed the next goal, pair-trained
+    weights patrol at under a third of what they do without it (BENCHMARKS.md, "Legs that
+    arrive ready for the next"); true reproduces that study."""
     forced_edges: bool = True
     """Evaluation of infinite tasks: an edge the automaton takes by itself — on the current label,
     or on every label seen in training that its source can be entered with — costs 0 to plan, and a

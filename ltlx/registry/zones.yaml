@@ -77,7 +77,12 @@ experiments:
     agent:
       <<: *zones_agent
       # DeepLTL's lidar already reads exp(-d/2), the reading `sqrt` gives on the faithful env.
-      sac: {<<: *zones_sac, distance_inputs: raw}
+      # Half of each minibatch also learns the goal after the current one (the pair target; the
+      # explorer still hands the policy one goal, explorer.next_goal false): the three-zone patrol
+      # +0.53 accepting visits over three paired seeds at 300k (p = 0.004), deepltl-finite level.
+      # On the faithful env one seed's patrols fell with it, so `zones` keeps it off
+      # (BENCHMARKS.md "Legs that arrive ready for the next").
+      sac: {<<: *zones_sac, distance_inputs: raw, next_goal_share: 0.5}
       # Leaving the arena ends a DeepLTL episode; scored as a failure the agent learns to stay
       # inside (BENCHMARKS.md "ZoneEnv: long tasks": out-of-bounds endings 25 % -> 7 % at 200k).
       replay: {capacity: 1000000, n_step: 10, termination_reward: -1.0}

@@ -34,18 +34,25 @@ def read_lidar_gain(experiment: object) -> float:
 
 
 @pytest.mark.parametrize(
-    ("variant", "base", "same_gain"), [("zones-deepltl", "zones", True), ("zones-deepltl-gcrl", "zones-gcrl", False)]
+    ("variant", "base", "same_gain", "next_goal_share"),
+    [("zones-deepltl", "zones", True, 0.5), ("zones-deepltl-gcrl", "zones-gcrl", False, 0.0)],
 )
-def test_deepltl_variants_change_only_env_suites_and_the_termination_score(variant: str, base: str, same_gain: bool) -> None:
+def test_deepltl_variants_change_only_env_suites_the_termination_score_and_pairs(
+    variant: str, base: str, same_gain: bool, next_goal_share: float
+) -> None:
     """A method on DeepLTL's variant learns as on the faithful env: same learner, explorer and
-    budget; only the env, its suites and the score of leaving the arena differ. Where the base
-    reads the lidar at half its gain, the variant reads its own lidar (at half the faithful gain)
-    as it is, so both networks see the zones at the same gain; GCRL-LTL reads both raw."""
+    budget; only the env, its suites and the score of leaving the arena differ, and ltlx's SAC
+    also learns the pair target there. Where the base reads the lidar at half its gain, the
+    variant reads its own lidar (at half the faithful gain) as it is, so both networks see the
+    zones at the same gain; GCRL-LTL reads both raw."""
     a, b = REGISTRY.experiments[variant], REGISTRY.experiments[base]
     assert a.method == b.method and a.env.name == "zones-deepltl" and a.eval_suite == "deepltl-finite"
     assert a.agent.replay.termination_reward == -1.0 and b.agent.replay.termination_reward == 0.0
     assert (read_lidar_gain(a) == read_lidar_gain(b)) is same_gain
-    assert replace(a.agent, replay=b.agent.replay, sac=replace(a.agent.sac, distance_inputs=b.agent.sac.distance_inputs)) == b.agent
+    assert a.agent.sac.next_goal_share == next_goal_share and b.agent.sac.next_goal_share == 0.0
+    assert not a.explorer.next_goal  # the pair target alone: the policy is handed one goal
+    sac = replace(a.agent.sac, distance_inputs=b.agent.sac.distance_inputs, next_goal_share=b.agent.sac.next_goal_share)
+    assert replace(a.agent, replay=b.agent.replay, sac=sac) == b.agent
     assert replace(a.explorer, mastered_controllable=b.explorer.mastered_controllable) == b.explorer
     assert a.task_graph == b.task_graph and a.total_steps == b.total_steps
 

@@ -121,7 +121,7 @@ def _pair_trained_toy(*overrides: str):  # noqa: ANN202
 
 
 def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_it(tmp_path: Path) -> None:
-    result = train_explorer(_pair_trained_toy(), run_dir=tmp_path)
+    result = train_explorer(_pair_trained_toy("explorer.next_goal=true"), run_dir=tmp_path)
     assert result.finished
     m = pd.read_csv(tmp_path / METRICS_NAME)
     assert m["losses/critic"].iloc[1:].notna().all()
@@ -140,11 +140,13 @@ def test_a_run_whose_learner_reads_the_next_goal_saves_a_policy_that_is_handed_i
 
 
 def test_the_pair_target_alone_still_draws_next_goals_in_the_replay() -> None:
-    """explorer.next_goal=false in training: the pursuit hands none (tests/explorer/test_next_goal.py),
-    while the learner still reads pairs and its buffer still draws them."""
+    """explorer.next_goal false (the default) in training: the pursuit hands none
+    (tests/explorer/test_next_goal.py), while the learner still reads pairs and its buffer still draws them."""
     from ltlx.train.explore import build_components
 
-    parts = build_components(_pair_trained_toy("explorer.next_goal=false"))
+    config = _pair_trained_toy()
+    assert not config.explorer.next_goal
+    parts = build_components(config)
     parts.env.close()
     assert parts.agent.reads_next_goal and parts.buffer.next_goal_share == 0.5
     off = build_components(toy("env.name=toy-continuous", "eval_suite=toy-continuous", "agent.sac.hidden=[32, 32]"))
