@@ -80,7 +80,7 @@ experiments:
       # Half of each minibatch also learns the goal after the current one (the pair target; the
       # explorer still hands the policy one goal, explorer.next_goal false): the three-zone patrol
       # +0.53 accepting visits over three paired seeds at 300k (p = 0.004), deepltl-finite level.
-      # On the faithful env one seed's patrols fell with it, so `zones` keeps it off
+      # On the faithful env the patrols fell with it on two seeds, so `zones` keeps it off
       # (BENCHMARKS.md "Legs that arrive ready for the next").
       sac: {<<: *zones_sac, distance_inputs: raw, next_goal_share: 0.5}
       # Leaving the arena ends a DeepLTL episode; scored as a failure the agent learns to stay
