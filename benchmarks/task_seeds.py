@@ -13,7 +13,6 @@ to success.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 
@@ -50,7 +49,7 @@ def table(paths: list[Path], metric: str, successes: bool = False) -> str:
     for task, row in frame.iterrows():
         ci = mean_ci(row.dropna().to_numpy())
         if rates:
-            ci = dataclasses.replace(ci, low=max(ci.low, 0.0), high=min(ci.high, 1.0))
+            ci = ci.within(0.0, 1.0)
         cells = [f"{v:.2f}" if rates else f"{v:.1f}" for v in row]
         lines.append(f"| {task} | " + " | ".join(cells) + f" | {ci} |")
     return "\n".join(lines) + "\n"

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from statistics import NormalDist
 
 import numpy as np
@@ -44,6 +44,10 @@ class Interval:
 
     def __str__(self) -> str:
         return f"{self.estimate:.3f} [{self.low:.3f}, {self.high:.3f}]"
+
+    def within(self, low: float, high: float) -> Interval:
+        """The interval cut to [low, high]: a rate's Student-t interval can pass 0 or 1, its value cannot."""
+        return replace(self, low=max(self.low, low), high=min(self.high, high))
 
 
 def discounted_return(success: bool, violation: bool, steps: int, gamma: float, *, convention: str = "l2a") -> float:
