@@ -126,7 +126,8 @@ def test_with_next_goal_off_a_learner_that_reads_one_acts_on_the_current_goal_al
 
 def test_a_learner_that_reads_no_next_goal_is_never_handed_one() -> None:
     agent = make_dqn((OBS_DIM,), LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    explorer = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
+    # next goals switched on: the learner alone is what withholds them
+    explorer = Explorer(config=ExplorerConfig(next_goal=True), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
     policy = LtlxTaskPolicy(explorer, edge_step_budget=50)
     compiled = compile_formula("F(a & F(!a & b))", GoalSpace.FULL, propositions=PROPS)
     obs = np.zeros((1, OBS_DIM), dtype=np.float32)
