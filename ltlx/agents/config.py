@@ -139,6 +139,13 @@ class DQNConfig:
     violation of the goal's maintain literals: -0.5 keeps ε from undoing what the goal keeps
     (dropping the key it carries to a door), which ε-greedy does at every step with probability
     ε/|A|, while the actions it explores among stay uniform. None: uniform over all actions."""
+    act_average: float = 0.0
+    """Greedy actions (the ones evaluation takes) come from an exponential moving average of the online network's weights, moved this far towards them after
+    every update (0.001 averages over about the last thousand updates); exploring steps and the
+    values V(s, g) the explorer reads keep the online network. An argmax over Q-values that differ
+    by (1 − γ)·V flips with every update's small change, so the policy a checkpoint evaluates can
+    differ from the one a few hundred updates earlier far more than its values do; averaging the
+    weights damps that churn. 0: greedy actions from the online network."""
     max_grad_norm: float = 10.0
     value_bounds: tuple[float, float] = (-1.0, 1.0)
     """Range of the TD target; R ∈ {-1, 0, 1} with termination bounds every return to [-1, 1]."""
@@ -186,4 +193,6 @@ class DQNConfig:
             raise ValueError(f"need 0 < gamma <= 1 and 0 < tau <= 1, got {self.gamma}, {self.tau}")
         if self.eps_decay_steps <= 0 or self.target_update_interval <= 0:
             raise ValueError("eps_decay_steps and target_update_interval must be positive")
+        if not 0.0 <= self.act_average < 1.0:
+            raise ValueError(f"act_average: must be in [0, 1), got {self.act_average}")
         check_hidden(self.hidden)

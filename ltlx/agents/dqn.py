@@ -83,6 +83,8 @@ class DQNAgent:
     `config.eps_goal_clock: reach`); None: every entry."""
     self_loops: SelfLoopGuard | None = None
     """With `config.self_loop_guard`: the actions each sub-env's current observation rules out."""
+    q_average: GoalQNetwork | None = None
+    """With `config.act_average`: the moving average of `q_net`'s weights that greedy actions come from."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
 
     @property
@@ -97,7 +99,7 @@ class DQNAgent:
         with `config.random_action_floor`, random ones among those valued above the floor."""
         o = torch.as_tensor(obs, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
-        q = self.q_net(o, g)
+        q = (self.q_net if explore or self.q_average is None else self.q_average)(o, g)
         banned = None
         if self.config.self_loop_guard:
             if self.self_loops is None:
@@ -163,6 +165,10 @@ class DQNAgent:
             with torch.no_grad():
                 for t, s in zip(self.q_target.parameters(), self.q_net.parameters(), strict=True):
                     t.lerp_(s, cfg.tau)
+        if self.q_average is not None:
+            with torch.no_grad():
+                for t, s in zip(self.q_average.parameters(), self.q_net.parameters(), strict=True):
+                    t.lerp_(s, cfg.act_average)
         return {"losses/td": loss.item(), "losses/q_mean": q_taken.mean().item()}
 
     @torch.no_grad()
@@ -210,11 +216,15 @@ class DQNAgent:
             }
         if self.self_loops is not None:
             state["self_loops"] = self.self_loops.state_dict()
+        if self.q_average is not None:
+            state["q_average"] = self.q_average.state_dict()
         return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.q_net.load_state_dict(state["q_net"])
         self.q_target.load_state_dict(state["q_target"])
+        if self.q_average is not None:
+            self.q_average.load_state_dict(state["q_average"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.num_updates = int(state["num_updates"])
         saved = state.get("goal_steps")
@@ -262,6 +272,7 @@ def make_dqn(
     return DQNAgent(
         q_net=q_net,
         q_target=q_target,
+        q_average=copy.deepcopy(q_net).requires_grad_(False) if config.act_average > 0 else None,
         optimizer=torch.optim.Adam(q_net.parameters(), lr=config.lr),
         config=config,
         num_actions=num_actions,

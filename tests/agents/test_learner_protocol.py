@@ -128,6 +128,6 @@ def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
     # options added since then take their defaults, which reproduce the networks those files hold
     assert dqn.spec() == {**dqn_spec, "config": {**dqn_spec["config"], "cnn_patch": 0, "eps_per_goal": False, "eps_goal_clock": "goal",
                                           "self_loop_guard": False, "random_action_floor": None, "goal_inputs": "flat",
-                                          "role_width": 32}}
+                                          "role_width": 32, "act_average": 0.0}}
     with pytest.raises(ValueError, match="unknown learner"):
         build_learner({**dqn_spec, "algo": "ppo"})
