@@ -194,7 +194,7 @@ def record(run: Path, suite_name: str, *, episodes: int, num_envs: int) -> list[
     recorder = ValueRecorder(policy, layout, gamma, propositions)
     try:
         evaluate_suite(recorder, suite, episodes=episodes * len(suite.tasks), seed=config.seed, num_envs=num_envs,
-                       goal_space=config.task_graph.goal_space, env_kwargs=dict(config.env.kwargs),
+                       goal_space=config.task_graph.goal_space, exclusive=config.task_graph.exclusive, env_kwargs=dict(config.env.kwargs),
                        env=_Labelled(env, propositions, recorder.stepped), observer=_EndOfEpisode(recorder))  # fmt: skip
     finally:
         env.close()

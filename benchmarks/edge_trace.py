@@ -105,7 +105,8 @@ def trace(run: Path, suite_name: str, episodes: int, num_envs: int, rules: dict[
     suite = load_registry().suite(suite_name)
     traced = EdgeTrace(policy)
     rows = evaluate_suite(traced, suite, episodes=episodes, seed=config.seed, num_envs=num_envs,
-                          goal_space=config.task_graph.goal_space, env_kwargs=config.env.kwargs)  # fmt: skip
+                          goal_space=config.task_graph.goal_space, exclusive=config.task_graph.exclusive,
+                          env_kwargs=config.env.kwargs)  # fmt: skip
     traced.finish()
     for row in traced.rows:
         row["suite"] = suite_name

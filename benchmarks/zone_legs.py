@@ -241,7 +241,7 @@ class LegRecorder:
 
 def record(
     policy: Any, suite: TaskSuite, *, episodes: int, num_envs: int, seed: int, env_kwargs: dict[str, Any],
-    goal_space: GoalSpace = GoalSpace.FULL,
+    goal_space: GoalSpace = GoalSpace.FULL, exclusive: bool = False,
 ) -> list[dict[str, Any]]:  # fmt: skip
     """The legs of `episodes` episodes per task of `suite` (a ZoneEnv suite)."""
     env = make_vector_env(suite.env, min(num_envs, episodes * len(suite.tasks)), env_kwargs)
@@ -249,10 +249,10 @@ def record(
         env.close()
         raise PolicyLoadError(f"suite {suite.name!r} runs on {suite.env!r}, not on ZoneEnv")
     recorder = LegRecorder(policy, env, float(env.params.zone_radius))
-    recorder.formulas = {name: c.formula for name, c in compile_suite(suite, goal_space).items()}
+    recorder.formulas = {name: c.formula for name, c in compile_suite(suite, goal_space, exclusive=exclusive).items()}
     try:
         evaluate_suite(recorder, suite, episodes=episodes * len(suite.tasks), seed=seed, num_envs=num_envs,
-                       goal_space=goal_space, env_kwargs=env_kwargs, env=recorder.watch(), on_row=recorder.episode_ended)  # fmt: skip
+                       goal_space=goal_space, exclusive=exclusive, env_kwargs=env_kwargs, env=recorder.watch(), on_row=recorder.episode_ended)  # fmt: skip
     finally:
         env.close()
     recorder.finish()
@@ -490,7 +490,8 @@ def main(argv: list[str]) -> int:
             suite = registry.suite(name)
             if args.run is not None:  # loaded afresh per suite, so no suite's result depends on the one before
                 policy, config = load_run_policy(args.run)
-                setting = {"seed": config.seed, "env_kwargs": dict(config.env.kwargs), "goal_space": config.task_graph.goal_space}
+                setting = {"seed": config.seed, "env_kwargs": dict(config.env.kwargs), "goal_space": config.task_graph.goal_space,
+                           "exclusive": config.task_graph.exclusive}
             else:
                 policy, setting = scripted_policy("oracle", suite.env), {"seed": 0, "env_kwargs": {}}
             rows += record(policy, suite, episodes=args.episodes, num_envs=args.num_envs, **setting)

@@ -107,7 +107,7 @@ def check_run_config(config: ExperimentConfig, suites: Mapping[str, TaskSuite], 
         if name not in suites:
             continue
         try:
-            compile_suite(suites[name], config.task_graph.goal_space)
+            compile_suite(suites[name], config.task_graph.goal_space, exclusive=config.task_graph.exclusive)
         except SuiteCompileError as err:
             key = "eval_suite" if name == config.eval_suite else "extra_eval_suites"
             raise CliError(f"{source}: experiments.{config.name}.{key}: {err}") from None

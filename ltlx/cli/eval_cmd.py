@@ -19,6 +19,7 @@ from ltlx.config.registry import Registry, load_registry
 from ltlx.config.run_dir import newest_run
 from ltlx.config.schema import TaskSuite
 from ltlx.config.strict import ConfigError
+from ltlx.envs.catalog import env_info
 from ltlx.eval.reference import load_published, published_for_suite, published_per_task
 from ltlx.eval.results_csv import ALL_COLUMNS, COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
 from ltlx.files import write_text_atomic
@@ -155,6 +156,7 @@ def _evaluate_one(
     num_envs: int,
     max_steps: int | None,
     goal_space: GoalSpace,
+    exclusive: bool,
     env_kwargs: dict,
     console: Console,
     observer: EpisodeObserver | None = None,
@@ -188,6 +190,7 @@ def _evaluate_one(
                 num_envs=num_envs,
                 max_steps=max_steps,
                 goal_space=goal_space,
+                exclusive=exclusive,
                 env_kwargs=env_kwargs,
                 on_row=on_row,
                 observer=observer,
@@ -253,9 +256,14 @@ def print_comparison(console: Console, table_df: pd.DataFrame, suite_name: str, 
     console.print("intervals: Student-t over runs (seeds) with ≥ 2 runs, else over episodes (Wilson for rates)")
 
 
+GRAPH_RULE = "task_graph.exclusive"
+"""The one --set key that is not an explorer rule: plan on task graphs read under the env's
+exclusive propositions (`TaskGraphConfig.exclusive`), the same weights."""
+
+
 def _evaluation_rules(items: list[str], method: str | None, out: Path | None) -> dict[str, object]:
-    """--set explorer.RULE=VALUE items as {rule: YAML value}, names and types checked (ranges are
-    checked when a run's explorer takes them)."""
+    """--set explorer.RULE=VALUE (and task_graph.exclusive=BOOL) items as {rule: YAML value}, names
+    and types checked (ranges are checked when a run's explorer takes them)."""
     import yaml
 
     from ltlx.explorer.policy import evaluation_rules
@@ -275,8 +283,14 @@ def _evaluation_rules(items: list[str], method: str | None, out: Path | None) ->
             parsed[key.strip()] = yaml.safe_load(text)
         except yaml.YAMLError:
             raise CliError(f"--set {item!r}: the value is not a YAML scalar") from None
+    graph = {}
+    if GRAPH_RULE in parsed:
+        value = parsed.pop(GRAPH_RULE)
+        if not isinstance(value, bool):
+            raise CliError(f"--set: {GRAPH_RULE}: expected true or false, got {value!r}")
+        graph[GRAPH_RULE] = value
     try:
-        return evaluation_rules(parsed)
+        return evaluation_rules(parsed) | graph
     except ValueError as err:
         raise CliError(f"--set: {err}") from None
 
@@ -289,10 +303,11 @@ def _apply_rules(policy: TaskPolicy, rules: dict[str, object], run: Path) -> Non
     if not isinstance(policy, LtlxTaskPolicy):
         raise CliError(f"--set: run {run} is a {policy.method} run; evaluation rules apply to ltlx runs")
     try:
-        apply_evaluation_rules(policy.explorer, rules)
+        apply_evaluation_rules(policy.explorer, {k: v for k, v in rules.items() if k != GRAPH_RULE})
     except ValueError as err:
         raise CliError(f"--set: {err}") from None
-    policy.method = f"{policy.method}[{','.join(f'{k}={_yaml_text(v)}' for k, v in rules.items())}]"
+    named = {k.removeprefix("task_graph."): v for k, v in rules.items()}
+    policy.method = f"{policy.method}[{','.join(f'{k}={_yaml_text(v)}' for k, v in named.items())}]"
 
 
 def _yaml_text(value: object) -> str:
@@ -320,7 +335,7 @@ def eval_command(
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
     draw: Path | None = typer.Option(None, "--draw", metavar="DIR", help="ZoneEnv suites: draw every episode that did not succeed, the layout from above and the path coloured by the goal pursued, as DIR/TASK-epNNNN-OUTCOME.png (with several runs, DIR/RUN/...)."),
     draw_all: bool = typer.Option(False, "--draw-all", help="With --draw: draw the successful episodes too."),
-    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), next_goal (false: a learner that reads the next goal gets none), mastered_controllable (the plans' proof rule), tau_proven; needs --out; the rows' method names the rules."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), next_goal (false: a learner that reads the next goal gets none), mastered_controllable (the plans' proof rule), tau_proven; and task_graph.exclusive (plan knowing which propositions never hold together, ZoneEnv's zones); needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 
@@ -362,11 +377,11 @@ def eval_command(
         raise CliError("give either --run RUN_DIR or --method, not both")
     overrides = _evaluation_rules(rules, method, out)
     console = output_console()
-    targets: list[tuple[TaskPolicy, Path, GoalSpace, dict]] = []
+    targets: list[tuple[TaskPolicy, Path, GoalSpace, bool, dict]] = []
     try:
         if method is not None:
             policy = scripted_policy(method, suite.env, {}, seed)
-            targets.append((policy, out or results / "eval" / suite.name / f"{method}-seed{seed}.csv", GoalSpace.FULL, {}))
+            targets.append((policy, out or results / "eval" / suite.name / f"{method}-seed{seed}.csv", GoalSpace.FULL, False, {}))
         else:
             for run in runs or [_newest_run_for(registry, suite, results)]:
                 policy, config = load_run_policy(run, device)
@@ -375,17 +390,20 @@ def eval_command(
                 if config.env.name != suite.env:
                     raise CliError(f"run {run} trained on env {config.env.name!r}, but suite {suite.name!r} is for env {suite.env!r}")
                 path = out or run / "eval" / f"{suite.name}.step{policy.env_step}.csv"
-                targets.append((policy, path, config.task_graph.goal_space, dict(config.env.kwargs)))
+                exclusive = bool(overrides.get(GRAPH_RULE, config.task_graph.exclusive))
+                if exclusive and not env_info(suite.env).exclusive:
+                    raise CliError(f"--set {GRAPH_RULE}=true: env {suite.env!r} declares no propositions that exclude each other")
+                targets.append((policy, path, config.task_graph.goal_space, exclusive, dict(config.env.kwargs)))
     except PolicyLoadError as err:
         raise CliError(str(err)) from None
     evaluations = []
-    for policy, path, goal_space, env_kwargs in targets:
+    for policy, path, goal_space, exclusive, env_kwargs in targets:
         pictures = None
         if draw is not None:
             pictures = ZonePathPictures(draw / policy.run if len(targets) > 1 else draw, policy, every=draw_all)
         rows = _evaluate_one(
             policy, suite, path, episodes=episodes, seed=seed, num_envs=num_envs, max_steps=max_steps,
-            goal_space=goal_space, env_kwargs=env_kwargs, console=console, observer=pictures,
+            goal_space=goal_space, exclusive=exclusive, env_kwargs=env_kwargs, console=console, observer=pictures,
         )  # fmt: skip
         if pictures is not None:
             print(f"drew {len(pictures.written)} episodes in {pictures.folder}", file=sys.stderr)
@@ -404,5 +422,5 @@ def eval_command(
         return
     if published:
         _print_published(console, suite)
-    for _, path, _, _ in targets:
+    for _, path, *_ in targets:
         print(path)

@@ -86,7 +86,7 @@ def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, A
                 continue
             evaluate_suite(
                 policy, suite, episodes=config.eval_episodes, seed=config.seed, goal_space=config.task_graph.goal_space,
-                env_kwargs=config.env.kwargs, env=env, on_row=writer.append,
+                exclusive=config.task_graph.exclusive, env_kwargs=config.env.kwargs, env=env, on_row=writer.append,
             )  # fmt: skip
 
     return evaluate

@@ -73,6 +73,12 @@ class TaskGraphConfig:
     """Which goal types the low-level policy can pursue (§3.1): reach, reach+reach_neg, reach+maintain_neg, full."""
     templates: tuple[str, ...] = PAPER_TEMPLATES
     """LTL templates the explorer fills with goals (names from `ltlx/ltl/templates.py`)."""
+    exclusive: bool = False
+    """Read task-graph goals knowing which propositions never hold together (the env's
+    `EnvInfo.exclusive`: ZoneEnv's zones never overlap), in training and evaluation: a goal no
+    label satisfies is dropped, and reach(!q) beside reach(p) of q's group is left out, p implying
+    it (`ltlx.taskgraph.build.exclusive_goal`). False: Table 1's goals as they are, e.g.
+    reach(W & !J & !R) ∧ maintain(!Y) for the avoidance tasks' first edge."""
 
     def __post_init__(self) -> None:
         if not self.templates:
@@ -179,6 +185,8 @@ class ExperimentConfig:
         if not DEVICE_PATTERN.fullmatch(self.device):
             raise ConfigError(f"device: expected cpu, cuda or cuda:N (N a GPU index), got {self.device!r}")
         self._check_sections()
+        if self.task_graph.exclusive and not ENVS[self.env.name].exclusive:
+            raise ConfigError(f"task_graph.exclusive: env {self.env.name!r} declares no propositions that exclude each other")
         if self.extra_eval_suites and self.eval_suite is None:
             raise ConfigError("extra_eval_suites: needs an eval_suite (the main learning curve) first")
         if len(set(self.eval_suites)) != len(self.eval_suites):

@@ -45,6 +45,12 @@ class EnvInfo:
     """For an env whose `observation` argument changes its features: the `proposition_inputs` of
     each mode that has them (MiniGrid's `roles`); the other modes have none."""
 
+    exclusive: tuple[tuple[str, ...], ...] = ()
+    """Groups of propositions of which at most one holds in any label the env gives (ZoneEnv's zones
+    never overlap). `task_graph.exclusive` reads task-graph goals under this fact
+    (`ltlx.taskgraph.build.exclusive_goal`). Empty: any combination may hold (MiniGrid: a key in
+    hand in front of an open door)."""
+
     action_spans: tuple[float, ...] = ()
     """Box actions: per action dimension, the half-width of the command range over which the
     actuator responds; past it the actuator saturates and every command gives the same force.
@@ -140,6 +146,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_ZONE_DISTANCE_INPUTS,
                 proposition_inputs=_LIDAR_BLOCKS,
+                exclusive=(_ZONE_COLOURS,),
                 action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(
@@ -150,6 +157,7 @@ ENVS: Mapping[str, EnvInfo] = MappingProxyType(
                 input_scale=_ZONE_INPUT_SCALE,
                 distance_inputs=_DEEPLTL_DISTANCE_INPUTS,
                 proposition_inputs=_LIDAR_BLOCKS,
+                exclusive=(_DEEPLTL_COLOURS,),
                 action_spans=_POINT_ROBOT_ACTION_SPANS,
             ),
             EnvInfo(

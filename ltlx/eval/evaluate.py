@@ -80,9 +80,12 @@ def episode_specs(suite: TaskSuite, episodes: int) -> list[EpisodeSpec]:
     return [EpisodeSpec(e, suite.tasks[e % n], suite.tasks[e % n].layout_seed + e // n) for e in range(episodes)]
 
 
-def compile_suite(suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, tasks: Any = None) -> dict[str, CompiledFormula]:
+def compile_suite(
+    suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, tasks: Any = None, *, exclusive: bool = False
+) -> dict[str, CompiledFormula]:
     """Compile the suite's formulas (or those of `tasks`) for its env, checking propositions.
-    Infinite-horizon formulas are accepted (`compile_formula(..., infinite=True)`)."""
+    Infinite-horizon formulas are accepted (`compile_formula(..., infinite=True)`); with
+    `exclusive`, task graphs read goals under the env's exclusive propositions (`EnvInfo.exclusive`)."""
     info = env_info(suite.env)
     compiled: dict[str, CompiledFormula] = {}
     for task in suite.tasks if tasks is None else tasks:
@@ -90,7 +93,8 @@ def compile_suite(suite: TaskSuite, goal_space: GoalSpace = GoalSpace.FULL, task
             continue
         try:
             compiled[task.name] = compile_formula(
-                task.formula, goal_space, propositions=info.propositions, aliases=dict(info.aliases), infinite=True
+                task.formula, goal_space, propositions=info.propositions, aliases=dict(info.aliases), infinite=True,
+                exclusive=info.exclusive if exclusive else (),
             )
         except ValueError as err:
             raise SuiteCompileError(f"suite {suite.name!r}, task {task.name!r}: {err}") from None
@@ -116,6 +120,7 @@ def evaluate_suite(
     num_envs: int = 8,
     max_steps: int | None = None,
     goal_space: GoalSpace = GoalSpace.FULL,
+    exclusive: bool = False,
     env_kwargs: Mapping[str, Any] | None = None,
     env: gym.vector.VectorEnv | None = None,
     on_row: Callable[[EpisodeRow], None] | None = None,
@@ -132,6 +137,8 @@ def evaluate_suite(
         num_envs: sub-envs stepped together (at most `episodes` are built).
         max_steps: optional step cap per episode below the env's own time limit.
         goal_space: the goal space the policy plans in (the run's `task_graph.goal_space`).
+        exclusive: plan on task graphs read under the env's exclusive propositions (the run's
+            `task_graph.exclusive`); the automaton that scores an episode is the same either way.
         env_kwargs: `gymnasium.make` kwargs of the env (the run's `env.kwargs`, e.g. observation).
         env: a vector env of the suite's env to reuse (NEXT_STEP autoreset); it is not closed.
             Without it, one is built with `make_vector_env` and closed at the end.
@@ -144,7 +151,7 @@ def evaluate_suite(
     if max_steps is not None and max_steps < 1:
         raise ValueError(f"max_steps must be >= 1, got {max_steps}")
     specs = episode_specs(suite, episodes)
-    compiled = compile_suite(suite, goal_space, [s.task for s in specs])
+    compiled = compile_suite(suite, goal_space, [s.task for s in specs], exclusive=exclusive)
     propositions = env_info(suite.env).propositions
     codec = LabelCodec(propositions)
     if isinstance(policy, SeedablePolicy):

@@ -127,7 +127,10 @@ class Explorer:
         actions: ActionSpec,
         on_hypothesis: HypothesisLog | None = None,
         high_level: HighLevel | None = None,
+        exclusive: tuple[tuple[str, ...], ...] = (),
     ) -> None:
+        """`exclusive`: the env's groups of propositions of which at most one holds at a time, for
+        compiling hypotheses (`ltlx.taskgraph.build.exclusive_goal`); () reads Table 1's goals as they are."""
         self.config = config
         self.high_level = high_level
         self.layout = layout
@@ -150,6 +153,7 @@ class Explorer:
         self.sampler = HypothesisSampler(
             layout=layout, templates=templates, novel_max=cfg.novel_max, l_max=cfg.l_max,
             max_resamples=cfg.max_resamples, use_cache=cfg.use_compile_cache, precondition_rate=cfg.precondition_rate,
+            exclusive=exclusive,
         )  # fmt: skip
         self.queue = HypothesisQueue()
         self.summary: GvfSummary | None = None

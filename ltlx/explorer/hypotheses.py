@@ -137,8 +137,10 @@ class HypothesisSampler:
         max_resamples: int,
         use_cache: bool = True,
         precondition_rate: float = 0.0,
+        exclusive: tuple[tuple[str, ...], ...] = (),
     ) -> None:
         self.layout = layout
+        self.exclusive = exclusive
         self.templates = [TEMPLATES[t] for t in templates]
         self.novel_max = novel_max
         self.l_max = l_max
@@ -149,7 +151,9 @@ class HypothesisSampler:
         self.compile_failures = 0
 
     def compile(self, text: str) -> CompiledFormula:
-        return compile_formula(text, self.layout.space, propositions=self.layout.propositions, use_cache=self.use_cache)
+        return compile_formula(
+            text, self.layout.space, propositions=self.layout.propositions, use_cache=self.use_cache, exclusive=self.exclusive
+        )
 
     def candidates(self, tracker: GoalTracker, verdicts: dict[Goal, Verdict]) -> list[int]:
         return [

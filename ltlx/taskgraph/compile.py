@@ -100,12 +100,16 @@ def compile_formula(
     aliases: Mapping[str, str] | None = None,
     use_cache: bool = True,
     infinite: bool = False,
+    exclusive: Sequence[Sequence[str]] = (),
 ) -> CompiledFormula:
     """Compile a co-safe LTL formula into its automaton and task graph.
 
     propositions: if given, every proposition of the formula (after `aliases`) must be one of these.
     aliases: alternative spellings, e.g. {"j": "J"}; applied before checking and translating.
     infinite: also accept infinite-horizon formulas (module docstring).
+    exclusive: groups of propositions of which at most one holds at a time (`EnvInfo.exclusive`);
+    the task graph's goals are read under that fact (`build.build_task_graph`), the automaton is
+    Spot's as always, so scoring is unchanged.
     Raises FormulaSyntaxError, UnsupportedFormulaError, NotCoSafeError (UnsupportedOmegaError
     with `infinite`), UnknownPropositionError.
     """
@@ -116,6 +120,7 @@ def compile_formula(
         unknown = [p for p in parsed.propositions if p not in set(propositions)]
         if unknown:
             raise UnknownPropositionError(text, unknown, sorted(propositions))
+    groups = _formula_groups(exclusive, parsed.propositions)
     classes = [] if parsed.syntactic_guarantee else spot_backend.manna_pnueli_class(parsed.normalized).split()
     if classes and "guarantee" not in classes:
         article = "an" if classes[0][0] in "aeiou" else "a"
@@ -123,7 +128,7 @@ def compile_formula(
             raise NotCoSafeError(f"{text!r} is {article} {classes[0]} property, not co-safe; {ACCEPTED}")
         omega = _compile_omega if use_cache else _compile_omega.__wrapped__
         try:
-            automaton, graph = omega(parsed.normalized, goal_space)
+            automaton, graph = omega(parsed.normalized, goal_space, groups)
         except NotLimitDeterministicError:
             raise UnsupportedOmegaError(
                 f"{text!r} is {article} {classes[0]} property whose Büchi automaton is neither deterministic nor "
@@ -133,7 +138,7 @@ def compile_formula(
             raise UnsupportedOmegaError(f"{text!r} is {article} {classes[0]} property too large to compile ({err}); {ACCEPTED_INFINITE}") from None
         return CompiledFormula(text, parsed.normalized, parsed.propositions, automaton, graph)
     build = _compile_normalized if use_cache else _compile_normalized.__wrapped__
-    automaton, graph = build(parsed.normalized, goal_space)
+    automaton, graph = build(parsed.normalized, goal_space, groups)
     return CompiledFormula(
         formula=text,
         normalized=parsed.normalized,
@@ -143,16 +148,25 @@ def compile_formula(
     )
 
 
+def _formula_groups(exclusive: Sequence[Sequence[str]], propositions: Sequence[str]) -> tuple[tuple[str, ...], ...]:
+    """The exclusive groups restricted to the formula's propositions, those with two or more left
+    (one proposition alone excludes nothing), sorted: the cache key stays the same for every
+    formula the groups do not touch."""
+    present = set(propositions)
+    groups = (tuple(sorted(present.intersection(group))) for group in exclusive)
+    return tuple(sorted(g for g in groups if len(g) > 1))
+
+
 @functools.lru_cache(maxsize=8192)
-def _compile_normalized(normalized: str, goal_space: GoalSpace) -> tuple[Automaton, TaskGraph]:
+def _compile_normalized(normalized: str, goal_space: GoalSpace, exclusive: tuple[tuple[str, ...], ...] = ()) -> tuple[Automaton, TaskGraph]:
     automaton = from_translation(spot_backend.translate(normalized))
-    return automaton, build_task_graph(automaton, goal_space)
+    return automaton, build_task_graph(automaton, goal_space, exclusive)
 
 
 @functools.lru_cache(maxsize=1024)
-def _compile_omega(normalized: str, goal_space: GoalSpace) -> tuple[Automaton, TaskGraph]:
+def _compile_omega(normalized: str, goal_space: GoalSpace, exclusive: tuple[tuple[str, ...], ...] = ()) -> tuple[Automaton, TaskGraph]:
     automaton = from_omega(spot_backend.translate_omega(normalized))
-    return automaton, build_task_graph(automaton, goal_space)
+    return automaton, build_task_graph(automaton, goal_space, exclusive)
 
 
 def cache_info() -> functools._CacheInfo:

@@ -50,6 +50,8 @@ def task_graph_to_json(g: TaskGraph) -> dict[str, Any]:
         "nodes": [{"id": n.id, "label": n.label} for n in g.nodes],
         "edges": [edge(e) for e in g.edges],
     }
+    if g.exclusive:
+        out["exclusive"] = [list(group) for group in g.exclusive]
     if g.infinite:
         out |= {
             "acceptance": g.acceptance,
@@ -85,6 +87,7 @@ def task_graph_to_dot(c: CompiledFormula, weights: dict[tuple[int, int], float] 
     """
     g = c.task_graph
     kind = f", {g.acceptance} (infinite horizon)" if g.infinite else ""
+    kind += "".join(f", at most one of {', '.join(group)}" for group in g.exclusive)
     lines = [
         "digraph task_graph {",
         "  rankdir=LR;",

@@ -62,6 +62,9 @@ class TaskGraph:
     """Infinite tasks: the automaton's Büchi states on accepting cycles."""
     accepting_cycle_edges: frozenset[tuple[int, int]] = frozenset()
     """Infinite tasks: plannable edges (stay edges included) that lie on a cycle through an accepting node."""
+    exclusive: tuple[tuple[str, ...], ...] = ()
+    """The groups of the formula's propositions of which at most one holds at a time, under which
+    the goals were read (`build.exclusive_goal`); () for Table 1's goals as they are."""
     _out: dict[int, tuple[TaskEdge, ...]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -154,6 +154,7 @@ class Exploration:
         self.explorer = Explorer(
             config=self.xcfg, layout=self.layout, templates=config.task_graph.templates, agent=self.agent,
             actions=components.actions, on_hypothesis=self.hyp_rows.append, high_level=high_level,
+            exclusive=ENVS[config.env.name].exclusive if config.task_graph.exclusive else (),
         )  # fmt: skip
         self.spec = self.agent.spec()
         self.schedule = UpdateSchedule(config.agent.updates_per_step, config.agent.learning_starts)
