@@ -152,6 +152,7 @@ def compile_command(
     goal_space: str = typer.Option(GoalSpace.FULL.value, "--goal-space", "-g", help="Goal types the policy can pursue (§3.1): reach, reach+reach_neg, reach+maintain_neg, full. Goals outside it are dropped."),
     env: str | None = typer.Option(None, "--env", "-e", help="Check propositions against this env (zones, zones-deepltl, minigrid, toy); its aliases (j → J) apply."),
     props: str | None = typer.Option(None, "--props", help="Check propositions against this comma-separated list instead."),
+    exclusive: bool = typer.Option(False, "--exclusive", help="With --env: read the goals knowing which propositions never hold together (ZoneEnv's zones never overlap), as `task_graph.exclusive` does: goals no label satisfies are dropped, implied literals left out."),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table (rich), json (one object), jsonl (one per formula), dot (Graphviz)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Also write the task graph of the (single) formula to FILE: .png/.svg/.pdf drawing, .dot or .json."),
     time_limit: float = typer.Option(10.0, "--time-limit", help="Seconds one formula's translation may take; beyond it the formula fails (Spot's translation is exponential in the worst case)."),
@@ -174,6 +175,9 @@ def compile_command(
         raise CliError(f"--time-limit/--max-states: {err}") from None
     space = resolve_goal_space(goal_space)
     env_entry = resolve_env(env)
+    if exclusive and (env_entry is None or not env_entry.exclusive):
+        where = "needs --env with exclusive propositions (zones, zones-deepltl)" if env_entry is None else f"env {env_entry.name!r} declares no propositions that exclude each other"
+        raise CliError(f"--exclusive {where}")
     prop_list = sorted({p.strip() for p in props.split(",") if p.strip()}) if props is not None else None
     texts = _formulas(formulas or [], from_file, template_name, fill)
     if out is not None:
@@ -188,7 +192,7 @@ def compile_command(
     failures: list[CliError] = []
     for text in texts:
         try:
-            compiled = compile_or_explain(text, space, env_entry, prop_list, budget, infinite=True)
+            compiled = compile_or_explain(text, space, env_entry, prop_list, budget, infinite=True, exclusive=exclusive)
         except CliError as err:
             if len(texts) == 1:
                 raise

@@ -39,12 +39,14 @@ def compile_or_explain(
     budget: TranslationBudget | None = None,
     *,
     infinite: bool = False,
+    exclusive: bool = False,
 ) -> CompiledFormula:
     """compile_formula, with every failure turned into a CliError naming the formula.
 
     User text is first translated once in a child process held to `budget` (default
     `TranslationBudget()`), so no formula can hang or exhaust the caller. `infinite`: accept
-    infinite-horizon formulas too (`compile_formula(..., infinite=True)`).
+    infinite-horizon formulas too (`compile_formula(..., infinite=True)`). `exclusive`: read the
+    goals under `env`'s exclusive propositions (`EnvInfo.exclusive`).
     """
     # Spot loads here, on the first formula, not when a command module is imported (`--help`).
     from ltlx.taskgraph.compile import (
@@ -60,7 +62,10 @@ def compile_or_explain(
     aliases = dict(env.aliases) if env else None
     try:
         check_budget(text, budget or TranslationBudget())
-        return compile_formula(text, goal_space, propositions=propositions, aliases=aliases, infinite=infinite)
+        return compile_formula(
+            text, goal_space, propositions=propositions, aliases=aliases, infinite=infinite,
+            exclusive=env.exclusive if exclusive and env else (),
+        )  # fmt: skip
     except FormulaSyntaxError as err:
         caret = " " * err.column + "^" * max(1, err.length)
         raise CliError(f"cannot parse {text!r}: {err}", ("  " + text, "  " + caret)) from None

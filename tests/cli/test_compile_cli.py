@@ -66,6 +66,19 @@ def test_template_fill_and_env_aliases(capsys) -> None:
     assert code == 0 and doc["propositions"] == ["J", "W"] and doc["formula"] == "F(j & F(w))"
 
 
+def test_exclusive_reads_the_goals_one_zone_at_a_time(capsys) -> None:
+    argv = ("compile", "--env", "zones", EXAMPLE, "--format", "json")
+    code, out, _ = run(capsys, *argv, "--exclusive")
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["task_graph"]["exclusive"] == [["J", "R", "W", "Y"]]
+    first = next(e for e in doc["task_graph"]["edges"] if (e["src"], e["dst"]) == (0, 1))
+    assert {"reach": {"W": True}, "maintain": {"R": False, "Y": False}} in first["goals"]
+    # the automaton, which scores episodes, is Spot's either way
+    code, plain, _ = run(capsys, *argv)
+    assert json.loads(plain)["automaton"] == doc["automaton"] and "exclusive" not in json.loads(plain)["task_graph"]
+
+
 def test_dot_output_marks_violation_edges(capsys) -> None:
     code, out, _ = run(capsys, "compile", EXAMPLE, "--format", "dot")
     assert code == 0 and out.startswith("digraph task_graph {")
@@ -99,6 +112,8 @@ def test_out_writes_the_file(capsys, tmp_path: Path, suffix: str) -> None:
         (["compile", "--bogus"], "No such option: --bogus"),
         (["compile", "--from-file", "/nonexistent/formulas.txt"], "cannot read /nonexistent/formulas.txt"),
         (["compile", "F a", "G b", "--format", "json"], "use --format jsonl"),
+        (["compile", "F a", "--exclusive"], "--exclusive needs --env with exclusive propositions"),
+        (["compile", "--env", "minigrid", "F holding_red_key", "--exclusive"], "env 'minigrid' declares no propositions that exclude each other"),
     ],
 )
 def test_bad_input_gives_one_line_and_exit_code_2(capsys, argv: list[str], message: str) -> None:

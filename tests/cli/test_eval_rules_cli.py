@@ -48,6 +48,9 @@ def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_
         (["explorer.stay_goal=hold"], "stay_goal: expected one of maintain, reach, got 'hold'"),
         (["explorer.eval_retries="], "expected explorer.RULE=VALUE"),
         (["no-equals-sign"], "expected explorer.RULE=VALUE"),
+        (["task_graph.exclusive=1"], "task_graph.exclusive: expected true or false, got 1"),
+        # the toy grid's propositions can hold together
+        (["task_graph.exclusive=true"], "env 'toy' declares no propositions that exclude each other"),
     ],
 )
 def test_bad_rules_are_one_line_errors(run_dir: Path, tmp_path: Path, capsys, rules: list[str], message: str) -> None:

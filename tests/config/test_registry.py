@@ -101,6 +101,7 @@ def test_minimal_entry_and_defaults(tmp_path: Path) -> None:
         (GOOD.replace("{name: toy}", "{name: mars}"), "unknown environment 'mars'"),
         (GOOD.replace("total_steps: 100", ""), "total_steps: required key is missing"),
         (GOOD.replace("toy}", "toy}\n    task_graph: {goal_space: most}"), "goal_space: expected one of"),
+        (GOOD.replace("toy}", "toy}\n    task_graph: {exclusive: true}"), "env 'toy' declares no propositions that exclude each other"),
         (GOOD + "    eval_suite: none_such\n", "unknown task suite 'none_such'"),
         ("experiments: [1, 2]\n", "expected a mapping of name -> entry"),
         ("experimentz: {}\n", "unknown top-level key 'experimentz'"),
