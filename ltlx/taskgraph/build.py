@@ -46,8 +46,7 @@ def exclusive_goal(goal: Goal, group_of: Mapping[str, int]) -> Goal | None:
 
     A reach(!q) implied by a maintain(p) alone stays: it holds from the first step, and the goal
     without it would ask for nothing to happen."""
-    positive = [group_of[p] for p, v in goal.reach + goal.maintain if v and p in group_of]
-    if len(positive) != len(set(positive)):
+    if not _possible(goal.reach + goal.maintain, group_of):
         return None
     reached = {group_of[p] for p, v in goal.reach if v and p in group_of}
     kept = {group_of[p] for p, v in goal.maintain if v and p in group_of}
@@ -146,9 +145,9 @@ def build_task_graph(
     )
 
 
-def _possible(cube: Cube, group_of: Mapping[str, int]) -> bool:
-    """Some label with at most one proposition of each group true satisfies `cube`."""
-    positive = [group_of[p] for p, v in cube if v and p in group_of]
+def _possible(literals: Cube, group_of: Mapping[str, int]) -> bool:
+    """Some label with at most one proposition of each group true satisfies the conjunction."""
+    positive = [group_of[p] for p, v in literals if v and p in group_of]
     return len(positive) == len(set(positive))
 
 
