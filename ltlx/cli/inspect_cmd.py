@@ -51,7 +51,7 @@ def inspect_command(
     if not (run / POLICY_NAME).is_file():
         raise CliError(f"{run} has no {POLICY_NAME} yet (it is written at the first checkpoint)")
     env = ENVS[config.env.name]
-    compiled = compile_or_explain(formula, config.task_graph.goal_space, env, infinite=True)
+    compiled = compile_or_explain(formula, config.task_graph.goal_space, env, infinite=True, exclusive=config.task_graph.exclusive)
     try:
         explorer, payload = load_explorer(run / POLICY_NAME, device)
     except RunFileError as err:
