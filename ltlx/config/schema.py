@@ -79,6 +79,11 @@ class TaskGraphConfig:
     label satisfies is dropped, and reach(!q) beside reach(p) of q's group is left out, p implying
     it (`ltlx.taskgraph.build.exclusive_goal`). False: Table 1's goals as they are, e.g.
     reach(W & !J & !R) ∧ maintain(!Y) for the avoidance tasks' first edge."""
+    exclusive_in_training: bool = True
+    """With `exclusive`: also compile the explorer's hypotheses so in training. False: training
+    poses Table 1's goals, whose strengthened form keeps out of the other zones, and only the
+    evaluations plan on graphs read one zone at a time (`zones-deepltl`: trained with it, a seed
+    patrolled less and solved fewer finite tasks than with Table 1's goals in training)."""
 
     def __post_init__(self) -> None:
         if not self.templates:

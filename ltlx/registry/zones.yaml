@@ -4,7 +4,7 @@ experiments:
     description: "ltlx explorer on ZoneEnv; evaluated on the avoidance suite (Figure 3), and on longer (chain) and unseen (generalization) formula shapes."
     method: ltlx
     env: {name: zones, num_envs: 16}
-    task_graph:
+    task_graph: &zones_graph
       # full: Table 1 turns the avoidance tasks' first edge into reach(W & !J & !R) ∧ maintain(!Y);
       # reach+maintain_neg would drop it (reach(!p)), leaving only implausible edges to plan on.
       goal_space: full
@@ -72,6 +72,11 @@ experiments:
     <<: *zones
     description: "ltlx explorer on DeepLTL's ZoneEnv variant; evaluated on DeepLTL's finite-horizon formulas (deepltl-finite)."
     env: {name: zones-deepltl, num_envs: 16}
+    # Evaluations plan on task graphs read one zone at a time (zones never overlap); training keeps
+    # Table 1's goals. Planned so, the default's three 300k seeds patrol three zones at 0.85 of the
+    # oracle's visits against 0.77, deepltl-finite level; trained so as well, two seeds lost
+    # patrols and finite tasks (BENCHMARKS.md "Goals read one zone at a time").
+    task_graph: {<<: *zones_graph, exclusive: true, exclusive_in_training: false}
     eval_suite: deepltl-finite
     extra_eval_suites: []
     agent:

@@ -83,6 +83,13 @@ class Components:
     obs_shape: tuple[int, ...]
 
 
+def hypothesis_groups(config: ExperimentConfig) -> tuple[tuple[str, ...], ...]:
+    """The exclusive groups the explorer's hypotheses compile with (`TaskGraphConfig.exclusive`
+    and `exclusive_in_training`): the env's, or none."""
+    graph = config.task_graph
+    return ENVS[config.env.name].exclusive if graph.exclusive and graph.exclusive_in_training else ()
+
+
 def build_components(config: ExperimentConfig) -> Components:
     """The vector env, the low-level learner and its replay buffer, as the config says."""
     env = make_vector_env(config.env.name, config.env.num_envs, config.env.kwargs)
@@ -154,7 +161,7 @@ class Exploration:
         self.explorer = Explorer(
             config=self.xcfg, layout=self.layout, templates=config.task_graph.templates, agent=self.agent,
             actions=components.actions, on_hypothesis=self.hyp_rows.append, high_level=high_level,
-            exclusive=ENVS[config.env.name].exclusive if config.task_graph.exclusive else (),
+            exclusive=hypothesis_groups(config),
         )  # fmt: skip
         self.spec = self.agent.spec()
         self.schedule = UpdateSchedule(config.agent.updates_per_step, config.agent.learning_starts)

@@ -34,17 +34,18 @@ def read_lidar_gain(experiment: object) -> float:
 
 
 @pytest.mark.parametrize(
-    ("variant", "base", "same_gain", "next_goal_share"),
-    [("zones-deepltl", "zones", True, 0.5), ("zones-deepltl-gcrl", "zones-gcrl", False, 0.0)],
+    ("variant", "base", "same_gain", "next_goal_share", "exclusive"),
+    [("zones-deepltl", "zones", True, 0.5, True), ("zones-deepltl-gcrl", "zones-gcrl", False, 0.0, False)],
 )
 def test_deepltl_variants_change_only_env_suites_the_termination_score_and_pairs(
-    variant: str, base: str, same_gain: bool, next_goal_share: float
+    variant: str, base: str, same_gain: bool, next_goal_share: float, exclusive: bool
 ) -> None:
     """A method on DeepLTL's variant learns as on the faithful env: same learner, explorer and
     budget; only the env, its suites and the score of leaving the arena differ, and ltlx's SAC
     also learns the pair target there. Where the base reads the lidar at half its gain, the
     variant reads its own lidar (at half the faithful gain) as it is, so both networks see the
-    zones at the same gain; GCRL-LTL reads both raw."""
+    zones at the same gain; GCRL-LTL reads both raw. ltlx's evaluations plan on graphs read one
+    zone at a time there, while training poses Table 1's goals as on the faithful env."""
     a, b = REGISTRY.experiments[variant], REGISTRY.experiments[base]
     assert a.method == b.method and a.env.name == "zones-deepltl" and a.eval_suite == "deepltl-finite"
     assert a.agent.replay.termination_reward == -1.0 and b.agent.replay.termination_reward == 0.0
@@ -54,7 +55,8 @@ def test_deepltl_variants_change_only_env_suites_the_termination_score_and_pairs
     sac = replace(a.agent.sac, distance_inputs=b.agent.sac.distance_inputs, next_goal_share=b.agent.sac.next_goal_share)
     assert replace(a.agent, replay=b.agent.replay, sac=sac) == b.agent
     assert replace(a.explorer, mastered_controllable=b.explorer.mastered_controllable) == b.explorer
-    assert a.task_graph == b.task_graph and a.total_steps == b.total_steps
+    assert a.task_graph.exclusive is exclusive and a.task_graph.exclusive_in_training is not exclusive
+    assert replace(a.task_graph, exclusive=False, exclusive_in_training=True) == b.task_graph and a.total_steps == b.total_steps
 
 
 def test_zones_trains_by_the_papers_rule_and_plans_with_the_proof() -> None:
