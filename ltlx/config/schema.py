@@ -82,7 +82,7 @@ class TaskGraphConfig:
     exclusive_in_training: bool = True
     """With `exclusive`: also compile the explorer's hypotheses so in training. False: training
     poses Table 1's goals, whose strengthened form keeps out of the other zones, and only the
-    evaluations plan on graphs read one zone at a time (`zones-deepltl`: trained with it, a seed
+    evaluations plan on graphs read one zone at a time (`zones-deepltl`: trained with it, two seeds
     patrolled less and solved fewer finite tasks than with Table 1's goals in training)."""
 
     def __post_init__(self) -> None:

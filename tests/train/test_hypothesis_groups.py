@@ -13,8 +13,9 @@ COLOURS = (("blue", "green", "magenta", "yellow"),)
 @pytest.mark.parametrize(
     ("overrides", "groups"),
     [
-        (["task_graph.exclusive=false"], ()),
-        (["task_graph.exclusive=true"], COLOURS),
+        ([], ()),  # the default: evaluations read goals one zone at a time, training does not
+        (["task_graph.exclusive=false", "task_graph.exclusive_in_training=true"], ()),
+        (["task_graph.exclusive_in_training=true"], COLOURS),
         (["task_graph.exclusive=true", "task_graph.exclusive_in_training=false"], ()),
     ],
 )
