@@ -175,9 +175,13 @@ def compile_command(
         raise CliError(f"--time-limit/--max-states: {err}") from None
     space = resolve_goal_space(goal_space)
     env_entry = resolve_env(env)
-    if exclusive and (env_entry is None or not env_entry.exclusive):
-        where = "needs --env with exclusive propositions (zones, zones-deepltl)" if env_entry is None else f"env {env_entry.name!r} declares no propositions that exclude each other"
-        raise CliError(f"--exclusive {where}")
+    if exclusive:
+        if env_entry is None:
+            raise CliError("--exclusive needs --env with exclusive propositions (zones, zones-deepltl)")
+        try:
+            env_entry.exclusive_groups()
+        except ValueError as err:
+            raise CliError(f"--exclusive: {err}") from None
     prop_list = sorted({p.strip() for p in props.split(",") if p.strip()}) if props is not None else None
     texts = _formulas(formulas or [], from_file, template_name, fill)
     if out is not None:

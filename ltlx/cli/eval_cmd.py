@@ -391,8 +391,11 @@ def eval_command(
                     raise CliError(f"run {run} trained on env {config.env.name!r}, but suite {suite.name!r} is for env {suite.env!r}")
                 path = out or run / "eval" / f"{suite.name}.step{policy.env_step}.csv"
                 exclusive = bool(overrides.get(GRAPH_RULE, config.task_graph.exclusive))
-                if exclusive and not env_info(suite.env).exclusive:
-                    raise CliError(f"--set {GRAPH_RULE}=true: env {suite.env!r} declares no propositions that exclude each other")
+                if exclusive:
+                    try:
+                        env_info(suite.env).exclusive_groups()
+                    except ValueError as err:
+                        raise CliError(f"--set {GRAPH_RULE}=true: {err}") from None
                 targets.append((policy, path, config.task_graph.goal_space, exclusive, dict(config.env.kwargs)))
     except PolicyLoadError as err:
         raise CliError(str(err)) from None

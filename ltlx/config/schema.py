@@ -190,8 +190,11 @@ class ExperimentConfig:
         if not DEVICE_PATTERN.fullmatch(self.device):
             raise ConfigError(f"device: expected cpu, cuda or cuda:N (N a GPU index), got {self.device!r}")
         self._check_sections()
-        if self.task_graph.exclusive and not ENVS[self.env.name].exclusive:
-            raise ConfigError(f"task_graph.exclusive: env {self.env.name!r} declares no propositions that exclude each other")
+        if self.task_graph.exclusive:
+            try:
+                ENVS[self.env.name].exclusive_groups()
+            except ValueError as err:
+                raise ConfigError(f"task_graph.exclusive: {err}") from None
         if self.extra_eval_suites and self.eval_suite is None:
             raise ConfigError("extra_eval_suites: needs an eval_suite (the main learning curve) first")
         if len(set(self.eval_suites)) != len(self.eval_suites):

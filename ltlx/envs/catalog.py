@@ -73,6 +73,12 @@ class EnvInfo:
             return self.proposition_inputs
         return self.proposition_inputs_by_observation.get(str(env_kwargs.get("observation")), ())
 
+    def exclusive_groups(self) -> tuple[tuple[str, ...], ...]:
+        """`exclusive`, or ValueError for an env that declares no such groups."""
+        if not self.exclusive:
+            raise ValueError(f"env {self.name!r} declares no propositions that exclude each other")
+        return self.exclusive
+
     def canonical(self, name: str) -> str | None:
         """The canonical proposition for `name`, or None if this env has no such proposition."""
         if name in self.propositions:

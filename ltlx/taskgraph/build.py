@@ -160,14 +160,16 @@ def _kept_goals(
 ) -> list[Goal]:
     """The distinct candidates, read under the exclusive groups (`exclusive_goal`), that fit the
     goal space, in sorted order; the others are recorded in `dropped`."""
-    readable: set[Goal] = set()
-    for goal in sorted(set(candidates)):
-        read = exclusive_goal(goal, group_of) if group_of else goal
-        if read is None:
-            together = sorted(p for p, v in goal.reach + goal.maintain if v and p in group_of)
-            dropped.append(DroppedGoal(src, dst, goal, f"needs {' and '.join(together)} at once, which the env never labels"))
-        else:
-            readable.add(read)
+    readable = set(candidates)
+    if group_of:
+        readable = set()
+        for goal in sorted(set(candidates)):
+            read = exclusive_goal(goal, group_of)
+            if read is None:
+                together = sorted(p for p, v in goal.reach + goal.maintain if v and p in group_of)
+                dropped.append(DroppedGoal(src, dst, goal, f"needs {' and '.join(together)} at once, which the env never labels"))
+            else:
+                readable.add(read)
     kept = []
     for goal in sorted(readable):
         if goal.fits(goal_space):
