@@ -107,10 +107,11 @@ class OracleSubgoals:
         return [self.subgoals[next_subgoal(self.codec.names(row))][1] for row in np.asarray(labels, dtype=bool)]
 
 
-def env_kwargs(layout: str, observation: str = "symbolic") -> dict[str, object]:
+def env_kwargs(layout: str, observation: str = "symbolic", history: int = 1) -> dict[str, object]:
     """The symbolic env (the agent's view, or the whole grid with `observation="full"`) with a layout
-    drawn per episode ("random") or a named fixed one."""
-    return {"observation": observation} | ({} if layout == "random" else {"layout": layout})
+    drawn per episode ("random") or a named fixed one; with `history` > 1, the learner sees that
+    many distinct observations, newest first (`ltlx.envs.history`)."""
+    return {"observation": observation} | ({} if layout == "random" else {"layout": layout}) | ({"history": history} if history > 1 else {})
 
 
 @dataclass(frozen=True)
@@ -143,7 +144,7 @@ def above_floor(agent: object, obs: np.ndarray, goals: np.ndarray, num_actions: 
 
 def ladder_episodes(
     agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random",
-    observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS, random_floor: float | None = None,
+    observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS, random_floor: float | None = None, history: int = 1,
 ) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
@@ -151,7 +152,7 @@ def ladder_episodes(
     maintain literal breaks; either way the oracle then sets the next one from the label. With
     `random_floor`, a random action is drawn among those the learner values above the floor
     (`above_floor`), all where none is."""
-    env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation))
+    env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation, history))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
     attempts, successes = np.zeros(len(SUBGOALS), dtype=np.int64), np.zeros(len(SUBGOALS), dtype=np.int64)
@@ -215,7 +216,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     config = load_registry().experiment("minigrid", [f"env.kwargs={{observation: {args.observation}}}", "agent.dqn.encoder=flat", *args.set])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
     seed_everything(args.seed)
-    env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout, args.observation))
+    env = make_vector_env("minigrid", config.env.num_envs, env_kwargs(args.layout, args.observation, args.history))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask,
                          proposition_inputs=ENVS["minigrid"].proposition_blocks(config.env.kwargs) or None)  # fmt: skip
@@ -230,7 +231,8 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
     )  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
     variant = "-".join(v for v in (args.layout if args.layout != "random" else "", args.observation if args.observation != "symbolic" else "",
-                                   args.subgoals if args.subgoals != "bare" else "", args.variant) if v)  # fmt: skip
+                                   args.subgoals if args.subgoals != "bare" else "", f"hist{args.history}" if args.history > 1 else "",
+                                   args.variant) if v)  # fmt: skip
     name = f"oracle{'-' + variant if variant else ''}_seed{args.seed}"
     table = args.out / f"{name}.csv"
     done = set()
@@ -243,7 +245,7 @@ def train_oracle_rung(args: argparse.Namespace) -> None:
             return
         outcome = ladder_episodes(learner, layout, episodes=args.episodes, seed=1_000_000, num_envs=8,
                                   epsilon=args.eval_epsilon, env_layout=args.layout, observation=args.observation,
-                                  subgoals=SUBGOAL_SETS[args.subgoals])  # fmt: skip
+                                  subgoals=SUBGOAL_SETS[args.subgoals], history=args.history)  # fmt: skip
         attempts, successes, task = outcome.attempts, outcome.successes, outcome.task_success
         rung = name.rsplit("_seed", 1)[0]
         rows = [
@@ -266,7 +268,7 @@ EVALUATE_COLUMNS = ("run", "env_step", "self_loop_guard", "eval_epsilon", "subgo
                     "let_go", "eval_floor")  # fmt: skip
 
 
-def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symbolic") -> tuple[object, int]:
+def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symbolic", history: int = 1) -> tuple[object, int]:
     """The low-level learner saved in a run folder and the env step it was saved at: an explorer
     run's task policy (RUN/policy.pt) or the oracle rung's checkpoint (trained with `overrides`)."""
     from ltlx.explorer.policy import POLICY_NAME, load_task_policy
@@ -277,7 +279,7 @@ def ladder_learner(run: Path, overrides: Sequence[str], observation: str = "symb
         return policy.explorer.agent, int(policy.env_step)
     config = load_registry().experiment("minigrid", [f"env.kwargs={{observation: {observation}}}", "agent.dqn.encoder=flat", *overrides])
     layout = GoalLayout(PROPS, GoalSpace.FULL)
-    env = make_vector_env("minigrid", 1, {"observation": observation})
+    env = make_vector_env("minigrid", 1, env_kwargs("random", observation, history))
     agent = make_learner("dqn", env.single_observation_space, env.single_action_space, layout.dim,
                          sac=config.agent.sac, dqn=config.agent.dqn, reach_mask=layout.reach_mask,
                          proposition_inputs=ENVS["minigrid"].proposition_blocks(config.env.kwargs) or None)  # fmt: skip
@@ -292,14 +294,14 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     policy handed the oracle's subgoals, which separates a learner that cannot reach the subgoals
     from a high level that does not pose them."""
     layout = GoalLayout(PROPS, GoalSpace.FULL)
-    agent, step = ladder_learner(args.run, args.set, args.observation)
+    agent, step = ladder_learner(args.run, args.set, args.observation, args.history)
     if args.self_loop_guard is not None:
         agent.config = dataclasses.replace(agent.config, self_loop_guard=args.self_loop_guard)  # type: ignore[attr-defined]
     rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
                                   env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals],
-                                  random_floor=args.eval_floor)  # fmt: skip
+                                  random_floor=args.eval_floor, history=args.history)  # fmt: skip
         named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), outcome.let_go.tolist(), strict=True),
                  ("task", args.episodes, round(outcome.task_success * args.episodes), "")]  # fmt: skip
         guard = agent.config.self_loop_guard  # type: ignore[attr-defined]
@@ -492,6 +494,8 @@ def main(argv: list[str]) -> int:
     oracle.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare",
                         help="bare: each subgoal a reach goal alone; held: each door's goal also keeps its key in hand "
                              "(the variant name then says so)")  # fmt: skip
+    oracle.add_argument("--history", type=int, default=1,
+                        help="the learner sees the last K distinct observations, newest first (env.kwargs.history; the variant name then says histK)")  # fmt: skip
     check = sub.add_parser("evaluate", help="rung (a)'s evaluation of a saved checkpoint at several evaluation ε")
     check.add_argument("--run", type=Path, required=True,
                        help="the oracle rung's run folder (OUT/oracle_seedK_run) or an explorer run folder (its policy.pt's learner)")  # fmt: skip
@@ -504,6 +508,7 @@ def main(argv: list[str]) -> int:
     check.add_argument("--layout", choices=("random", "reference"), default="random", help="the layout setting the rung was trained with")
     check.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic", help="the observation the rung was trained with")
     check.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare", help="the subgoals to hand the learner")
+    check.add_argument("--history", type=int, default=1, help="the observation history the rung was trained with")
     check.add_argument("--eval-floor", type=float, help="draw the evaluation ε's random actions among those valued above this "
                        "(e.g. -0.5: none predicted to break a held subgoal); default: uniform")  # fmt: skip
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")

@@ -2,7 +2,9 @@
 
 Training, evaluation and the baselines all step `make_vector_env(...)`; the autoreset convention is
 an argument (NEXT_STEP unless a loop resets sub-envs itself), published as
-`env.metadata["autoreset_mode"]` by both kinds.
+`env.metadata["autoreset_mode"]` by both kinds. The kwarg `history` is ltlx's own
+(`ltlx.envs.history`): each sub-env is wrapped, so an env with a batched vector env is stepped
+one sub-env at a time instead.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import ltlx.envs.registry  # noqa: F401  (registers the env ids)
 from ltlx.envs.catalog import ENVS
+from ltlx.envs.history import DistinctHistory, history_length
 
 
 def gym_id_of(env: str) -> str:
@@ -27,6 +30,12 @@ def make_vector_env(
 ) -> VectorEnv[Any, Any, Any]:
     """`num_envs` copies of `env` (catalog name or gymnasium id) built with `kwargs`."""
     gym_id, kw = gym_id_of(env), dict(kwargs or {})
-    if gym.spec(gym_id).vector_entry_point is not None:
+    history = history_length(kw)
+    if history == 1 and gym.spec(gym_id).vector_entry_point is not None:
         return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode=autoreset_mode, **kw)
-    return gym.vector.SyncVectorEnv([lambda: gym.make(gym_id, **kw) for _ in range(num_envs)], autoreset_mode=autoreset_mode)
+
+    def make_one() -> gym.Env[Any, Any]:
+        one = gym.make(gym_id, **kw)
+        return one if history == 1 else DistinctHistory(one, history)
+
+    return gym.vector.SyncVectorEnv([make_one for _ in range(num_envs)], autoreset_mode=autoreset_mode)
