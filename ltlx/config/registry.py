@@ -136,22 +136,27 @@ def _check_eval_suite(exp: ExperimentConfig, suites: Mapping[str, TaskSuite], wh
 def check_env_kwargs(env: EnvConfig, where: str) -> None:
     """Build the env once with `env.kwargs`, so a wrong argument name or value is a ConfigError
     now rather than a traceback inside training. Imports the simulator (MuJoCo for zones), so it
-    runs when a run is resolved (train, eval), not when the registry is listed."""
+    runs when a run is resolved (train, eval), not when the registry is listed. `history` is
+    ltlx's own argument (`ltlx.envs.history`), accepted for every env."""
     import gymnasium
 
     import ltlx.envs.registry  # noqa: F401 - registers the ltlx ids
     from ltlx.envs.catalog import env_info
+    from ltlx.envs.history import DistinctHistory, history_length
 
     spec = gymnasium.spec(env_info(env.name).gym_id)
     creator = gymnasium.envs.registration.load_env_creator(spec.entry_point)
     params = inspect.signature(creator).parameters
+    kwargs = dict(env.kwargs)
     if not any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
-        accepted = sorted(n for n, p in params.items() if p.kind is not inspect.Parameter.VAR_POSITIONAL and n not in spec.kwargs)
-        unknown = sorted(set(env.kwargs) - set(accepted))
+        accepted = sorted([*(n for n, p in params.items() if p.kind is not inspect.Parameter.VAR_POSITIONAL and n not in spec.kwargs), "history"])
+        unknown = sorted(set(kwargs) - set(accepted))
         if unknown:
             raise ConfigError(f"{where}.env.kwargs: {env.name} takes no argument {unknown[0]!r} (accepted: {', '.join(accepted) or 'none'})")
     try:
-        gymnasium.make(spec.id, **dict(env.kwargs)).close()
+        history = history_length(kwargs)
+        made = gymnasium.make(spec.id, **kwargs)
+        (DistinctHistory(made, history) if history > 1 else made).close()
     except (TypeError, ValueError, KeyError) as err:
         raise ConfigError(f"{where}.env.kwargs: {err}") from None
 

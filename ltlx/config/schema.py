@@ -59,7 +59,8 @@ class EnvConfig:
     num_envs: int = 1
     """Sub-environments stepped together during collection."""
     kwargs: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
-    """Keyword arguments for `gymnasium.make` (e.g. observation: symbolic)."""
+    """Keyword arguments for `gymnasium.make` (e.g. observation: symbolic), and ltlx's own
+    `history: k`: the learner sees the last k distinct observations, newest first (`ltlx.envs.history`)."""
 
     def __post_init__(self) -> None:
         _check_env("name", self.name)

@@ -62,5 +62,5 @@ def history_length(kwargs: dict[str, Any]) -> int:
     """Pop `history` from env kwargs: how many distinct observations the learner sees (1: the env's own)."""
     length = kwargs.pop("history", 1)
     if not isinstance(length, int) or isinstance(length, bool) or length < 1:
-        raise ValueError(f"env.kwargs.history must be a positive int, got {length!r}")
+        raise ValueError(f"history must be a positive int (1: the env's own observation), got {length!r}")
     return length
