@@ -233,6 +233,27 @@ def test_held_subgoals_end_a_door_pursuit_when_its_key_is_dropped_and_set_the_pi
     assert [g for g, _ in ladder.HELD_SUBGOALS] == [g for g, _ in ladder.SUBGOALS]
 
 
+def test_revisits_count_the_steps_back_to_a_pose_already_taken_in_the_attempt() -> None:
+    from ltlx.envs.minigrid import TwoKeysTwoDoorsEnv, solve
+    from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+
+    env = TwoKeysTwoDoorsEnv(**ladder.env_kwargs("reference"))
+    _, info = env.reset(seed=0)
+    to_the_key = []
+    for action in solve(env):
+        to_the_key.append(int(action))
+        _, _, _, _, info = env.step(int(action))
+        if "holding_red_key" in info["label"]:
+            break
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    outcome = ladder.ladder_episodes(_Scripted(to_the_key), layout, episodes=1, seed=0, num_envs=1, env_layout="reference")
+    # The solver's way to the key takes no pose twice; then the agent turns left on the spot until
+    # the time limit: four poses, every later step a revisit, the last (truncating) step not read.
+    door_steps = env.unwrapped.max_steps - len(to_the_key)
+    assert outcome.steps.tolist() == [len(to_the_key), door_steps, 0, 0, 0]
+    assert outcome.revisits.tolist() == [0, door_steps - 4, 0, 0, 0]
+
+
 def test_the_oracle_sampler_hands_out_the_chosen_subgoal_set() -> None:
     from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
 
@@ -277,3 +298,28 @@ def test_an_evaluation_floor_keeps_random_steps_from_dropping_the_key() -> None:
                                      env_layout="reference", subgoals=ladder.HELD_SUBGOALS, random_floor=-0.5)  # fmt: skip
     assert uniform.let_go.sum() > 0
     assert floored.let_go.sum() == 0 and floored.successes[0] > 0
+
+
+class _FixedValues:
+    """Q(s, g, a) = values[a] whatever the observation."""
+
+    def __init__(self, values: list[float]) -> None:
+        self.values = np.asarray(values, dtype=np.float32)
+
+    def action_value(self, obs, goal, action):  # type: ignore[no-untyped-def]
+        return self.values[np.asarray(action)]
+
+
+def test_the_loop_guard_takes_the_best_action_not_yet_tried_in_an_observation() -> None:
+    agent = _FixedValues([0.1, 0.5, 0.9])
+    obs, goals = np.zeros((2, 4), dtype=np.uint8), np.zeros((2, 3), dtype=np.float32)
+    obs[1, 0] = 1  # two different observations
+    tried: list[dict[bytes, set[int]]] = [{}, {}]
+    # first visit: the greedy actions stand, and are recorded
+    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [2, 2]
+    # back in the same observations: action 2 was taken there, so the next best (1) is taken
+    assert ladder.untried_best(agent, obs, goals, np.array([2, 0]), tried, 3).tolist() == [1, 0]
+    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [0, 1]
+    # every action has been tried in row 0's observation: it starts afresh with the greedy one
+    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [2, 2]
+    assert tried[0][obs[0].tobytes()] == {2}
