@@ -151,16 +151,13 @@ def above_floor(agent: object, obs: np.ndarray, goals: np.ndarray, num_actions: 
 def ladder_episodes(
     agent: object, layout: GoalLayout, *, episodes: int, seed: int, num_envs: int, epsilon: float = 0.0, env_layout: str = "random",
     observation: str = "symbolic", subgoals: Sequence[tuple[str, Goal]] = SUBGOALS, random_floor: float | None = None, history: int = 1,
-    loop_guard: bool = False,
 ) -> LadderOutcome:
     """Episodes on layouts seed .. seed + episodes - 1 (or all on the fixed `env_layout`) with the
     oracle's subgoals, acting greedily (or uniformly at random with probability `epsilon`, from a
     generator seeded by `seed`). A subgoal ends when reached or, for `HELD_SUBGOALS`, when its
     maintain literal breaks; either way the oracle then sets the next one from the label. With
     `random_floor`, a random action is drawn among those the learner values above the floor
-    (`above_floor`), all where none is. With `loop_guard`, an action already taken in the same
-    observation during the same attempt is replaced by the best-valued one not yet taken there
-    (`untried_best`): back where it has been, the agent does not go round the same loop again."""
+    (`above_floor`), all where none is."""
     env = make_vector_env("minigrid", num_envs, env_kwargs(env_layout, observation, history))
     rng = np.random.default_rng(seed)
     codec = LabelCodec(layout.propositions)
@@ -172,12 +169,12 @@ def ladder_episodes(
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
         obs, info = env.reset(seed=[seed + start + k for k in range(num_envs)])
+        agent.forget(np.arange(num_envs))  # type: ignore[attr-defined]
         current = [next_subgoal(codec.names(row)) for row in codec.matrix(info["label"], num_envs)]
         for i in range(n):
             attempts[current[i]] += 1
         dropped = np.zeros(num_envs, dtype=bool)  # this attempt has let go of its key
         poses: list[set[tuple[int, int, int]]] = [{agent_pose(env, i)} for i in range(num_envs)]  # taken in this attempt
-        tried: list[dict[bytes, set[int]]] = [{} for _ in range(num_envs)]  # per observation, the actions taken there in this attempt
         active = np.arange(num_envs) < n
         while active.any():
             goals = layout.encode_many(subgoals[k][1] for k in current)
@@ -188,8 +185,6 @@ def ladder_episodes(
             elif len(random):
                 allowed = above_floor(agent, obs[random], goals[random], int(env.single_action_space.n), random_floor)
                 actions[random] = [rng.choice(np.flatnonzero(row)) for row in allowed]
-            if loop_guard:
-                actions = untried_best(agent, obs, goals, actions, tried, int(env.single_action_space.n))
             before = obs
             obs, _, terminated, truncated, info = env.step(actions)
             labels = codec.matrix(info["label"], num_envs)
@@ -219,26 +214,8 @@ def ladder_episodes(
                     attempts[current[i]] += 1
                     dropped[i] = False
                     poses[i] = {agent_pose(env, i)}
-                    tried[i] = {}
     env.close()
     return LadderOutcome(attempts, successes, solved / episodes, unchanged / steps if steps else float("nan"), let_go, subgoal_steps, revisits)
-
-
-def untried_best(agent: object, obs: np.ndarray, goals: np.ndarray, actions: np.ndarray, tried: list[dict[bytes, set[int]]], num_actions: int) -> np.ndarray:
-    """`actions`, with each one already in `tried[i]` for row i's observation replaced by the
-    best-valued action not tried there yet (the entry starts afresh once every action has been);
-    then records the actions taken."""
-    actions = np.array(actions, copy=True)
-    for i, row in enumerate(obs):
-        key = np.asarray(row).tobytes()
-        taken = tried[i].setdefault(key, set())
-        if len(taken) == num_actions:
-            taken.clear()
-        if int(actions[i]) in taken:
-            q = [agent.action_value(row[None], goals[i : i + 1], np.array([a]))[0] for a in range(num_actions)]  # type: ignore[attr-defined]
-            actions[i] = max((a for a in range(num_actions) if a not in taken), key=lambda a: q[a])
-        taken.add(int(actions[i]))
-    return actions
 
 
 def agent_pose(env: object, index: int) -> tuple[int, int, int]:
@@ -341,11 +318,13 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
     agent, step = ladder_learner(args.run, args.set, args.observation, args.history)
     if args.self_loop_guard is not None:
         agent.config = dataclasses.replace(agent.config, self_loop_guard=args.self_loop_guard)  # type: ignore[attr-defined]
+    if args.loop_guard is not None:
+        agent.config = dataclasses.replace(agent.config, loop_guard=args.loop_guard)  # type: ignore[attr-defined]
     rows: list[dict[str, object]] = []
     for epsilon in args.eval_epsilon:
         outcome = ladder_episodes(agent, layout, episodes=args.episodes, seed=1_000_000, num_envs=8, epsilon=epsilon,
                                   env_layout=args.layout, observation=args.observation, subgoals=SUBGOAL_SETS[args.subgoals],
-                                  random_floor=args.eval_floor, history=args.history, loop_guard=args.loop_guard)  # fmt: skip
+                                  random_floor=args.eval_floor, history=args.history)  # fmt: skip
         named = [*zip((g for g, _ in SUBGOALS), outcome.attempts.tolist(), outcome.successes.tolist(), outcome.let_go.tolist(),
                       outcome.steps.tolist(), outcome.revisits.tolist(), strict=True),
                  ("task", args.episodes, round(outcome.task_success * args.episodes), "", int(outcome.steps.sum()), int(outcome.revisits.sum()))]  # fmt: skip
@@ -353,7 +332,7 @@ def evaluate_checkpoint(args: argparse.Namespace) -> None:
         rows += [{"run": args.run.name, "env_step": step, "self_loop_guard": guard, "eval_epsilon": epsilon, "subgoal": g, "attempts": a, "successes": s,
                   "success_rate": s / a if a else float("nan"), "self_loop_share": outcome.self_loop_share, "let_go": dropped,
                   "eval_floor": "" if args.eval_floor is None else args.eval_floor, "steps": n, "revisits": back,
-                  "loop_guard": args.loop_guard}
+                  "loop_guard": agent.config.loop_guard}  # type: ignore[attr-defined]
                  for g, a, s, dropped, n, back in named]  # fmt: skip
         print(f"eval ε {epsilon}: task {outcome.task_success:.2f}  self-loop steps {outcome.self_loop_share:.0%}  "
               + "  ".join(f"{g} {s}/{a}" + (f" (let go of the key {dropped})" if dropped else "") + (f" (revisits {back}/{n})" if n else "")
@@ -556,8 +535,8 @@ def main(argv: list[str]) -> int:
     check.add_argument("--observation", choices=("symbolic", "roles", "full"), default="symbolic", help="the observation the rung was trained with")
     check.add_argument("--subgoals", choices=tuple(SUBGOAL_SETS), default="bare", help="the subgoals to hand the learner")
     check.add_argument("--history", type=int, default=1, help="the observation history the rung was trained with")
-    check.add_argument("--loop-guard", action="store_true",
-                       help="never take an action again in an observation where the same attempt took it already (the best untried one instead)")  # fmt: skip
+    check.add_argument("--loop-guard", action=argparse.BooleanOptionalAction, default=None,
+                       help="act with agent.dqn.loop_guard on (or off) whatever the learner was trained with")  # fmt: skip
     check.add_argument("--eval-floor", type=float, help="draw the evaluation ε's random actions among those valued above this "
                        "(e.g. -0.5: none predicted to break a held subgoal); default: uniform")  # fmt: skip
     runs = sub.add_parser("runs", help="rungs (b) and (c): per-subgoal tables of explorer run folders")

@@ -133,6 +133,13 @@ class DQNConfig:
     on such an action (a step into a wall, a pickup with nothing in front) once function
     approximation ranks it first, since its value is within (1 − γ)·V of the best action's. Exact
     where an unchanged observation means an unchanged state; false: plain ε-greedy."""
+    loop_guard: bool = False
+    """Do not take an action again in an observation where the sub-env took it already during the
+    same pursuit (one goal in one episode); take the best-valued of the others
+    (`ltlx.agents.self_loops.LoopGuard`). Back where it has been, a greedy policy of a partial
+    view goes round the same loop for the rest of the pursuit: handed the optimal subgoals, the
+    MiniGrid learner's green-key and green-door attempts spent 85–90 % of their steps in poses
+    they had already taken. Greedy and random actions alike, as `self_loop_guard`; false: off."""
     random_action_floor: float | None = None
     """Exploring steps draw their random action among those whose Q(s, g, a) is above this floor
     (all actions where none is). With R ∈ {-1, 0, 1} and termination, Q near -1 predicts a

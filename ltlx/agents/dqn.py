@@ -18,7 +18,7 @@ from torch import nn
 
 from ltlx.agents.config import DQNConfig
 from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder, PropositionRoles
-from ltlx.agents.self_loops import SelfLoopGuard
+from ltlx.agents.self_loops import LoopGuard, SelfLoopGuard
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -83,6 +83,8 @@ class DQNAgent:
     `config.eps_goal_clock: reach`); None: every entry."""
     self_loops: SelfLoopGuard | None = None
     """With `config.self_loop_guard`: the actions each sub-env's current observation rules out."""
+    loops: LoopGuard | None = None
+    """With `config.loop_guard`: the actions each sub-env took in each observation of its pursuit."""
     q_average: GoalQNetwork | None = None
     """With `config.act_average`: the moving average of `q_net`'s weights that greedy actions come from."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
@@ -95,8 +97,9 @@ class DQNAgent:
     @torch.no_grad()
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
         """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones; with
-        `config.self_loop_guard`, greedy and random actions alike among those not ruled out, and
-        with `config.random_action_floor`, random ones among those valued above the floor."""
+        `config.self_loop_guard` and `config.loop_guard`, greedy and random actions alike among
+        those not ruled out, and with `config.random_action_floor`, random ones among those valued
+        above the floor."""
         o = torch.as_tensor(obs, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
         q = (self.q_net if explore or self.q_average is None else self.q_average)(o, g)
@@ -105,6 +108,16 @@ class DQNAgent:
             if self.self_loops is None:
                 self.self_loops = SelfLoopGuard(self.num_actions)
             banned = torch.as_tensor(self.self_loops.banned(obs), device=self.device)
+        if self.config.loop_guard:
+            if self.loops is None:
+                self.loops = LoopGuard(self.num_actions)
+            looped = torch.as_tensor(self.loops.banned(obs, goal), device=self.device)
+            if banned is not None:  # where the two rule out every action, the self-loop rule alone holds
+                looped &= ~(banned | looped).all(dim=-1, keepdim=True)
+                banned = banned | looped
+            else:
+                banned = looped
+        if banned is not None:
             q = q.masked_fill(banned, -torch.inf)
         greedy = q.argmax(dim=-1)
         if explore:
@@ -125,9 +138,16 @@ class DQNAgent:
             explore_mask = torch.rand(n, device=self.device) < epsilon
             greedy = torch.where(explore_mask, random_actions, greedy)
         actions = greedy.cpu().numpy()
-        if banned is not None and self.self_loops is not None:
+        if self.self_loops is not None and self.config.self_loop_guard:
             self.self_loops.record(obs, actions)
+        if self.loops is not None and self.config.loop_guard:
+            self.loops.record(obs, actions)
         return actions
+
+    def forget(self, rows: np.ndarray) -> None:
+        """Sub-envs whose episode starts again: the loop guard's records of them are cleared."""
+        if self.loops is not None:
+            self.loops.forget(rows)
 
     def _advance_goal_steps(self, goal: np.ndarray) -> np.ndarray:
         """Each row's goal's exploring steps before this one; then counts this step."""
@@ -216,6 +236,8 @@ class DQNAgent:
             }
         if self.self_loops is not None:
             state["self_loops"] = self.self_loops.state_dict()
+        if self.loops is not None:
+            state["loops"] = self.loops.state_dict()
         if self.q_average is not None:
             state["q_average"] = self.q_average.state_dict()
         return state
@@ -234,6 +256,9 @@ class DQNAgent:
         if "self_loops" in state:
             self.self_loops = SelfLoopGuard(self.num_actions)
             self.self_loops.load_state_dict(state["self_loops"])
+        if "loops" in state:
+            self.loops = LoopGuard(self.num_actions)
+            self.loops.load_state_dict(state["loops"])
 
 
 def make_dqn(

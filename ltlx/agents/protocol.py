@@ -38,6 +38,12 @@ class Learner(Protocol):
         `next_goal=` for a learner that `reads_next_goal`."""
         ...
 
+    def forget(self, rows: np.ndarray) -> None:
+        """Sub-envs (indices into the batch rows of `act`) whose episode starts again: what the
+        learner keeps per sub-env about the current pursuit is cleared (DQN's loop guard). Every
+        loop whose `act` rows are its sub-envs calls it when it resets them or starts a new task."""
+        ...
+
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
         """One gradient step from a (relabelled) minibatch; returns the `loss_names` metrics."""
         ...

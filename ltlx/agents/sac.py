@@ -135,6 +135,9 @@ class SACAgent:
             reward[arrived] = reward[arrived] * (1.0 - w + w * follow_on)
         return self._goal_input(goal, next_goal), reward
 
+    def forget(self, rows: np.ndarray) -> None:
+        """SAC keeps nothing per sub-env between steps (exploration noise lives in the loop)."""
+
     def update(self, batch: Batch[torch.Tensor]) -> dict[str, float]:
         """One gradient step on critic, actor and α from a (relabelled) minibatch."""
         cfg = self.config

@@ -1,5 +1,7 @@
-"""Self-loop guard: a discrete action that just left a sub-env's observation unchanged is not taken
-again until the observation changes.
+"""Guards against repeating a discrete action that went nowhere: the self-loop guard (an action that
+just left a sub-env's observation unchanged is not taken again until the observation changes) and
+the loop guard (an action already taken in an observation during the current pursuit is not taken
+there again).
 
 A greedy goal-conditioned Q-policy in a deterministic env can stall on an action that does
 nothing — FORWARD into a wall, PICKUP with nothing in front, DROP with empty hands in MiniGrid.
@@ -68,3 +70,88 @@ class SelfLoopGuard:
         self.last_obs = state["last_obs"].numpy().copy()
         self.last_action = state["last_action"].numpy().astype(np.int64)
         self.ruled_out = state["ruled_out"].numpy().astype(bool)
+
+
+class LoopGuard:
+    """Per sub-env: the actions taken in each observation since its current pursuit began.
+
+    Back in an observation it has been in during the same pursuit, a sub-env went round a loop; in
+    a deterministic env whose observation is the state, taking the same action there again goes
+    round the same loop. So those actions are ruled out there, and the best of the rest is taken.
+    The self-loop guard is the loop of one step; this one also breaks longer ones: a greedy policy
+    of a partial view (MiniGrid's 7 × 7) turning between views it cannot tell apart. Where the view
+    hides the state the rule is a heuristic: it varies the action where the view repeats. When every
+    action has been taken in an observation, its record starts afresh.
+
+    A pursuit is one goal in one episode: a row's record is cleared when its goal changes and when
+    the caller says its episode starts again (`forget`). As for the self-loop guard, the record is
+    of the action the learner chose; where a caller replaces it (evaluation ε), the chosen one is
+    ruled out there as if it had been taken.
+    """
+
+    def __init__(self, num_actions: int) -> None:
+        self.num_actions = num_actions
+        self.goals: list[bytes | None] = []
+        self.tried: list[dict[bytes, int]] = []
+        """Per row: observation bytes -> bit mask of the actions taken there in this pursuit."""
+        self._bits = 1 << np.arange(num_actions)
+
+    def banned(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """Bool (n, num_actions): the actions already taken in each row's observation `obs` (n, ...)
+        under its goal `goal` (n, goal_dim) during this pursuit."""
+        obs, goal = np.asarray(obs), np.asarray(goal, dtype=np.float32)
+        n = len(obs)
+        if len(self.tried) != n:  # a new batch of sub-envs
+            self.goals, self.tried = [None] * n, [{} for _ in range(n)]
+        out = np.zeros((n, self.num_actions), dtype=bool)
+        everything = (1 << self.num_actions) - 1
+        for i in range(n):
+            key = goal[i].tobytes()
+            if key != self.goals[i]:
+                self.goals[i], self.tried[i] = key, {}
+            mask = self.tried[i].get(obs[i].tobytes(), 0)
+            if mask == everything:
+                self.tried[i][obs[i].tobytes()] = mask = 0
+            out[i] = (mask & self._bits) != 0
+        return out
+
+    def record(self, obs: np.ndarray, actions: np.ndarray) -> None:
+        """The actions (n,) taken in observations `obs` (after `banned` for the same rows)."""
+        obs = np.asarray(obs)
+        for i, action in enumerate(np.asarray(actions, dtype=np.int64)):
+            key = obs[i].tobytes()
+            self.tried[i][key] = self.tried[i].get(key, 0) | (1 << int(action))
+
+    def forget(self, rows: np.ndarray) -> None:
+        """Rows whose episode starts again: their records are cleared."""
+        for i in np.asarray(rows, dtype=np.int64).reshape(-1):
+            if i < len(self.tried):
+                self.goals[i], self.tried[i] = None, {}
+
+    def state_dict(self) -> dict[str, Any]:
+        """As tensors (checkpoints load with weights_only=True): per row its goal's bytes, and per
+        record its row, observation bytes and action mask."""
+        if not self.tried:
+            return {}
+        goals = [np.frombuffer(g if g is not None else b"", dtype=np.uint8) for g in self.goals]
+        width = max((len(g) for g in goals), default=0)
+        records = [(i, key, mask) for i, tried in enumerate(self.tried) for key, mask in tried.items()]
+        key_width = max((len(key) for _, key, _ in records), default=0)
+        return {
+            "goals": torch.from_numpy(np.stack([np.pad(g, (0, width - len(g))) for g in goals])),
+            "has_goal": torch.tensor([g is not None for g in self.goals]),
+            "rows": torch.tensor([i for i, _, _ in records], dtype=torch.int64),
+            "keys": torch.from_numpy(np.stack([np.frombuffer(key, dtype=np.uint8) for _, key, _ in records]) if records
+                                     else np.zeros((0, key_width), dtype=np.uint8)),
+            "masks": torch.tensor([mask for _, _, mask in records], dtype=torch.int64),
+        }  # fmt: skip
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if not state:
+            self.goals, self.tried = [], []
+            return
+        has_goal = state["has_goal"].numpy().astype(bool)
+        self.goals = [g.numpy().tobytes() if on else None for g, on in zip(state["goals"], has_goal, strict=True)]
+        self.tried = [{} for _ in self.goals]
+        for i, key, mask in zip(state["rows"].tolist(), state["keys"].numpy(), state["masks"].tolist(), strict=True):
+            self.tried[i][key.tobytes()] = int(mask)

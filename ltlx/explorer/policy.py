@@ -147,6 +147,7 @@ class PursuitTaskPolicy:
         return {i: env.last for i, env in self.envs.items()}
 
     def reset(self, i: int, compiled: CompiledFormula, obs_i: np.ndarray, label_i: Any) -> None:
+        self.agent.forget(np.array([i]))
         previous = self.envs.get(i)
         goal_vec = previous.goal_vec if previous is not None else np.zeros(self.layout.dim, dtype=np.float32)
         next_vec = previous.next_vec if previous is not None else None

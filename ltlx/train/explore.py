@@ -182,6 +182,7 @@ class Exploration:
     def begin_chunk(self, chunk: int, step: int) -> None:
         n, explorer = self.env.num_envs, self.explorer
         self.obs, info = self.env.reset(seed=chunk_seeds(self.config.seed, chunk, n))
+        self.agent.forget(np.arange(n))
         self.labels = self.codec.matrix(info["label"], n)
         explorer.observe(self.obs, self.labels, None, self.rng)
         explorer.refresh(step)
@@ -193,6 +194,7 @@ class Exploration:
         self.resetting = np.zeros(n, dtype=bool)
 
     def _start(self, i: int, obs: np.ndarray, label: np.ndarray, step: int) -> None:
+        self.agent.forget(np.array([i]))  # a new task, in a new episode or the same one: a new pursuit
         self.tasks[i] = self.explorer.start_task(i, obs, label, self.rng, step)
         self.goals[i] = self.layout.encode(self.tasks[i].goal)  # type: ignore[arg-type]
 

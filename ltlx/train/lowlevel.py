@@ -184,6 +184,7 @@ def evaluate(
     for start in range(0, episodes, num_envs):
         n = min(num_envs, episodes - start)
         obs, goals = evaluation_pairs(env, sampler, layout, seed, start)
+        agent.forget(np.arange(num_envs))
         active = np.arange(num_envs) < n
         outcome = np.zeros(num_envs, dtype=np.float32)
         steps = np.zeros(num_envs, dtype=np.int64)
@@ -283,6 +284,7 @@ class GoalPractice:
     def begin_chunk(self, chunk: int, step: int) -> None:
         n = self.env.num_envs
         self.obs, info = self.env.reset(seed=chunk_seeds(self.config.seed, chunk, n))
+        self.agent.forget(np.arange(n))
         self.labels = self.codec.matrix(info["label"], n)
         self.goals = self.layout.encode_many(self.sampler.sample(np.arange(n), self.obs, self.labels, self.rng))
         self.segments = [Segment() for _ in range(n)]
@@ -304,6 +306,7 @@ class GoalPractice:
             if self.resetting[i]:
                 self.resetting[i] = False
                 need_goal.append(i)
+                self.agent.forget(np.array([i]))
                 continue
             segment = self.segments[i]
             segment.append(self.obs[i], actions[i], reached_obs[i], reached_labels[i], self.labels[i])
@@ -316,6 +319,8 @@ class GoalPractice:
                     self.resetting[i] = True
                 else:
                     need_goal.append(i)
+                    if done[i]:
+                        self.agent.forget(np.array([i]))
         if need_goal:
             ids = np.array(need_goal)
             self.goals[ids] = self.layout.encode_many(self.sampler.sample(ids, next_obs[ids], next_labels[ids], self.rng))

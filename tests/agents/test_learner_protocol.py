@@ -40,7 +40,8 @@ def _inputs(obs_shape: tuple[int, ...], uint8: bool = False) -> tuple[np.ndarray
 def test_agents_have_every_member_of_the_protocol(make: Any) -> None:
     agent = make()
     members = {name for name, _ in inspect.getmembers(Learner) if not name.startswith("_")} | set(Learner.__annotations__)
-    assert members >= {"act", "update", "value", "action_value", "frozen_features", "spec", "state_dict", "load_state_dict", "device", "loss_names"}
+    assert members >= {"act", "forget", "update", "value", "action_value", "frozen_features", "spec", "state_dict", "load_state_dict", "device",
+                       "loss_names"}  # fmt: skip
     for name in members:
         assert hasattr(agent, name), name
     assert isinstance(agent.device, torch.device) and all(isinstance(n, str) for n in agent.loss_names)
@@ -127,7 +128,7 @@ def test_specs_in_the_policy_file_format_written_so_far_still_build() -> None:
     assert isinstance(dqn, DQNAgent) and dqn.config.value_bounds == (-1.0, 1.0)
     # options added since then take their defaults, which reproduce the networks those files hold
     assert dqn.spec() == {**dqn_spec, "config": {**dqn_spec["config"], "cnn_patch": 0, "eps_per_goal": False, "eps_goal_clock": "goal",
-                                          "self_loop_guard": False, "random_action_floor": None, "goal_inputs": "flat",
+                                          "self_loop_guard": False, "loop_guard": False, "random_action_floor": None, "goal_inputs": "flat",
                                           "role_width": 32, "act_average": 0.0}}
     with pytest.raises(ValueError, match="unknown learner"):
         build_learner({**dqn_spec, "algo": "ppo"})

@@ -79,6 +79,9 @@ class _Always:
     def act(self, obs, goal, explore, step):  # type: ignore[no-untyped-def]
         return np.full(len(obs), self.action)
 
+    def forget(self, rows):  # type: ignore[no-untyped-def]
+        pass
+
 
 def test_ladder_episodes_measure_the_share_of_steps_that_changed_nothing() -> None:
     from ltlx.envs.minigrid.actions import Action
@@ -199,6 +202,9 @@ class _Scripted:
     def __init__(self, actions: list[int]) -> None:
         self.actions, self.step = list(actions), 0
 
+    def forget(self, rows):  # type: ignore[no-untyped-def]
+        pass
+
     def act(self, obs, goal, explore, step):  # type: ignore[no-untyped-def]
         from ltlx.envs.minigrid.actions import Action
 
@@ -299,27 +305,3 @@ def test_an_evaluation_floor_keeps_random_steps_from_dropping_the_key() -> None:
     assert uniform.let_go.sum() > 0
     assert floored.let_go.sum() == 0 and floored.successes[0] > 0
 
-
-class _FixedValues:
-    """Q(s, g, a) = values[a] whatever the observation."""
-
-    def __init__(self, values: list[float]) -> None:
-        self.values = np.asarray(values, dtype=np.float32)
-
-    def action_value(self, obs, goal, action):  # type: ignore[no-untyped-def]
-        return self.values[np.asarray(action)]
-
-
-def test_the_loop_guard_takes_the_best_action_not_yet_tried_in_an_observation() -> None:
-    agent = _FixedValues([0.1, 0.5, 0.9])
-    obs, goals = np.zeros((2, 4), dtype=np.uint8), np.zeros((2, 3), dtype=np.float32)
-    obs[1, 0] = 1  # two different observations
-    tried: list[dict[bytes, set[int]]] = [{}, {}]
-    # first visit: the greedy actions stand, and are recorded
-    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [2, 2]
-    # back in the same observations: action 2 was taken there, so the next best (1) is taken
-    assert ladder.untried_best(agent, obs, goals, np.array([2, 0]), tried, 3).tolist() == [1, 0]
-    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [0, 1]
-    # every action has been tried in row 0's observation: it starts afresh with the greedy one
-    assert ladder.untried_best(agent, obs, goals, np.array([2, 2]), tried, 3).tolist() == [2, 2]
-    assert tried[0][obs[0].tobytes()] == {2}
