@@ -33,7 +33,9 @@ key, green door open): a learner cannot master a stage its data never reaches. `
 those files over seeds: per stage, each method's share of replay steps, seed by seed and on
 average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more.
 `rungs` sets oracle-rung files side by side: per subgoal, successes / attempts at every
-evaluation point and over all of them. `evaluate` also counts, per subgoal, the attempts that let
+evaluation point and over all of them; `guards` does the same for `evaluate` files of checkpoints
+evaluated with and without `agent.dqn.loop_guard` (`--loop-guard` / `--no-loop-guard`), with the
+share of each subgoal's steps that took a pose again. `evaluate` also counts, per subgoal, the attempts that let
 go of the key its held form keeps.
 """
 
@@ -500,6 +502,33 @@ def rungs_table(paths: Sequence[Path], up_to: int | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+GUARD_COLUMNS = ("run", "env_step", "eval_epsilon", "subgoal", "attempts", "successes", "steps", "revisits", "loop_guard")
+
+
+def guards_table(paths: Sequence[Path]) -> str:
+    """Markdown: `evaluate` files of checkpoints evaluated with and without the loop guard, one row
+    per run, guard setting and subgoal: successes / attempts at each checkpoint's env step (to the
+    nearest thousand) and over them, and the share of the subgoal's steps that revisited a pose."""
+    import pandas as pd
+
+    data = pd.concat([read_table(path, GUARD_COLUMNS, "ladder evaluation") for path in paths], ignore_index=True)
+    data = data.assign(env_step=(data["env_step"] / 1000).round().astype(int) * 1000)
+    steps = sorted({int(s) for s in data["env_step"]})
+    head = " | ".join(f"{s // 1000}k" for s in steps)
+    lines = [f"| run, loop guard, ε | subgoal | {head} | over the points | revisiting steps |", "|---|---|" + "---:|" * (len(steps) + 2)]
+    for (run, guard, eps), of_run in data.groupby(["run", "loop_guard", "eval_epsilon"], sort=True):
+        for subgoal in [g for g, _ in SUBGOALS] + ["task"]:
+            rows = of_run[of_run["subgoal"] == subgoal].set_index("env_step")
+            cells = [f"{int(rows.at[s, 'successes'])}/{int(rows.at[s, 'attempts'])}" if s in rows.index and rows.at[s, "attempts"] else "–"
+                     for s in steps]  # fmt: skip
+            a, k = int(rows["attempts"].sum()), int(rows["successes"].sum())
+            n, back = int(rows["steps"].sum()), int(rows["revisits"].sum())
+            revisiting = f"{back / n:.0%}" if n and subgoal != "task" else "–"
+            lines.append(f"| {run}, {'on' if guard else 'off'}, {eps:g} | {subgoal} | " + " | ".join(cells)
+                         + f" | {f'{k}/{a} ({k / a:.0%})' if a else '–'} | {revisiting} |")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="rung", required=True)
@@ -552,7 +581,12 @@ def main(argv: list[str]) -> int:
     table.add_argument("files", type=Path, nargs="+", help="oracle-VARIANT_seedK.csv files")
     table.add_argument("--up-to", type=int, help="only evaluation points up to this env step")
     table.add_argument("--out", type=Path, help="also write the Markdown table here")
+    guards = sub.add_parser("guards", help="evaluate files with and without the loop guard side by side, per subgoal and checkpoint")
+    guards.add_argument("files", type=Path, nargs="+", help="CSVs written by evaluate --out")
+    guards.add_argument("--out", type=Path, help="also write the Markdown table here")
     args = parser.parse_args(argv)
+    if args.rung == "guards":
+        return emit_report(lambda: guards_table(args.files), args.out)
     if args.rung == "rungs":
         return emit_report(lambda: rungs_table(args.files, args.up_to), args.out)
     if args.rung == "stages":

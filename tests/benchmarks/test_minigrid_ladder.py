@@ -305,3 +305,23 @@ def test_an_evaluation_floor_keeps_random_steps_from_dropping_the_key() -> None:
     assert uniform.let_go.sum() > 0
     assert floored.let_go.sum() == 0 and floored.successes[0] > 0
 
+
+
+def test_the_guards_table_sets_checkpoints_side_by_side_with_their_revisiting_share(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from ltlx.files import write_csv_atomic
+
+    def evaluation(path, step, guard, green_door):  # type: ignore[no-untyped-def]
+        rows = [{"run": "r_seed0_run", "env_step": step, "self_loop_guard": True, "eval_epsilon": 0.05, "subgoal": g, "attempts": 4,
+                 "successes": green_door if g == "unlock green door" else 4, "success_rate": "", "self_loop_share": 0.1, "let_go": 0,
+                 "eval_floor": "", "steps": 10, "revisits": 5 if guard else 9, "loop_guard": guard} for g, _ in ladder.SUBGOALS]  # fmt: skip
+        rows.append({**rows[-1], "subgoal": "task", "attempts": 4, "successes": green_door, "steps": 50, "revisits": 0})
+        write_csv_atomic(path, ladder.EVALUATE_COLUMNS, rows)
+        return path
+
+    files = [evaluation(tmp_path / f"{k}.csv", step, guard, door)
+             for k, (step, guard, door) in enumerate([(50_003, False, 1), (75_001, False, 0), (50_003, True, 3), (75_001, True, 2)])]  # fmt: skip
+    table = ladder.guards_table(files).splitlines()
+    assert table[0].startswith("| run, loop guard, ε | subgoal | 50k | 75k |")
+    assert "| r_seed0_run, off, 0.05 | unlock green door | 1/4 | 0/4 | 1/8 (12%) | 90% |" in table
+    assert "| r_seed0_run, on, 0.05 | unlock green door | 3/4 | 2/4 | 5/8 (62%) | 50% |" in table
+    assert "| r_seed0_run, on, 0.05 | task | 3/4 | 2/4 | 5/8 (62%) | – |" in table
