@@ -257,8 +257,10 @@ def print_comparison(console: Console, table_df: pd.DataFrame, suite_name: str, 
 
 
 GRAPH_RULE = "task_graph.exclusive"
-"""The one --set key that is not an explorer rule: plan on task graphs read under the env's
-exclusive propositions (`TaskGraphConfig.exclusive`), the same weights."""
+"""A --set key that is not an explorer rule: plan on task graphs read under the env's exclusive
+propositions (`TaskGraphConfig.exclusive`), the same weights."""
+LEARNER_RULES = ("agent.dqn.loop_guard", "agent.dqn.self_loop_guard")
+"""--set keys that change how a Double DQN learner acts, the same weights (`DQNConfig`)."""
 
 
 def _evaluation_rules(items: list[str], method: str | None, out: Path | None) -> dict[str, object]:
@@ -284,11 +286,12 @@ def _evaluation_rules(items: list[str], method: str | None, out: Path | None) ->
         except yaml.YAMLError:
             raise CliError(f"--set {item!r}: the value is not a YAML scalar") from None
     graph = {}
-    if GRAPH_RULE in parsed:
-        value = parsed.pop(GRAPH_RULE)
-        if not isinstance(value, bool):
-            raise CliError(f"--set: {GRAPH_RULE}: expected true or false, got {value!r}")
-        graph[GRAPH_RULE] = value
+    for key in (GRAPH_RULE, *LEARNER_RULES):
+        if key in parsed:
+            value = parsed.pop(key)
+            if not isinstance(value, bool):
+                raise CliError(f"--set: {key}: expected true or false, got {value!r}")
+            graph[key] = value
     try:
         return evaluation_rules(parsed) | graph
     except ValueError as err:
@@ -298,15 +301,24 @@ def _evaluation_rules(items: list[str], method: str | None, out: Path | None) ->
 def _apply_rules(policy: TaskPolicy, rules: dict[str, object], run: Path) -> None:
     """Evaluate an ltlx run's explorer under `rules`; its rows name them in the method column
     (`ltlx[forced_edges=false]`), so that comparisons keep them apart from the default's."""
+    import dataclasses
+
+    from ltlx.agents.dqn import DQNAgent
     from ltlx.explorer.policy import LtlxTaskPolicy, apply_evaluation_rules
 
     if not isinstance(policy, LtlxTaskPolicy):
         raise CliError(f"--set: run {run} is a {policy.method} run; evaluation rules apply to ltlx runs")
     try:
-        apply_evaluation_rules(policy.explorer, {k: v for k, v in rules.items() if k != GRAPH_RULE})
+        apply_evaluation_rules(policy.explorer, {k: v for k, v in rules.items() if k != GRAPH_RULE and k not in LEARNER_RULES})
     except ValueError as err:
         raise CliError(f"--set: {err}") from None
-    named = {k.removeprefix("task_graph."): v for k, v in rules.items()}
+    learner = {k.removeprefix("agent.dqn."): v for k, v in rules.items() if k in LEARNER_RULES}
+    if learner:
+        agent = policy.agent
+        if not isinstance(agent, DQNAgent):
+            raise CliError(f"--set: {', '.join(f'agent.dqn.{k}' for k in learner)} applies to a Double DQN learner; run {run} has {type(agent).__name__}")
+        agent.config = dataclasses.replace(agent.config, **learner)
+    named = {k.removeprefix("task_graph.").removeprefix("agent."): v for k, v in rules.items()}
     policy.method = f"{policy.method}[{','.join(f'{k}={_yaml_text(v)}' for k, v in named.items())}]"
 
 
@@ -335,7 +347,7 @@ def eval_command(
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json: one object with each evaluation's overall and per-task summary and its CSV path."),
     draw: Path | None = typer.Option(None, "--draw", metavar="DIR", help="ZoneEnv suites: draw every episode that did not succeed, the layout from above and the path coloured by the goal pursued, as DIR/TASK-epNNNN-OUTCOME.png (with several runs, DIR/RUN/...)."),
     draw_all: bool = typer.Option(False, "--draw-all", help="With --draw: draw the successful episodes too."),
-    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), next_goal (false: a learner that reads the next goal gets none), mastered_controllable (the plans' proof rule), tau_proven; and task_graph.exclusive (plan knowing which propositions never hold together, ZoneEnv's zones); needs --out; the rows' method names the rules."),
+    rules: list[str] = typer.Option([], "--set", metavar="explorer.RULE=VALUE", help="Evaluate a trained ltlx run under another evaluation rule, same weights (repeatable): explorer.eval_retries, eval_epsilon, forced_edges, stay_goal (maintain or reach), next_goal (false: a learner that reads the next goal gets none), mastered_controllable (the plans' proof rule), tau_proven; task_graph.exclusive (plan knowing which propositions never hold together, ZoneEnv's zones); agent.dqn.loop_guard and agent.dqn.self_loop_guard (a Double DQN learner's guards against repeating actions that went nowhere); needs --out; the rows' method names the rules."),
 ) -> None:
     """Evaluate trained runs (or a reference method) on a task suite: success, violation, discounted return.
 

@@ -38,6 +38,17 @@ def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_
     assert not (run_dir / "eval").exists() or not list((run_dir / "eval").glob("toy.step*.csv"))
 
 
+def test_the_learners_guards_are_evaluation_rules_on_the_same_weights(run_dir: Path, tmp_path: Path) -> None:
+    assert main(_eval(run_dir, tmp_path / "guarded.csv", "agent.dqn.loop_guard=true")) == 0
+    assert main(_eval(run_dir, tmp_path / "again.csv", "agent.dqn.loop_guard=true")) == 0
+    guarded, again = (read_eval_csv(tmp_path / n).sort_values(["task", "episode"]).reset_index(drop=True) for n in ("guarded.csv", "again.csv"))
+    cols = ["task", "episode", "success", "violation", "steps"]
+    assert guarded[cols].equals(again[cols]) and set(guarded["method"]) == {"ltlx[dqn.loop_guard=true]"}
+    from ltlx.explorer.policy import load_task_policy
+
+    assert not load_task_policy(run_dir).explorer.agent.config.loop_guard  # the run itself is unchanged
+
+
 @pytest.mark.parametrize(
     ("rules", "message"),
     [
@@ -49,6 +60,7 @@ def test_a_rule_changes_the_evaluation_reproducibly_and_leaves_the_default_file_
         (["explorer.eval_retries="], "expected explorer.RULE=VALUE"),
         (["no-equals-sign"], "expected explorer.RULE=VALUE"),
         (["task_graph.exclusive=1"], "task_graph.exclusive: expected true or false, got 1"),
+        (["agent.dqn.loop_guard=yes please"], "agent.dqn.loop_guard: expected true or false, got 'yes please'"),
         # the toy grid's propositions can hold together
         (["task_graph.exclusive=true"], "env 'toy' declares no propositions that exclude each other"),
     ],
