@@ -33,7 +33,7 @@ def _deterministic_columns(path: Path) -> pd.DataFrame:
 # Each trains three times over (about 15 s on a free core): with the slow tests, to keep the
 # default suite inside its three minutes; the explorer's kill-and-resume test is the default's.
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["dqn", "dqn-self-loop-guard", "sac", "sac-zones-recipe"])
+@pytest.mark.parametrize("algo", ["dqn", "dqn-self-loop-guard", "dqn-loop-guard", "sac", "sac-zones-recipe"])
 def test_kill_and_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path: Path, algo: str) -> None:
     total = "1400"
     straight = _script(tmp_path / "straight", algo, total)

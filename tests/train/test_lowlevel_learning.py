@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pandas as pd
 import pytest
@@ -65,3 +67,62 @@ def test_collected_segments_never_cross_episode_or_goal_boundaries(tmp_path: Pat
         # only a segment's last step may end its goal (R != 0)
         r = buffer.reward_fn(d["label"][i][None], d["goal"][i][None])[0][0]
         assert r == 0 or i == end - 1, (i, start, end)
+
+
+class _ForgetSpy:
+    """A Double DQN learner that records which rows it is told to forget, and when."""
+
+    def __init__(self, agent: object) -> None:
+        self._agent, self.calls, self.steps = agent, [], 0
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._agent, name)
+
+    def act(self, obs, goal, *, explore, step, **kw):  # type: ignore[no-untyped-def]
+        self.steps += 1
+        return self._agent.act(obs, goal, explore=explore, step=step, **kw)
+
+    def forget(self, rows) -> None:  # type: ignore[no-untyped-def]
+        self.calls.append((self.steps, sorted(int(r) for r in rows)))
+        self._agent.forget(rows)
+
+
+class _DoneCounter(gym.vector.VectorWrapper):
+    """Counts each sub-env's episode ends (terminations and truncations)."""
+
+    def __init__(self, env: gym.vector.VectorEnv) -> None:
+        super().__init__(env)
+        self.ends = np.zeros(env.num_envs, dtype=np.int64)
+
+    def step(self, actions):  # type: ignore[no-untyped-def]
+        out = self.env.step(actions)
+        self.ends += out[2] | out[3]
+        return out
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_the_collector_tells_the_learner_where_episodes_start_again(tmp_path: Path, mode: AutoresetMode) -> None:
+    import dataclasses
+
+    from toy_runs import DQN_TOY, LAYOUT, toy_vec
+
+    from ltlx.agents.dqn import make_dqn
+    from ltlx.agents.goal_samplers import SingleEdgeGoalSampler
+    from ltlx.buffers.config import ReplayConfig
+    from ltlx.buffers.replay import SegmentReplayBuffer
+    from ltlx.taskgraph.goals import goal_reward
+    from ltlx.train.lowlevel import train_lowlevel
+
+    env = _DoneCounter(toy_vec("dqn", 3, mode))
+    agent = _ForgetSpy(make_dqn((8,), LAYOUT.dim, 4, dataclasses.replace(DQN_TOY, loop_guard=True)))
+    buffer = SegmentReplayBuffer(obs_shape=(8,), obs_dtype=np.float32, action_shape=(), action_dtype=np.int64, layout=LAYOUT,
+                                 reward_fn=functools.partial(goal_reward, layout=LAYOUT), config=ReplayConfig(capacity=10_000), gamma=0.8)  # fmt: skip
+    cfg = LowLevelConfig(total_steps=450, seed=0, learner=AgentConfig(learning_starts=10_000, num_threads=1), eval_every=10_000,
+                         eval_episodes=3, checkpoint_every=10_000)  # fmt: skip
+    train_lowlevel(env, agent, buffer, SingleEdgeGoalSampler(LAYOUT), cfg, run_dir=tmp_path / "run", eval_env=toy_vec("dqn", 3))  # type: ignore[arg-type]
+    assert agent.calls[0] == (0, [0, 1, 2])  # the chunk's first reset, before any action
+    single = [rows[0] for _, rows in agent.calls if len(rows) == 1]
+    ends = env.ends.tolist()
+    assert sum(ends) >= 6  # the toy grid's 50-step limit ends every sub-env's episode several times
+    for i in range(3):  # every episode end is followed by a fresh start, the last one perhaps not yet
+        assert ends[i] - 1 <= single.count(i) <= ends[i]

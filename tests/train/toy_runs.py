@@ -38,6 +38,8 @@ ZONES_RECIPE = "sac-zones-recipe"
 """SAC as ZoneEnv trains it: colored exploration noise, n-step returns, no entropy backup."""
 DQN_GUARDED = "dqn-self-loop-guard"
 """DQN with the self-loop guard, whose per-sub-env memory the checkpoint must carry."""
+DQN_LOOP_GUARDED = "dqn-loop-guard"
+"""DQN with both guards: the loop guard's records of each pursuit travel with the checkpoint too."""
 
 
 def toy_vec(algo: str, num_envs: int, mode: AutoresetMode = AutoresetMode.NEXT_STEP, **kwargs: object) -> gym.vector.VectorEnv:
@@ -62,7 +64,8 @@ def run_toy(
     recipe = algo == ZONES_RECIPE
     discrete = algo.startswith("dqn")
     if discrete:
-        agent = make_dqn(obs_shape, LAYOUT.dim, 4, dataclasses.replace(DQN_TOY, self_loop_guard=algo == DQN_GUARDED))
+        guards = {"self_loop_guard": algo in (DQN_GUARDED, DQN_LOOP_GUARDED), "loop_guard": algo == DQN_LOOP_GUARDED}
+        agent = make_dqn(obs_shape, LAYOUT.dim, 4, dataclasses.replace(DQN_TOY, **guards))
     else:
         agent = make_sac(obs_shape[0], LAYOUT.dim, 2, dataclasses.replace(SAC_TOY, backup_entropy=not recipe))
     buffer = SegmentReplayBuffer(
