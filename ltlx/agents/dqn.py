@@ -83,8 +83,11 @@ class DQNAgent:
     `config.eps_goal_clock: reach`); None: every entry."""
     self_loops: SelfLoopGuard | None = None
     """With `config.self_loop_guard`: the actions each sub-env's current observation rules out."""
-    loops: LoopGuard | None = None
-    """With `config.loop_guard`: the actions each sub-env took in each observation of its pursuit."""
+    loops: dict[bool, LoopGuard] = field(default_factory=dict)
+    """With `config.loop_guard`, per stream of calls (exploring: a training loop; greedy: an
+    evaluation): the actions each sub-env took in each observation of its pursuit. Two streams, so
+    that an evaluation run in the middle of training never rules out a training row's actions; a
+    pursuit lives within one chunk of a loop, so checkpoints do not carry the records."""
     q_average: GoalQNetwork | None = None
     """With `config.act_average`: the moving average of `q_net`'s weights that greedy actions come from."""
     loss_names: ClassVar[tuple[str, ...]] = ("losses/td", "losses/q_mean")
@@ -109,9 +112,8 @@ class DQNAgent:
                 self.self_loops = SelfLoopGuard(self.num_actions)
             banned = torch.as_tensor(self.self_loops.banned(obs), device=self.device)
         if self.config.loop_guard:
-            if self.loops is None:
-                self.loops = LoopGuard(self.num_actions)
-            looped = torch.as_tensor(self.loops.banned(obs, goal), device=self.device)
+            stream = self.loops.setdefault(explore, LoopGuard(self.num_actions))
+            looped = torch.as_tensor(stream.banned(obs, goal), device=self.device)
             if banned is not None:  # where the two rule out every action, the self-loop rule alone holds
                 looped &= ~(banned | looped).all(dim=-1, keepdim=True)
                 banned = banned | looped
@@ -140,14 +142,15 @@ class DQNAgent:
         actions = greedy.cpu().numpy()
         if self.self_loops is not None and self.config.self_loop_guard:
             self.self_loops.record(obs, actions)
-        if self.loops is not None and self.config.loop_guard:
-            self.loops.record(obs, actions)
+        if self.config.loop_guard:
+            self.loops[explore].record(obs, actions)
         return actions
 
     def forget(self, rows: np.ndarray) -> None:
-        """Sub-envs whose episode starts again: the loop guard's records of them are cleared."""
-        if self.loops is not None:
-            self.loops.forget(rows)
+        """Sub-envs whose episode starts again: the loop guard's records of them are cleared, in
+        both streams (an evaluation's forgetting costs a training pursuit its record, nothing more)."""
+        for stream in self.loops.values():
+            stream.forget(rows)
 
     def _advance_goal_steps(self, goal: np.ndarray) -> np.ndarray:
         """Each row's goal's exploring steps before this one; then counts this step."""
@@ -236,8 +239,6 @@ class DQNAgent:
             }
         if self.self_loops is not None:
             state["self_loops"] = self.self_loops.state_dict()
-        if self.loops is not None:
-            state["loops"] = self.loops.state_dict()
         if self.q_average is not None:
             state["q_average"] = self.q_average.state_dict()
         return state
@@ -256,9 +257,6 @@ class DQNAgent:
         if "self_loops" in state:
             self.self_loops = SelfLoopGuard(self.num_actions)
             self.self_loops.load_state_dict(state["self_loops"])
-        if "loops" in state:
-            self.loops = LoopGuard(self.num_actions)
-            self.loops.load_state_dict(state["loops"])
 
 
 def make_dqn(

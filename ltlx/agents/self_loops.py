@@ -84,7 +84,8 @@ class LoopGuard:
     action has been taken in an observation, its record starts afresh.
 
     A pursuit is one goal in one episode: a row's record is cleared when its goal changes and when
-    the caller says its episode starts again (`forget`). As for the self-loop guard, the record is
+    the caller says its episode starts again (`forget`); a goal handed over again unchanged (after
+    a time-out, or a retried edge) goes on with its record. As for the self-loop guard, the record is
     of the action the learner chose; where a caller replaces it (evaluation ε), the chosen one is
     ruled out there as if it had been taken.
     """
@@ -94,7 +95,6 @@ class LoopGuard:
         self.goals: list[bytes | None] = []
         self.tried: list[dict[bytes, int]] = []
         """Per row: observation bytes -> bit mask of the actions taken there in this pursuit."""
-        self._bits = 1 << np.arange(num_actions)
 
     def banned(self, obs: np.ndarray, goal: np.ndarray) -> np.ndarray:
         """Bool (n, num_actions): the actions already taken in each row's observation `obs` (n, ...)
@@ -112,7 +112,7 @@ class LoopGuard:
             mask = self.tried[i].get(obs[i].tobytes(), 0)
             if mask == everything:
                 self.tried[i][obs[i].tobytes()] = mask = 0
-            out[i] = (mask & self._bits) != 0
+            out[i] = [bool(mask >> a & 1) for a in range(self.num_actions)]
         return out
 
     def record(self, obs: np.ndarray, actions: np.ndarray) -> None:
@@ -127,31 +127,3 @@ class LoopGuard:
         for i in np.asarray(rows, dtype=np.int64).reshape(-1):
             if i < len(self.tried):
                 self.goals[i], self.tried[i] = None, {}
-
-    def state_dict(self) -> dict[str, Any]:
-        """As tensors (checkpoints load with weights_only=True): per row its goal's bytes, and per
-        record its row, observation bytes and action mask."""
-        if not self.tried:
-            return {}
-        goals = [np.frombuffer(g if g is not None else b"", dtype=np.uint8) for g in self.goals]
-        width = max((len(g) for g in goals), default=0)
-        records = [(i, key, mask) for i, tried in enumerate(self.tried) for key, mask in tried.items()]
-        key_width = max((len(key) for _, key, _ in records), default=0)
-        return {
-            "goals": torch.from_numpy(np.stack([np.pad(g, (0, width - len(g))) for g in goals])),
-            "has_goal": torch.tensor([g is not None for g in self.goals]),
-            "rows": torch.tensor([i for i, _, _ in records], dtype=torch.int64),
-            "keys": torch.from_numpy(np.stack([np.frombuffer(key, dtype=np.uint8) for _, key, _ in records]) if records
-                                     else np.zeros((0, key_width), dtype=np.uint8)),
-            "masks": torch.tensor([mask for _, _, mask in records], dtype=torch.int64),
-        }  # fmt: skip
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        if not state:
-            self.goals, self.tried = [], []
-            return
-        has_goal = state["has_goal"].numpy().astype(bool)
-        self.goals = [g.numpy().tobytes() if on else None for g, on in zip(state["goals"], has_goal, strict=True)]
-        self.tried = [{} for _ in self.goals]
-        for i, key, mask in zip(state["rows"].tolist(), state["keys"].numpy(), state["masks"].tolist(), strict=True):
-            self.tried[i][key.tobytes()] = int(mask)

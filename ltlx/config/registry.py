@@ -154,7 +154,7 @@ def check_env_kwargs(env: EnvConfig, where: str) -> None:
         if unknown:
             raise ConfigError(f"{where}.env.kwargs: {env.name} takes no argument {unknown[0]!r} (accepted: {', '.join(accepted) or 'none'})")
     try:
-        history = history_length(kwargs)
+        history = history_length(kwargs, env_info(env.name))
         made = gymnasium.make(spec.id, **kwargs)
         (DistinctHistory(made, history) if history > 1 else made).close()
     except (TypeError, ValueError, KeyError) as err:

@@ -25,6 +25,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ltlx.envs.catalog import EnvInfo
+
 
 class DistinctHistory(gym.Wrapper[np.ndarray, Any, np.ndarray, Any]):
     """The last `length` distinct observations of `env`, newest first, as one Box observation."""
@@ -58,9 +60,15 @@ class DistinctHistory(gym.Wrapper[np.ndarray, Any, np.ndarray, Any]):
         return np.concatenate(self._views, axis=-1)
 
 
-def history_length(kwargs: dict[str, Any]) -> int:
-    """Pop `history` from env kwargs: how many distinct observations the learner sees (1: the env's own)."""
+def history_length(kwargs: dict[str, Any], env: EnvInfo | None = None) -> int:
+    """Pop `history` from env kwargs: how many distinct observations the learner sees (1: the env's
+    own). ValueError for an env whose learners rescale its features by position (`env`'s
+    `input_scale`, `distance_inputs`: ZoneEnv's accelerometer and lidar), which know the features
+    of one observation only."""
     length = kwargs.pop("history", 1)
     if not isinstance(length, int) or isinstance(length, bool) or length < 1:
         raise ValueError(f"history must be a positive int (1: the env's own observation), got {length!r}")
+    if length > 1 and env is not None and (env.input_scale or env.distance_inputs):
+        raise ValueError(f"history: {env.name}'s learners rescale its observation features by position, for one observation only; "
+                         "history is for envs without (minigrid, toy)")  # fmt: skip
     return length

@@ -3,8 +3,7 @@
 Training, evaluation and the baselines all step `make_vector_env(...)`; the autoreset convention is
 an argument (NEXT_STEP unless a loop resets sub-envs itself), published as
 `env.metadata["autoreset_mode"]` by both kinds. The kwarg `history` is ltlx's own
-(`ltlx.envs.history`): each sub-env is wrapped, so an env with a batched vector env is stepped
-one sub-env at a time instead.
+(`ltlx.envs.history`): each sub-env is wrapped, in a sync vector env.
 """
 
 from __future__ import annotations
@@ -30,7 +29,7 @@ def make_vector_env(
 ) -> VectorEnv[Any, Any, Any]:
     """`num_envs` copies of `env` (catalog name or gymnasium id) built with `kwargs`."""
     gym_id, kw = gym_id_of(env), dict(kwargs or {})
-    history = history_length(kw)
+    history = history_length(kw, next((info for info in ENVS.values() if info.gym_id == gym_id), None))
     if history == 1 and gym.spec(gym_id).vector_entry_point is not None:
         return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode=autoreset_mode, **kw)
 

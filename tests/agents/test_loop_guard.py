@@ -40,20 +40,6 @@ def test_a_new_goal_or_a_new_episode_is_a_new_pursuit() -> None:
     assert banned[:, 0].tolist() == [True, False, False]
 
 
-def test_the_record_survives_a_checkpoint() -> None:
-    guard = LoopGuard(num_actions=4)
-    obs = np.stack([A, B])
-    guard.banned(obs, np.stack([G1, G2]))
-    guard.record(obs, np.array([3, 1]))
-    twin = LoopGuard(num_actions=4)
-    twin.load_state_dict(guard.state_dict())
-    assert twin.banned(obs, np.stack([G1, G2])).tolist() == guard.banned(obs, np.stack([G1, G2])).tolist()
-    assert twin.banned(obs, np.stack([G1, G2])).tolist() == [[False, False, False, True], [False, True, False, False]]
-    empty = LoopGuard(num_actions=4)
-    empty.load_state_dict(LoopGuard(num_actions=4).state_dict())
-    assert empty.tried == []
-
-
 def _agent(**options: object):  # type: ignore[no-untyped-def]
     cfg = DQNConfig(hidden=(8,), eps_start=0.0, eps_end=0.0, **options)  # type: ignore[arg-type]
     agent = make_dqn((4,), goal_dim=2, num_actions=4, config=cfg)
@@ -73,10 +59,15 @@ def test_dqn_with_the_loop_guard_tries_the_next_best_action_where_it_went_round(
     assert [int(guarded.act(v[None], goal, explore=False, step=0)[0]) for v in views] == [0, 0, 1, 1, 2, 2, 3, 3]
     guarded.forget(np.array([0]))  # a new episode: the greedy action again
     assert int(guarded.act(A[None], goal, explore=False, step=0)[0]) == 0
-    # the record travels with the learner's state
-    twin = _agent(loop_guard=True)
-    twin.load_state_dict(guarded.state_dict())
-    assert int(twin.act(A[None], goal, explore=False, step=0)[0]) == 1
+
+
+def test_an_evaluation_between_training_steps_leaves_the_training_rows_records_alone() -> None:
+    agent, goal = _agent(loop_guard=True), G1[None]
+    assert int(agent.act(A[None], goal, explore=True, step=0)[0]) == 0  # ε is 0: greedy, as a training step
+    for view in (A, B, A, B):  # an evaluation of the same row, on other episodes
+        agent.act(view[None], goal, explore=False, step=0)
+    assert int(agent.act(A[None], goal, explore=True, step=0)[0]) == 1  # training's own record: 0 was taken in A
+    assert "loops" not in agent.state_dict()  # pursuits end with their loop's chunk: nothing to save
 
 
 def test_with_both_guards_an_unchanged_observation_never_leaves_every_action_ruled_out() -> None:

@@ -58,19 +58,26 @@ def test_flat_blocks_keep_their_offsets_and_bounds_tile() -> None:
     assert np.array_equal(stacked[:width], obs) and wrapped.observation_space.contains(stacked)
 
 
-def test_vector_envs_take_history_from_the_kwargs_even_where_the_env_batches_its_own() -> None:
-    batched, stepped = make_vector_env("zones", 2), make_vector_env("zones", 2, {"history": 2})
-    assert isinstance(stepped, gym.vector.SyncVectorEnv)
-    width = batched.single_observation_space.shape[0]
-    assert stepped.single_observation_space.shape == (2 * width,)
-    a, _ = batched.reset(seed=[5, 6])
-    b, _ = stepped.reset(seed=[5, 6])
-    np.testing.assert_allclose(b[:, :width], a, rtol=1e-6, atol=1e-6)
-    actions = np.array([[0.5, 0.2], [-0.3, 0.9]], dtype=np.float32)
-    a, *_ = batched.step(actions)
-    b2, *_ = stepped.step(actions)
-    np.testing.assert_allclose(b2[:, :width], a, rtol=1e-5, atol=1e-5)
-    np.testing.assert_array_equal(b2[:, width:], b[:, :width])  # the previous observation moved back one slot
+def test_vector_envs_take_history_from_the_kwargs() -> None:
+    plain, stacked = make_vector_env("minigrid", 2, {"observation": "roles"}), make_vector_env("minigrid", 2, {"observation": "roles", "history": 2})
+    width = plain.single_observation_space.shape[0]
+    assert stacked.single_observation_space.shape == (2 * width,)
+    a, _ = plain.reset(seed=[5, 6])
+    b, _ = stacked.reset(seed=[5, 6])
+    np.testing.assert_array_equal(b[:, :width], a)
+    a, *_ = plain.step(np.array([Action.TURN_LEFT, Action.TURN_RIGHT]))
+    b2, *_ = stacked.step(np.array([Action.TURN_LEFT, Action.TURN_RIGHT]))
+    np.testing.assert_array_equal(b2[:, :width], a)
+    np.testing.assert_array_equal(b2[:, width:], b[:, :width])  # the previous view moved back one slot
+
+
+def test_envs_whose_learners_rescale_features_by_position_refuse_history() -> None:
+    # ZoneEnv's learners scale its accelerometer and decode its lidar by feature index, for one
+    # observation's width: older views would be read raw.
+    with pytest.raises(ValueError, match="zones's learners rescale its observation features by position"):
+        make_vector_env("zones", 1, {"history": 2})
+    with pytest.raises(ConfigError, match="history is for envs without"):
+        check_env_kwargs(EnvConfig(name="zones", kwargs={"history": 3}), "experiments.x")
 
 
 @pytest.mark.parametrize("value", [0, -2, 1.5, True, "four"])

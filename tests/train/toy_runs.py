@@ -39,7 +39,8 @@ ZONES_RECIPE = "sac-zones-recipe"
 DQN_GUARDED = "dqn-self-loop-guard"
 """DQN with the self-loop guard, whose per-sub-env memory the checkpoint must carry."""
 DQN_LOOP_GUARDED = "dqn-loop-guard"
-"""DQN with both guards: the loop guard's records of each pursuit travel with the checkpoint too."""
+"""DQN with both guards: a resumed run starts its chunk with fresh loop-guard records, as the
+uninterrupted run does."""
 
 
 def toy_vec(algo: str, num_envs: int, mode: AutoresetMode = AutoresetMode.NEXT_STEP, **kwargs: object) -> gym.vector.VectorEnv:
