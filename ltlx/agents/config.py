@@ -138,7 +138,7 @@ class DQNConfig:
     same pursuit (one goal in one episode); take the best-valued of the others
     (`ltlx.agents.self_loops.LoopGuard`). Back where it has been, a greedy policy of a partial
     view goes round the same loop for the rest of the pursuit: handed the optimal subgoals, the
-    MiniGrid learner's green-key and green-door attempts spent 85–90 % of their steps in poses
+    MiniGrid learner's green-door attempts spent 83–89 % of their steps in poses
     they had already taken. Greedy and random actions alike, as `self_loop_guard`; false: off."""
     random_action_floor: float | None = None
     """Exploring steps draw their random action among those whose Q(s, g, a) is above this floor

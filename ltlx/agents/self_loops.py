@@ -106,12 +106,12 @@ class LoopGuard:
         out = np.zeros((n, self.num_actions), dtype=bool)
         everything = (1 << self.num_actions) - 1
         for i in range(n):
-            key = goal[i].tobytes()
-            if key != self.goals[i]:
-                self.goals[i], self.tried[i] = key, {}
-            mask = self.tried[i].get(obs[i].tobytes(), 0)
+            pursued, seen = goal[i].tobytes(), obs[i].tobytes()
+            if pursued != self.goals[i]:
+                self.goals[i], self.tried[i] = pursued, {}
+            mask = self.tried[i].get(seen, 0)
             if mask == everything:
-                self.tried[i][obs[i].tobytes()] = mask = 0
+                self.tried[i][seen] = mask = 0
             out[i] = [bool(mask >> a & 1) for a in range(self.num_actions)]
         return out
 

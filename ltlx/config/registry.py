@@ -137,12 +137,12 @@ def check_env_kwargs(env: EnvConfig, where: str) -> None:
     """Build the env once with `env.kwargs`, so a wrong argument name or value is a ConfigError
     now rather than a traceback inside training. Imports the simulator (MuJoCo for zones), so it
     runs when a run is resolved (train, eval), not when the registry is listed. `history` is
-    ltlx's own argument (`ltlx.envs.history`), accepted for every env."""
+    ltlx's own argument (`ltlx.envs.history`), named for every env and refused by some."""
     import gymnasium
 
     import ltlx.envs.registry  # noqa: F401 - registers the ltlx ids
     from ltlx.envs.catalog import env_info
-    from ltlx.envs.history import DistinctHistory, history_length
+    from ltlx.envs.history import history_length, with_history
 
     spec = gymnasium.spec(env_info(env.name).gym_id)
     creator = gymnasium.envs.registration.load_env_creator(spec.entry_point)
@@ -154,9 +154,8 @@ def check_env_kwargs(env: EnvConfig, where: str) -> None:
         if unknown:
             raise ConfigError(f"{where}.env.kwargs: {env.name} takes no argument {unknown[0]!r} (accepted: {', '.join(accepted) or 'none'})")
     try:
-        history = history_length(kwargs, env_info(env.name))
-        made = gymnasium.make(spec.id, **kwargs)
-        (DistinctHistory(made, history) if history > 1 else made).close()
+        history = history_length(kwargs, env.name)
+        with_history(gymnasium.make(spec.id, **kwargs), history).close()
     except (TypeError, ValueError, KeyError) as err:
         raise ConfigError(f"{where}.env.kwargs: {err}") from None
 

@@ -25,7 +25,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ltlx.envs.catalog import EnvInfo
+from ltlx.envs.catalog import env_info
 
 
 class DistinctHistory(gym.Wrapper[np.ndarray, Any, np.ndarray, Any]):
@@ -60,15 +60,25 @@ class DistinctHistory(gym.Wrapper[np.ndarray, Any, np.ndarray, Any]):
         return np.concatenate(self._views, axis=-1)
 
 
-def history_length(kwargs: dict[str, Any], env: EnvInfo | None = None) -> int:
+def history_length(kwargs: dict[str, Any], env: str) -> int:
     """Pop `history` from env kwargs: how many distinct observations the learner sees (1: the env's
-    own). ValueError for an env whose learners rescale its features by position (`env`'s
-    `input_scale`, `distance_inputs`: ZoneEnv's accelerometer and lidar), which know the features
-    of one observation only."""
+    own). `env`: a catalog name or gymnasium id. ValueError for an env whose learners rescale its
+    features by position (`EnvInfo.input_scale`, `distance_inputs`: ZoneEnv's accelerometer and
+    lidar), which know the features of one observation only."""
     length = kwargs.pop("history", 1)
     if not isinstance(length, int) or isinstance(length, bool) or length < 1:
         raise ValueError(f"history must be a positive int (1: the env's own observation), got {length!r}")
-    if length > 1 and env is not None and (env.input_scale or env.distance_inputs):
-        raise ValueError(f"history: {env.name}'s learners rescale its observation features by position, for one observation only; "
-                         "history is for envs without (minigrid, toy)")  # fmt: skip
+    if length > 1:
+        try:
+            info = env_info(env)
+        except KeyError:  # a gymnasium id ltlx does not list: its learners map no features by position
+            return length
+        if info.input_scale or info.distance_inputs:
+            raise ValueError(f"history: {info.name}'s learners rescale its observation features by position, for one observation only; "
+                             "history is for envs without (minigrid, toy)")  # fmt: skip
     return length
+
+
+def with_history(env: gym.Env[Any, Any], length: int) -> gym.Env[Any, Any]:
+    """`env` as the learner sees it with `history_length`'s `length`: itself for 1."""
+    return env if length == 1 else DistinctHistory(env, length)

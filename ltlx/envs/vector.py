@@ -16,7 +16,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import ltlx.envs.registry  # noqa: F401  (registers the env ids)
 from ltlx.envs.catalog import ENVS
-from ltlx.envs.history import DistinctHistory, history_length
+from ltlx.envs.history import history_length, with_history
 
 
 def gym_id_of(env: str) -> str:
@@ -29,12 +29,7 @@ def make_vector_env(
 ) -> VectorEnv[Any, Any, Any]:
     """`num_envs` copies of `env` (catalog name or gymnasium id) built with `kwargs`."""
     gym_id, kw = gym_id_of(env), dict(kwargs or {})
-    history = history_length(kw, next((info for info in ENVS.values() if info.gym_id == gym_id), None))
+    history = history_length(kw, gym_id)
     if history == 1 and gym.spec(gym_id).vector_entry_point is not None:
         return gym.make_vec(gym_id, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode=autoreset_mode, **kw)
-
-    def make_one() -> gym.Env[Any, Any]:
-        one = gym.make(gym_id, **kw)
-        return one if history == 1 else DistinctHistory(one, history)
-
-    return gym.vector.SyncVectorEnv([make_one for _ in range(num_envs)], autoreset_mode=autoreset_mode)
+    return gym.vector.SyncVectorEnv([lambda: with_history(gym.make(gym_id, **kw), history) for _ in range(num_envs)], autoreset_mode=autoreset_mode)

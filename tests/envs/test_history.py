@@ -83,15 +83,15 @@ def test_envs_whose_learners_rescale_features_by_position_refuse_history() -> No
 @pytest.mark.parametrize("value", [0, -2, 1.5, True, "four"])
 def test_bad_history_values_are_refused(value: object) -> None:
     with pytest.raises(ValueError, match="history must be a positive int"):
-        history_length({"history": value})
+        history_length({"history": value}, "minigrid")
     with pytest.raises(ConfigError, match="history must be a positive int"):
         check_env_kwargs(EnvConfig(name="minigrid", kwargs={"observation": "symbolic", "history": value}), "experiments.x")
 
 
 def test_history_is_optional_and_popped() -> None:
     kwargs = {"observation": "symbolic", "history": 4}
-    assert history_length(kwargs) == 4 and kwargs == {"observation": "symbolic"}
-    assert history_length({}) == 1
+    assert history_length(kwargs, "minigrid") == 4 and kwargs == {"observation": "symbolic"}
+    assert history_length({}, "minigrid") == 1
     check_env_kwargs(EnvConfig(name="minigrid", kwargs={"observation": "symbolic", "history": 4}), "experiments.x")
     with pytest.raises(ValueError, match="int >= 2"):
         DistinctHistory(gym.make(MINIGRID, observation="symbolic"), 1)
