@@ -19,6 +19,7 @@ WEIGHT_RULES = ("value", "value+utility")
 EDGE_VALUE_SOURCES = ("critic", "lspi")
 STAY_GOALS = ("maintain", "reach")
 PICK_RULES = ("first-edge", "first-edge-utility")
+NOVELTY_RULES = ("global", "from-state")
 EDGE_OBSERVED_RULES = ("condition", "reach")
 LSPI_FEATURES = ("critic-goal", "critic", "observation")
 
@@ -192,6 +193,16 @@ class ExplorerConfig:
     # --- hypotheses (§3.2 "Generating desirable LTL tasks", Algorithm 3) ---
     novel_max: float = 0.1
     """Algorithm 3's novelty budget: goals are drawn while Σ novel(g) < novel_max and |G| < l_max."""
+    novelty: str = "global"
+    """What novel(g) in u(g) = R(g) + novel(g) counts. global (§3.2): 1 / N(g), every onset of g
+    anywhere, and one queue of hypotheses for every sub-env. from-state: 1 / N_here(g), the onsets
+    of g in pursued segments begun where the asking state's literals held, the fewest over those
+    literals that have led to g at all (`GoalTracker.novelty_at`; a goal never brought about from
+    any of them keeps 1 / N(g)); goals that already hold there are not drawn, and the queue_pick
+    hypotheses are drawn afresh for the state that asks for a task. Counted globally, a goal done
+    often before a door and rarely behind it (MiniGrid's green key, behind the red door in half
+    the layouts) is stale everywhere, and past the door the draws go to goals that hold already or
+    are done at once; counted from the state, what is rarely done from there is what is novel."""
     l_max: int = 3
     """Most goals in one hypothesis."""
     max_resamples: int = 30
@@ -286,6 +297,7 @@ class ExplorerConfig:
             ("edge_values", EDGE_VALUE_SOURCES),
             ("stay_goal", STAY_GOALS),
             ("pick_rule", PICK_RULES),
+            ("novelty", NOVELTY_RULES),
             ("edge_observed", EDGE_OBSERVED_RULES),
         ):
             if getattr(self, name) not in allowed:

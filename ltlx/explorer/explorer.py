@@ -143,6 +143,7 @@ class Explorer:
             layout, count_mode=cfg.count_mode, success_window=cfg.success_window,
             evidence_memory=cfg.evidence_memory if cfg.evidence_strength > 0 else 0,
             precondition_window=cfg.precondition_window if cfg.precondition_rate > 0 else 0,
+            context_counts=cfg.novelty == "from-state",
         )  # fmt: skip
         self.memory = StateMemory(layout.propositions, cfg.memory_per_label)
         self.rules, self.planning_rules = plausibility_rules(cfg)
@@ -290,18 +291,31 @@ class Explorer:
             "steps": steps, "replans": replans,
         })  # fmt: skip
 
-    def _refill(self, rng: np.random.Generator, step: int) -> None:
-        if len(self.queue) >= self.config.queue_pick:
-            return
+    def _draw(self, count: int, rng: np.random.Generator, step: int, here: np.ndarray | None = None) -> list[Hypothesis]:
+        """Up to `count` new hypotheses (fewer if sampling finds none), drawn by the novelty at
+        label `here` (None: the global novelty)."""
         tick = time.perf_counter()
-        for _ in range(self.config.queue_refill):
-            hyp, _ = self.sampler.sample(self.tracker, self.verdicts, self.evaluator, rng, step=step, hyp_id=self.next_id)
+        drawn: list[Hypothesis] = []
+        for _ in range(count):
+            hyp, _ = self.sampler.sample(self.tracker, self.verdicts, self.evaluator, rng, step=step, hyp_id=self.next_id, here=here)
             if hyp is None:
                 break
             self.next_id += 1
             self.sampled += 1
-            self.queue.push(hyp)
+            drawn.append(hyp)
         self.timings["hypotheses_s"] += time.perf_counter() - tick
+        return drawn
+
+    def _candidates(self, label: np.ndarray, rng: np.random.Generator, step: int) -> list[Hypothesis]:
+        """The queue_pick hypotheses a task is picked from: drawn for this state's label
+        (novelty from-state), else taken from the shared queue, refilled when it runs low."""
+        cfg = self.config
+        if cfg.novelty == "from-state":
+            return self._draw(cfg.queue_pick, rng, step, here=np.asarray(label, dtype=bool))
+        if len(self.queue) < cfg.queue_pick:
+            for hyp in self._draw(cfg.queue_refill, rng, step):
+                self.queue.push(hyp)
+        return self.queue.take(cfg.queue_pick)
 
     def first_edge_value(self, h: Hypothesis, obs: np.ndarray, label: frozenset[str]) -> float | None:
         """Value of the first planned edge of `h` from the current state (None: no plan, or done already)."""
@@ -319,11 +333,12 @@ class Explorer:
 
     def pick_score(self, h: Hypothesis, obs: np.ndarray, label: frozenset[str]) -> float | None:
         """What `pick_best` ranks `h` by under `pick_rule`: its first edge's value v, or
-        v · Σ u(g) over its goals (None: no plan, or done already)."""
+        v · Σ u(g) over its goals, u with the novelty that drew them (None: no plan, or done already)."""
         v = self.first_edge_value(h, obs, label)
         if v is None or self.config.pick_rule == "first-edge":
             return v
-        return v * hypothesis_utility(h, self.tracker)
+        here = self.config.novelty == "from-state"
+        return v * hypothesis_utility(h, self.tracker, self.tracker.utility_at(self.labels.row(label)) if here else None)
 
     def start_task(self, env: int, obs: np.ndarray, label: np.ndarray, rng: np.random.Generator, step: int) -> Task:
         """Pick the next hypothesis for sub-env `env` at state (obs, label) and start pursuing it
@@ -333,8 +348,7 @@ class Explorer:
         cfg = self.config
         names = self.labels.names(label)
         for _ in range(3):
-            self._refill(rng, step)
-            candidates = self.queue.take(cfg.queue_pick)
+            candidates = self._candidates(label, rng, step)
             if not candidates:
                 break
             tick = time.perf_counter()
@@ -510,9 +524,10 @@ class Explorer:
         self.evaluator.refresh(self.verdicts)
 
 
-def hypothesis_utility(h: Hypothesis, tracker: GoalTracker) -> float:
-    """Σ u(g) = R(g) + novel(g) over the hypothesis's goals (a goal no longer tracked counts 0)."""
-    u = tracker.utility()
+def hypothesis_utility(h: Hypothesis, tracker: GoalTracker, utility: np.ndarray | None = None) -> float:
+    """Σ u(g) = R(g) + novel(g) over the hypothesis's goals (a goal no longer tracked counts 0);
+    utility: u per tracked goal (None: `tracker.utility()`, the global novelty)."""
+    u = tracker.utility() if utility is None else utility
     return float(sum(max(u[tracker.index(g)], 0.0) for g in h.goals if g in tracker))
 
 

@@ -25,6 +25,9 @@ pursued and credited.
   inside a pursued segment, the share of the k states before it (the segment's start state
   included) in which each tracked goal h held; `precondition_lifts` compares that with how often h
   holds anywhere, so what held shortly before g was achieved can be hypothesised before g.
+- Counts by start literal (kept when `context_counts` is on): for every onset of a tracked goal g
+  inside a pursued segment, one count for each literal that held in the segment's start state;
+  `novelty_at` reads from them how often g has been brought about from states like a given one.
 
 Label patterns (the exact set of true propositions) are counted too, so `condition_observed`
 answers N > 0 for *any* conjunction, tracked or not (Figure 2: reach(a) ∧ reach(b) never observed).
@@ -92,6 +95,18 @@ def pattern_codes(labels: np.ndarray) -> np.ndarray:
     return labels.astype(np.int64) @ (1 << np.arange(labels.shape[-1], dtype=np.int64))
 
 
+def segment_onsets(held: np.ndarray) -> np.ndarray:
+    """bool (T - 1, G): which goals became achieved at each step after the first of a trajectory
+    whose per-state achievement is `held` (bool (T, G)); its first state has no known past."""
+    return held[1:] & ~held[:-1]
+
+
+def literal_slots(label: np.ndarray) -> np.ndarray:
+    """int (P,): the slot 2p + v of each proposition p's literal in bool label (P,), v = 1 if true."""
+    label = np.asarray(label, dtype=bool)
+    return 2 * np.arange(len(label)) + label.astype(np.int64)
+
+
 def segment_outcomes(labels: np.ndarray, goals: list[Goal], layout: GoalLayout) -> np.ndarray:
     """int (len(goals),) 1/0: each goal's outcome on a segment's labels (bool (T, P), T >= 1): a goal
     with reach literals succeeds iff its R (§3.1) reached +1 before −1; a maintain-only goal
@@ -127,11 +142,12 @@ class GoalTracker:
 
     def __init__(
         self, layout: GoalLayout, *, count_mode: str = "onset", success_window: int = 20, evidence_memory: int = 0,
-        precondition_window: int = 0,
+        precondition_window: int = 0, context_counts: bool = False,
     ) -> None:
         """evidence_memory: 0 keeps no pursuit evidence; otherwise each new outcome scales the older
         ones of its (goal, start pattern) record by 1 − 1/evidence_memory.
-        precondition_window: k states before each onset recorded for preconditions (0: none)."""
+        precondition_window: k states before each onset recorded for preconditions (0: none).
+        context_counts: keep the onset counts by start literal behind `novelty_at`."""
         if count_mode not in ("onset", "step"):
             raise ValueError(f"count_mode must be 'onset' or 'step', got {count_mode!r}")
         if evidence_memory < 0 or precondition_window < 0:
@@ -149,10 +165,13 @@ class GoalTracker:
         """Per tracked goal: onsets inside pursued segments that fed `before`."""
         self.before = np.zeros((0, 0), dtype=np.float64)
         """before[g, h]: summed over g's recorded onsets, the share of the k states before it in which h held."""
+        self.context_counts = context_counts
+        num_props = len(layout.propositions)
+        self.by_start = np.zeros((0, 2 * num_props), dtype=np.int64)
+        """by_start[g, 2p + v]: onsets of g inside pursued segments whose start state had p = v."""
         self.goals: list[Goal] = []
         self.recombined: list[bool] = []
         self._index: dict[Goal, int] = {}
-        num_props = len(layout.propositions)
         self._pos = np.zeros((0, num_props), dtype=np.float32)
         self._neg = np.zeros((0, num_props), dtype=np.float32)
         self._size = np.zeros(0, dtype=np.float32)
@@ -202,6 +221,7 @@ class GoalTracker:
         self.recent.append([])
         self.onsets = np.append(self.onsets, 0)
         self.before = np.pad(self.before, ((0, 1), (0, 1)))
+        self.by_start = np.pad(self.by_start, ((0, 1), (0, 0)))
         return True
 
     # ---- achievement -----------------------------------------------------------------------------
@@ -283,6 +303,12 @@ class GoalTracker:
             self.pooled_evidence[pursued] = (keep * succ + float(won), keep * att + 1.0)
         if len(labels) and self.precondition_window:
             self._record_onsets(labels if start is None else np.vstack([np.asarray(start, dtype=bool)[None], labels]))
+        if len(labels) and self.context_counts:
+            if start is None:
+                raise ValueError("onsets are counted by the segment's start label: pass start=")
+            start = np.asarray(start, dtype=bool)
+            onsets = segment_onsets(self.achieved(np.vstack([start[None], labels]))).sum(axis=0)
+            self.by_start[:, literal_slots(start)] += onsets[:, None]
         credited = [k for k, h in enumerate(self.goals) if sub_goal(h, pursued)]
         if not credited or len(labels) == 0:
             return []
@@ -298,8 +324,8 @@ class GoalTracker:
         """Onsets in a label trajectory (T, P) whose first state has no known past (so is no onset)."""
         held = self.achieved(trajectory)  # (T, G)
         k = self.precondition_window
-        for t in range(1, len(trajectory)):
-            new = np.flatnonzero(held[t] & ~held[t - 1])
+        for t, onset in enumerate(segment_onsets(held), start=1):
+            new = np.flatnonzero(onset)
             if len(new):
                 self.onsets[new] += 1
                 self.before[new] += held[max(0, t - k) : t].mean(axis=0)
@@ -329,6 +355,24 @@ class GoalTracker:
     def novelty(self) -> np.ndarray:
         """novel(g) = 1 / N(g); 1 where N(g) = 0."""
         return 1.0 / np.maximum(self.counts, 1).astype(np.float64)
+
+    def novelty_at(self, label: np.ndarray) -> np.ndarray:
+        """novel(g) from a state labelled `label` (bool (P,)): 1 / N_here(g), where N_here(g) is the
+        fewest onsets of g counted from segments begun where one of the state's literals held,
+        among the literals from which g has been brought about at all. It is optimistic: g is
+        novel here if any fact true here has rarely led to it (past a door that has just been
+        opened, every goal behind it). A goal never brought about from any of the state's
+        literals keeps its global novelty 1 / N(g), since no count says it can be from here.
+        Requires `context_counts`."""
+        if not self.context_counts:
+            raise ValueError("novelty_at needs the counts by start literal: GoalTracker(context_counts=True)")
+        counts = self.by_start[:, literal_slots(np.asarray(label, dtype=bool))]  # (G, P)
+        fewest = np.where(counts > 0, counts, np.iinfo(np.int64).max).min(axis=1)
+        return np.where(counts.any(axis=1), 1.0 / np.maximum(fewest, 1), self.novelty())
+
+    def utility_at(self, label: np.ndarray) -> np.ndarray:
+        """u(g) = R(g) + novel(g) with novel(g) from a state labelled `label` (`novelty_at`)."""
+        return self.mean_reward() + self.novelty_at(label)
 
     def mean_reward(self) -> np.ndarray:
         """R(g): mean extrinsic return of the segments pursuing g (0 if never pursued)."""
@@ -376,6 +420,7 @@ class GoalTracker:
             "onsets": self.onsets.tolist(),
             "before": self.before.tolist(),
             "literal_events": self.literal_events.tolist(),
+            "by_start": self.by_start.tolist(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -410,6 +455,8 @@ class GoalTracker:
             self.literal_events = np.array(state["literal_events"], dtype=np.int64).reshape(self.literal_events.shape)
         else:  # a checkpoint from before the record: count every event as seen, so that nothing is ruled out
             self.literal_events = np.ones_like(self.literal_events)
+        if "by_start" in state:
+            self.by_start = np.array(state["by_start"], dtype=np.int64).reshape(len(self.goals), -1)
 
 
 def goal_text(goal: Goal) -> str:

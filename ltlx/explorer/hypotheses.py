@@ -24,6 +24,10 @@ F(holding_key & F(door_unlocked)). Steps 3–4 are shared.
 At run time `pick_best` takes `queue_pick` (5) hypotheses from the queue and pursues the one whose
 first planned edge, from the agent's current state, has the highest value v (with
 `pick_rule: first-edge-utility`, the highest v · Σ u(g) over its goals).
+
+With novelty from the state (`sample(..., here=label)`, `explorer.novelty: from-state`), step 1
+draws ∝ R(g) + novel(g) from that state (`GoalTracker.novelty_at`) among the candidates that do
+not hold there, and the `queue_pick` hypotheses are drawn for the state that asks for them.
 """
 
 from __future__ import annotations
@@ -155,25 +159,31 @@ class HypothesisSampler:
             text, self.layout.space, propositions=self.layout.propositions, use_cache=self.use_cache, exclusive=self.exclusive
         )
 
-    def candidates(self, tracker: GoalTracker, verdicts: dict[Goal, Verdict]) -> list[int]:
+    def candidates(self, tracker: GoalTracker, verdicts: dict[Goal, Verdict], here: np.ndarray | None = None) -> list[int]:
+        """Indices of the plausible, observed tracked goals with a reach literal; with `here` (a
+        bool label (P,)), only those whose condition does not hold there."""
+        holds = tracker.achieved(here) if here is not None else np.zeros(len(tracker), dtype=bool)
         return [
             k for k, g in enumerate(tracker.goals)
-            if g.reach and (g not in verdicts or verdicts[g].plausible) and tracker.counts[k] > 0
+            if g.reach and (g not in verdicts or verdicts[g].plausible) and tracker.counts[k] > 0 and not holds[k]
         ]  # fmt: skip
 
     def sample(
-        self, tracker: GoalTracker, verdicts: dict[Goal, Verdict], evaluator: EdgeEvaluator, rng: np.random.Generator, *, step: int, hyp_id: int
-    ) -> tuple[Hypothesis | None, Annotation | None]:
-        """One hypothesis with a path from the initial node to a goal node, or (None, None)."""
-        cands = self.candidates(tracker, verdicts)
+        self, tracker: GoalTracker, verdicts: dict[Goal, Verdict], evaluator: EdgeEvaluator, rng: np.random.Generator, *, step: int, hyp_id: int,
+        here: np.ndarray | None = None,
+    ) -> tuple[Hypothesis | None, Annotation | None]:  # fmt: skip
+        """One hypothesis with a path from the initial node to a goal node, or (None, None).
+        here: the label (P,) of the state it is drawn for, whose novelty it is drawn by
+        (`GoalTracker.novelty_at`); None: the global novelty 1 / N(g)."""
+        cands = self.candidates(tracker, verdicts, here)
         if not cands:
             return None, None
-        utility = tracker.utility()[cands]
+        novelty = (tracker.novelty() if here is None else tracker.novelty_at(here))[cands]
+        utility = tracker.mean_reward()[cands] + novelty
         # a goal too rare for the last fit to judge is hopeless from most states: it is proposed only
         # at the end of a precondition sequence, after what held before it was achieved
         judged = np.array([g not in verdicts or not verdicts[g].unsampled for g in (tracker.goals[k] for k in cands)], dtype=bool)
         probs = sampling_probabilities(utility) * judged
-        novelty = tracker.novelty()[cands]
         lifts = tracker.precondition_lifts()[np.ix_(cands, cands)] * judged[None, :] if self.precondition_rate > 0 else None
         for attempt in range(1, self.max_resamples + 1):
             self.attempts_total += 1

@@ -57,6 +57,7 @@ def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: p
         (["train", "toy", "--preset", "fast"], "has no preset 'fast' (presets: quick)"),
         (["train", "toy", "--set", "explorer.tau_reachable=high"], "explorer.tau_reachable: expected a number"),
         (["train", "toy", "--set", "explorer.count_mode=often"], "count_mode: expected one of onset, step"),
+        (["train", "toy", "--set", "explorer.novelty=local"], "novelty: expected one of global, from-state"),
         (["train", "toy", "--set", "agent.algo=sac"], "agent.algo sac needs a Box action space"),
         (["train", "toy", "--set", "env.kwargs.history=0"], "history must be a positive int"),
         (["train", "toy", "--set", "env.kwargs.history=two"], "history must be a positive int"),

@@ -61,8 +61,10 @@ def test_a_short_run_writes_its_logs_and_judges_goals(tmp_path: Path) -> None:
     assert len(outcomes) == 4 and set(outcomes) <= {"accepted", "violated", "no_plan", "timeout"}
 
 
-def test_killed_then_resumed_run_repeats_the_uninterrupted_one(tmp_path: Path) -> None:
-    cfg = toy(*SHORT)
+# from-state novelty draws every task's hypotheses from counts the checkpoint must carry
+@pytest.mark.parametrize("overrides", [(), ("explorer.novelty=from-state",)], ids=["global", "from-state"])
+def test_killed_then_resumed_run_repeats_the_uninterrupted_one(tmp_path: Path, overrides: tuple[str, ...]) -> None:
+    cfg = toy(*SHORT, *overrides)
     train_explorer(cfg, run_dir=tmp_path / "straight")
 
     class Crash(Exception):
