@@ -234,7 +234,8 @@ class ExplorerConfig:
     """k: the states before each onset of a tracked goal that the precondition record looks at
     (within the pursued segment, its start state included). Used only when precondition_rate > 0."""
     return_unpicked: bool = False
-    """Put the queue_pick − 1 losers back at the end of the queue instead of discarding them."""
+    """Put the queue_pick − 1 losers back at the end of the queue instead of discarding them
+    (novelty global only: from-state hypotheses are drawn for one state and discarded)."""
     use_compile_cache: bool = True
     """Memoise compiled hypotheses (ltlx.taskgraph.compile's cache)."""
     edge_step_budget: int = 200

@@ -357,7 +357,7 @@ class Explorer:
             for i, h in enumerate(candidates):
                 if i == best:
                     continue
-                if cfg.return_unpicked:
+                if cfg.return_unpicked and cfg.novelty == "global":  # drawn for this state only otherwise
                     self.queue.push(h)
                 else:
                     self._log(h, step=step, pursued=False, outcome="unpicked")

@@ -90,7 +90,7 @@ def test_the_counts_survive_a_checkpoint_and_recombined_goals_get_their_own_row(
     assert fresh.by_start.shape == tr.by_start.shape and fresh.by_start.sum() == 0
 
 
-def _explorer(novelty: str) -> tuple[Explorer, tuple[int, ...]]:
+def _explorer(novelty: str, **config: object) -> tuple[Explorer, tuple[int, ...]]:
     """An explorer that has seen a, b and c; from {a}, b has been brought about 50 times and c once."""
     env = gym.make("ltlx/Toy-v0")
     shape = env.observation_space.shape
@@ -98,7 +98,7 @@ def _explorer(novelty: str) -> tuple[Explorer, tuple[int, ...]]:
     assert shape is not None
     torch.manual_seed(0)
     agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    ex = Explorer(config=ExplorerConfig(novelty=novelty, queue_pick=3), layout=LAYOUT, templates=("sequence-1",), agent=agent,
+    ex = Explorer(config=ExplorerConfig(novelty=novelty, queue_pick=3, **config), layout=LAYOUT, templates=("sequence-1",), agent=agent,
                   actions=ActionSpec(num_actions=4))  # fmt: skip
     rows = _labels((), ("a",), ("a", "b"), ("a",), ("a", "c"), ("a",), ("b",), (), ("c",), ())
     ex.observe(np.zeros((len(rows) - 1, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
@@ -129,7 +129,7 @@ def test_from_state_draws_skip_goals_that_hold_and_follow_the_novelty_there() ->
 
 
 def test_from_state_tasks_are_drawn_for_the_asking_state_and_leave_the_queue_alone() -> None:
-    ex, shape = _explorer("from-state")
+    ex, shape = _explorer("from-state", return_unpicked=True)  # the losers were drawn for this state only
     task = ex.start_task(0, np.zeros(shape, dtype=np.float32), _label("a"), np.random.default_rng(1), 0)
     assert len(ex.queue) == 0 and ex.sampled == 3
     assert all(g != REACH["a"] for g in task.hypothesis.goals)
