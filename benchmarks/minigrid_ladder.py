@@ -438,30 +438,35 @@ def read_table(path: Path, columns: Sequence[str], kind: str) -> Any:
     return pd.read_csv(path)
 
 
-def stages_table(paths: Sequence[Path]) -> str:
+def stages_table(paths: Sequence[Path], groups: Sequence[tuple[str, Sequence[Path]]] = ()) -> str:
     """Markdown: per stage, each method's replay share per run and its mean, and Welch's test of
-    ltlx against protogoal over runs (the `visits` files of one study, one file per run)."""
+    ltlx against protogoal over runs (the `visits` files of one study, one file per run). With
+    `groups` ((name, files) pairs) instead of `paths`, the runs are grouped by those names (two
+    settings of one method) and the first two groups are tested against each other."""
     import pandas as pd
 
     from ltlx.eval.stats import welch_test
 
+    named = list(groups) or [(None, paths)]
     frames = []
-    for path in paths:
-        data = read_table(path, VISIT_COLUMNS, "visits")
-        frames.append(data.assign(method=[run_method(str(r)) for r in data["run"]]))
+    for name, files in named:
+        for path in files:
+            data = read_table(path, VISIT_COLUMNS, "visits")
+            frames.append(data.assign(method=[name or run_method(str(r)) for r in data["run"]]))
     if not frames:
         raise ValueError("no visits files given")
     rows = pd.concat(frames, ignore_index=True)
     if rows.duplicated(["run", "stage"]).any():
         raise ValueError("a run is given twice")
-    methods = sorted(rows["method"].unique())
-    lines = ["| stage | " + " | ".join(f"{m}: share of replay steps per run; mean" for m in methods) + " | ltlx − protogoal (Welch) |",
+    methods = [str(n) for n, _ in groups] if groups else sorted(rows["method"].unique())
+    first, second = (methods[0], methods[1] if len(methods) > 1 else "") if groups else ("ltlx", "protogoal")
+    lines = ["| stage | " + " | ".join(f"{m}: share of replay steps per run; mean" for m in methods) + f" | {first} − {second} (Welch) |",
              "|---|" + "---|" * len(methods) + "---|"]  # fmt: skip
     for stage, _ in STAGES:
         at_stage = rows[rows["stage"] == stage]
         shares = {m: at_stage[at_stage["method"] == m].sort_values("run")["share"].to_numpy(dtype=float) for m in methods}
         cells = [" / ".join(f"{v:.2%}" for v in shares[m]) + f"; **{shares[m].mean():.2%}**" for m in methods]
-        a, b = shares.get("ltlx", np.array([])), shares.get("protogoal", np.array([]))
+        a, b = shares.get(first, np.array([])), shares.get(second, np.array([]))
         if len(a) >= 2 and len(b) >= 2:
             test = welch_test(a, b)
             verdict = f"{test.difference:+.2%}, t = {test.t:.2f}, p = {test.p_value:.3g}, Hedges' g = {test.hedges_g:.2f}"
@@ -575,7 +580,9 @@ def main(argv: list[str]) -> int:
     visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
     stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
-    stages.add_argument("files", type=Path, nargs="+", help="visits_RUN.csv files, one per run")
+    stages.add_argument("files", type=Path, nargs="*", help="visits_RUN.csv files, one per run, grouped by method")
+    stages.add_argument("--group", nargs="+", action="append", default=[], metavar=("NAME", "FILE"),
+                        help="NAME FILE...: runs of one setting, instead of by method; the first two groups are tested")  # fmt: skip
     stages.add_argument("--out", type=Path, help="also write the Markdown table here")
     table = sub.add_parser("rungs", help="the oracle rung's CSVs side by side, per subgoal and evaluation point")
     table.add_argument("files", type=Path, nargs="+", help="oracle-VARIANT_seedK.csv files")
@@ -590,7 +597,10 @@ def main(argv: list[str]) -> int:
     if args.rung == "rungs":
         return emit_report(lambda: rungs_table(args.files, args.up_to), args.out)
     if args.rung == "stages":
-        return emit_report(lambda: stages_table(args.files), args.out)
+        groups = [(g[0], [Path(f) for f in g[1:]]) for g in args.group]
+        if groups and (args.files or any(not files for _, files in groups)):
+            parser.error("give visits files either by method or in --group NAME FILE... (each with files), not both")
+        return emit_report(lambda: stages_table(args.files, groups), args.out)
     if args.rung == "oracle":
         train_oracle_rung(args)
     elif args.rung == "evaluate":

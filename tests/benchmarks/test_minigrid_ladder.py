@@ -152,6 +152,24 @@ def test_stages_table_gives_each_methods_shares_and_welchs_test_of_ltlx_against_
     assert "fewer than two runs on a side: no test" in one_seed
 
 
+def test_stages_table_groups_runs_of_one_method_by_setting_and_tests_the_first_two_groups(tmp_path, capsys) -> None:
+    (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
+    on = [_visits_file(tmp_path / "a", f"minigrid__ltlx__seed{k}__T1", share) for k, share in enumerate((0.06, 0.10))]
+    off = [_visits_file(tmp_path / "b", f"minigrid__ltlx__seed{k}__T2", share) for k, share in enumerate((0.02, 0.04))]
+    table = ladder.stages_table([], [("with it", on), ("without", off)])
+    assert "| stage | with it: share of replay steps per run; mean | without: share" in table and "with it − without (Welch)" in table
+    row = next(line for line in table.splitlines() if line.startswith("| red door unlocked |"))
+    from ltlx.eval.stats import welch_test
+
+    expected = welch_test([0.06, 0.10], [0.02, 0.04])
+    assert "6.00% / 10.00%; **8.00%**" in row and f"{expected.difference:+.2%}, t = {expected.t:.2f}" in row
+    argv = ["stages", "--group", "with it", *map(str, on), "--group", "without", *map(str, off)]
+    assert ladder.main(argv) == 0 and capsys.readouterr().out.strip() == table.strip()
+    with pytest.raises(SystemExit) as exit_info:
+        ladder.main(["stages", str(on[0]), "--group", "x", str(off[0])])
+    assert exit_info.value.code == 2 and "not both" in capsys.readouterr().err
+
+
 def test_stages_refuses_a_run_given_twice_and_files_that_are_not_visits(tmp_path) -> None:
     twice = _visits_file(tmp_path, "minigrid__ltlx__seed0__T", 0.02)
     with pytest.raises(ValueError, match="given twice"):
