@@ -26,12 +26,17 @@ eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run 
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder
     python3 benchmarks/minigrid_ladder.py stages OUT/visits_*.csv --out stages.md
+    python3 benchmarks/minigrid_ladder.py stages --group A A/visits_*.csv --group B B/visits_*.csv
+    python3 benchmarks/minigrid_ladder.py pursued --runs RUN [RUN ...] --stage "red door unlocked"
 
 `visits` reads a run's replay buffer from its checkpoint and counts the transitions in each stage
 on the way to the task (red key held, red door open, ..., facing the green door with the green
 key, green door open): a learner cannot master a stage its data never reaches. `stages` tables
 those files over seeds: per stage, each method's share of replay steps, seed by seed and on
-average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more.
+average, and Welch's test of ltlx against Proto-goal RL where both have two seeds or more
+(`--group NAME FILE...`: two settings of one method instead, the first two groups tested).
+`pursued` reads the same buffer for one stage: which edge goals the learner was handed there, on
+how many steps, and how many of those pursuits reached their goal there.
 `rungs` sets oracle-rung files side by side: per subgoal, successes / attempts at every
 evaluation point and over all of them; `guards` does the same for `evaluate` files of checkpoints
 evaluated with and without `agent.dqn.loop_guard` (`--loop-guard` / `--no-loop-guard`), with the
@@ -385,16 +390,65 @@ STAGES: tuple[tuple[str, dict[str, bool]], ...] = (
 VISIT_COLUMNS = ("run", "env_step", "replay_steps", "stage", "steps", "share")
 
 
+def stage_mask(labels: np.ndarray, condition: dict[str, bool]) -> np.ndarray:
+    """bool (N,): the rows of `labels` (N × propositions, in PROPS order) that satisfy a stage's condition."""
+    index = {p: k for k, p in enumerate(PROPS)}
+    mask = np.ones(len(labels), dtype=bool)
+    for prop, value in condition.items():
+        mask &= labels[:, index[prop]] == value
+    return mask
+
+
 def stage_visits(labels: np.ndarray) -> list[tuple[str, int]]:
     """(stage, number of rows of `labels` (N × propositions, in PROPS order) that satisfy it)."""
-    index = {p: k for k, p in enumerate(PROPS)}
-    out = []
-    for name, condition in STAGES:
-        mask = np.ones(len(labels), dtype=bool)
-        for prop, value in condition.items():
-            mask &= labels[:, index[prop]] == value
-        out.append((name, int(mask.sum())))
-    return out
+    return [(name, int(stage_mask(labels, condition).sum())) for name, condition in STAGES]
+
+
+PURSUED_COLUMNS = ("run", "env_step", "stage", "stage_steps", "goal", "steps", "share", "reached")
+
+
+def stage_goals(labels: np.ndarray, goals: np.ndarray, layout: GoalLayout, stage: str, top: int) -> list[dict[str, Any]]:
+    """The `top` goals handed to the learner most often in the rows of a stage (labels (N, P) of
+    the states reached, goals (N, layout.dim) multi-hot): per goal, its steps there, their share of
+    the stage's steps, and how many of them reached it (R = +1: a pursuit that succeeded there)."""
+    conditions = dict(STAGES)
+    if stage not in conditions:
+        raise ValueError(f"unknown stage {stage!r}; expected one of: {', '.join(conditions)}")
+    mask = stage_mask(labels, conditions[stage])
+    held, at = goals[mask], labels[mask]
+    if not len(held):
+        return []
+    unique, inverse, counts = np.unique(held > 0.5, axis=0, return_inverse=True, return_counts=True)
+    reward, _ = goal_reward(at, held, layout)
+    rows = []
+    for k in np.argsort(-counts, kind="stable")[:top]:
+        rows.append({
+            "stage": stage, "stage_steps": int(mask.sum()), "goal": str(layout.decode(unique[k].astype(np.float32))),
+            "steps": int(counts[k]), "share": float(counts[k] / mask.sum()), "reached": int((reward[inverse.reshape(-1) == k] > 0).sum()),
+        })  # fmt: skip
+    return rows
+
+
+def replay_pursued(run: Path, out: Path, stage: str, top: int) -> None:
+    """Which edge goals the learner was handed in a stage's replay steps (RUN/checkpoint.pt), and
+    how often it reached them there: whether a stage stays thin because the high level sends
+    the learner elsewhere, or because the learner fails at what it is sent after."""
+    import torch
+
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
+
+    state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
+    data = state["buffer"]["data"]
+    labels, goals = data["label"].numpy().astype(bool), data["goal"].numpy()
+    layout = GoalLayout(PROPS, GoalSpace(load_run_config(run).task_graph.goal_space))
+    step = int(state["buffer"]["total"])
+    rows = [{"run": run.name, "env_step": step, **row} for row in stage_goals(labels, goals, layout, stage, top)]
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"pursued_{run.name}.csv"
+    write_csv_atomic(path, PURSUED_COLUMNS, rows)
+    print(path)
+    for row in rows:
+        print(f"  {row['goal']}: {row['steps']:,} of {row['stage_steps']:,} steps ({row['share']:.1%}), reached {row['reached']}")
 
 
 def replay_visits(run: Path, out: Path) -> None:
@@ -579,6 +633,11 @@ def main(argv: list[str]) -> int:
     visits = sub.add_parser("visits", help="how often each stage on the way to the task occurs in runs' replay buffers")
     visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    pursued = sub.add_parser("pursued", help="which edge goals the learner was handed in a stage's replay steps, and how often reached")
+    pursued.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
+    pursued.add_argument("--stage", default="red door unlocked", choices=[name for name, _ in STAGES])
+    pursued.add_argument("--top", type=int, default=12, help="the most frequent goals kept per run")
+    pursued.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
     stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
     stages.add_argument("files", type=Path, nargs="*", help="visits_RUN.csv files, one per run, grouped by method")
     stages.add_argument("--group", nargs="+", action="append", default=[], metavar=("NAME", "FILE"),
@@ -608,6 +667,9 @@ def main(argv: list[str]) -> int:
     elif args.rung == "visits":
         for run in args.runs:
             replay_visits(run, args.out)
+    elif args.rung == "pursued":
+        for run in args.runs:
+            replay_pursued(run, args.out, args.stage, args.top)
     else:
         for run in args.runs:
             read_run(run, args.out)

@@ -70,6 +70,34 @@ def test_stage_visits_count_the_labels_that_satisfy_each_stage() -> None:
     }
 
 
+def test_stage_goals_rank_the_goals_handed_in_a_stage_and_count_the_pursuits_that_reached_them() -> None:
+    import numpy as np
+
+    from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+
+    layout = GoalLayout(ladder.PROPS, GoalSpace.FULL)
+    green_key = layout.encode(Goal.of(reach={"holding_green_key": True}))
+    door = layout.encode(Goal.of(reach={"facing_green_door": True}, maintain={"holding_green_key": True}))
+
+    def label(*true: str) -> list[bool]:
+        return [p in true for p in ladder.PROPS]
+
+    past = ("red_door_unlocked",)
+    labels = np.array([label(*past), label(*past), label(*past, "holding_green_key"), label(*past, "holding_green_key"),
+                       label(*past, "holding_green_key", "facing_green_door"), label("holding_red_key")])  # fmt: skip
+    goals = np.stack([green_key, green_key, green_key, door, door, green_key])
+    rows = ladder.stage_goals(labels, goals, layout, "red door unlocked", top=5)
+    assert [(r["goal"], r["steps"], r["reached"]) for r in rows] == [
+        ("reach(holding_green_key)", 3, 1),  # the pickup reached once; the step before the door does not count
+        ("reach(facing_green_door) ∧ maintain(holding_green_key)", 2, 1),
+    ]
+    assert all(r["stage_steps"] == 5 for r in rows) and rows[0]["share"] == pytest.approx(0.6)
+    assert ladder.stage_goals(labels, goals, layout, "red door unlocked", top=1) == rows[:1]
+    assert ladder.stage_goals(labels[5:], goals[5:], layout, "red door unlocked", top=5) == []
+    with pytest.raises(ValueError, match="unknown stage 'past the door'"):
+        ladder.stage_goals(labels, goals, layout, "past the door", top=5)
+
+
 class _Always:
     """A fixed policy: the same action in every state."""
 
