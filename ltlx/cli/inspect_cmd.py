@@ -28,12 +28,28 @@ def _flag(v: bool | None) -> str:
     return "?" if v is None else ("[green]yes[/green]" if v else "[red]no[/red]")
 
 
+def _state_label(at: str, propositions: tuple[str, ...], novelty: str) -> frozenset[str]:
+    """The true propositions `--at` names (comma-separated), checked against the env's and the run's novelty rule."""
+    if novelty != "from-state":
+        raise CliError(f"--at needs a run trained with explorer.novelty: from-state (this one counts novelty {novelty!r}, one number per goal)")
+    names = frozenset(p.strip() for p in at.split(",") if p.strip())
+    unknown = sorted(names - set(propositions))
+    if unknown:
+        raise CliError(f"--at: unknown proposition {', '.join(unknown)}; the env's are {', '.join(propositions)}")
+    return names
+
+
 def inspect_command(
     formula: str = typer.Argument(..., help="An LTL formula (co-safe or infinite-horizon) over the run's env propositions (aliases allowed)."),
     run: Path = typer.Option(..., "--run", help="A training run folder (with policy.pt)."),
     out: Path | None = typer.Option(None, "--out", "-o", help="Also draw the annotated task graph to FILE (.png/.svg/.pdf)."),
     device: str = typer.Option("cpu", "--device", help="torch device for the critic."),
     fmt: OutputFormat = typer.Option(OutputFormat.table, "--format", help="table, or json (one object: goals, edges, pruning, plan)."),
+    at: str | None = typer.Option(
+        None, "--at", metavar="P,Q,...",
+        help="Also give each goal's novelty from a state where exactly these propositions hold ('' for none), "
+        "as a run trained with explorer.novelty: from-state draws its hypotheses there.",
+    ),
 ) -> None:
     """Plausibility, edge values and weights, pruning and the planned path of FORMULA under a trained agent."""
     from ltlx.explorer.goal_stats import sub_condition
@@ -75,11 +91,14 @@ def inspect_command(
               "goals": [], "edges": [], "dropped": [], "unreachable": [], "plan": None}  # fmt: skip
 
     tracker, verdicts = explorer.tracker, planning.verdicts
+    here = _state_label(at, env.propositions, explorer.config.novelty) if at is not None else None
     edge_goals = {g for e in graph.edges if not e.violation for g in e.goals}
     relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
     nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()
+    nov_here = tracker.novelty_at(explorer.labels.row(here)) if here is not None else None
     master = set(mastered(tracker, explorer.config.tau_mastered, explorer.config.min_attempts))
-    goals = table("goals the edges rest on (tracked)", ("goal", "N", "novelty", "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"))
+    here_column = () if here is None else (f"novelty at {{{', '.join(sorted(here))}}}",)
+    goals = table("goals the edges rest on (tracked)", ("goal", "N", "novelty", *here_column, "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"))
     for k in relevant:
         g = tracker.goals[k]
         v = verdicts[g]
@@ -87,9 +106,11 @@ def inspect_command(
             "goal": str(g), "mastered": k in master, "count": v.count, "novelty": nov[k], "reward": rew[k], "success": rate[k],
             "observed": v.observed, "reachable": v.reachable, "controllable": v.controllable, "passive": v.passive,
             "reach_value": v.reach_value, "gap": v.gap, "plausible": v.plausible, "unsampled": v.unsampled,
+            **({} if nov_here is None else {"novelty_at": nov_here[k]}),
         })  # fmt: skip
         goals.add_row(
-            str(g) + (" (mastered)" if k in master else "") + (" (unsampled by the fit)" if v.unsampled else ""), str(v.count), f"{nov[k]:.4f}", f"{rew[k]:.3f}",
+            str(g) + (" (mastered)" if k in master else "") + (" (unsampled by the fit)" if v.unsampled else ""), str(v.count), f"{nov[k]:.4f}",
+            *(() if nov_here is None else (f"{nov_here[k]:.4f}",)), f"{rew[k]:.3f}",
             "-" if math.isnan(rate[k]) else f"{rate[k]:.2f}", _flag(v.observed), _flag(v.reachable),
             _flag(v.controllable), "yes" if v.passive else "no",
             "-" if math.isnan(v.reach_value) else f"{v.reach_value:.3f}", "-" if math.isnan(v.gap) else f"{v.gap:.3f}",

@@ -101,3 +101,24 @@ def test_inspect_plans_a_three_letter_patrol_through_its_forced_exits(run_dir: P
     assert [s["goal"].split(")")[0] for s in cycle] == ["reach(!a", "reach(a & !b", "reach(b & !c", "reach(c"]
     assert cycle[0]["weight"] == 0.0 and cycle[0]["goal"].endswith("maintain(b & c)")  # the forced exit, pruned by its goal
     assert all(s["weight"] > 0 for s in cycle[1:])
+
+
+def test_inspect_at_a_state_gives_the_novelty_a_from_state_run_draws_by(tmp_path: Path, run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ltlx.explorer.policy import POLICY_NAME, load_explorer
+
+    here_run = train_tiny_toy(tmp_path / "run", "explorer.novelty=from-state")
+    assert main(["inspect", "F(a & F b)", "--run", str(here_run), "--at", "a", "--format", "json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    explorer, _ = load_explorer(here_run / POLICY_NAME)
+    expected = explorer.tracker.novelty_at(explorer.labels.row({"a"}))
+    for row in report["goals"]:
+        k = next(i for i, g in enumerate(explorer.tracker.goals) if str(g) == row["goal"])
+        assert row["novelty_at"] == pytest.approx(expected[k])
+    assert any(row["novelty_at"] != pytest.approx(row["novelty"]) for row in report["goals"])  # counted from {a}, not everywhere
+    assert main(["inspect", "F(a & F b)", "--run", str(here_run), "--at", ""]) == 0
+    assert "novelty at {}" in capsys.readouterr().out
+    for run, at, message in ((here_run, "a,x", "--at: unknown proposition x"), (run_dir, "a", "needs a run trained with explorer.novelty: from-state")):
+        assert main(["inspect", "F a", "--run", str(run), "--at", at]) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
