@@ -96,6 +96,7 @@ def inspect_command(
     relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
     nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()
     nov_here = tracker.novelty_at(explorer.labels.row(here)) if here is not None else None
+    holds_here = tracker.achieved(explorer.labels.row(here)) if here is not None else None  # such goals are not drawn there
     master = set(mastered(tracker, explorer.config.tau_mastered, explorer.config.min_attempts))
     here_column = () if here is None else (f"novelty at {{{', '.join(sorted(here))}}}",)
     goals = table("goals the edges rest on (tracked)", ("goal", "N", "novelty", *here_column, "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"))
@@ -106,11 +107,12 @@ def inspect_command(
             "goal": str(g), "mastered": k in master, "count": v.count, "novelty": nov[k], "reward": rew[k], "success": rate[k],
             "observed": v.observed, "reachable": v.reachable, "controllable": v.controllable, "passive": v.passive,
             "reach_value": v.reach_value, "gap": v.gap, "plausible": v.plausible, "unsampled": v.unsampled,
-            **({} if nov_here is None else {"novelty_at": nov_here[k]}),
+            **({} if nov_here is None or holds_here is None else {"novelty_at": nov_here[k], "holds_at": bool(holds_here[k])}),
         })  # fmt: skip
         goals.add_row(
             str(g) + (" (mastered)" if k in master else "") + (" (unsampled by the fit)" if v.unsampled else ""), str(v.count), f"{nov[k]:.4f}",
-            *(() if nov_here is None else (f"{nov_here[k]:.4f}",)), f"{rew[k]:.3f}",
+            *(() if nov_here is None or holds_here is None else (f"{nov_here[k]:.4f}" + (" (holds: not drawn)" if holds_here[k] else ""),)),
+            f"{rew[k]:.3f}",
             "-" if math.isnan(rate[k]) else f"{rate[k]:.2f}", _flag(v.observed), _flag(v.reachable),
             _flag(v.controllable), "yes" if v.passive else "no",
             "-" if math.isnan(v.reach_value) else f"{v.reach_value:.3f}", "-" if math.isnan(v.gap) else f"{v.gap:.3f}",

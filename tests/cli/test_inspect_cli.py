@@ -111,10 +111,12 @@ def test_inspect_at_a_state_gives_the_novelty_a_from_state_run_draws_by(tmp_path
     report = json.loads(capsys.readouterr().out)
     explorer, _ = load_explorer(here_run / POLICY_NAME)
     expected = explorer.tracker.novelty_at(explorer.labels.row({"a"}))
+    holds = explorer.tracker.achieved(explorer.labels.row({"a"}))
     for row in report["goals"]:
         k = next(i for i, g in enumerate(explorer.tracker.goals) if str(g) == row["goal"])
-        assert row["novelty_at"] == pytest.approx(expected[k])
+        assert row["novelty_at"] == pytest.approx(expected[k]) and row["holds_at"] == bool(holds[k])
     assert any(row["novelty_at"] != pytest.approx(row["novelty"]) for row in report["goals"])  # counted from {a}, not everywhere
+    assert {row["goal"]: row["holds_at"] for row in report["goals"]}["reach(a)"]
     assert main(["inspect", "F(a & F b)", "--run", str(here_run), "--at", ""]) == 0
     assert "novelty at {}" in capsys.readouterr().out
     for run, at, message in ((here_run, "a,x", "--at: unknown proposition x"), (run_dir, "a", "needs a run trained with explorer.novelty: from-state")):
