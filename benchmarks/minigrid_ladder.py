@@ -415,18 +415,16 @@ def stage_goals(labels: np.ndarray, goals: np.ndarray, layout: GoalLayout, stage
     if stage not in conditions:
         raise ValueError(f"unknown stage {stage!r}; expected one of: {', '.join(conditions)}")
     mask = stage_mask(labels, conditions[stage])
-    held, at = goals[mask], labels[mask]
-    if not len(held):
+    held, at, total = goals[mask], labels[mask], int(mask.sum())
+    if not total:
         return []
     unique, inverse, counts = np.unique(held > 0.5, axis=0, return_inverse=True, return_counts=True)
-    reward, _ = goal_reward(at, held, layout)
-    rows = []
-    for k in np.argsort(-counts, kind="stable")[:top]:
-        rows.append({
-            "stage": stage, "stage_steps": int(mask.sum()), "goal": str(layout.decode(unique[k].astype(np.float32))),
-            "steps": int(counts[k]), "share": float(counts[k] / mask.sum()), "reached": int((reward[inverse.reshape(-1) == k] > 0).sum()),
-        })  # fmt: skip
-    return rows
+    reached = goal_reward(at, held, layout)[0] > 0
+    return [
+        {"stage": stage, "stage_steps": total, "goal": str(layout.decode(unique[k].astype(np.float32))), "steps": int(counts[k]),
+         "share": float(counts[k] / total), "reached": int(reached[inverse.reshape(-1) == k].sum())}
+        for k in np.argsort(-counts, kind="stable")[:top]
+    ]  # fmt: skip
 
 
 def replay_pursued(run: Path, out: Path, stage: str, top: int) -> None:

@@ -95,8 +95,9 @@ def inspect_command(
     edge_goals = {g for e in graph.edges if not e.violation for g in e.goals}
     relevant = [k for k, h in enumerate(tracker.goals) if any(sub_condition(h, g) for g in edge_goals)]
     nov, rew, rate = tracker.novelty(), tracker.mean_reward(), tracker.success_rate()
-    nov_here = tracker.novelty_at(explorer.labels.row(here)) if here is not None else None
-    holds_here = tracker.achieved(explorer.labels.row(here)) if here is not None else None  # such goals are not drawn there
+    row = explorer.labels.row(here) if here is not None else None
+    # at `--at`: each goal's novelty there, and whether it holds there (then it is not drawn there)
+    nov_here, holds_here = (tracker.novelty_at(row), tracker.achieved(row)) if row is not None else (None, None)
     master = set(mastered(tracker, explorer.config.tau_mastered, explorer.config.min_attempts))
     here_column = () if here is None else (f"novelty at {{{', '.join(sorted(here))}}}",)
     goals = table("goals the edges rest on (tracked)", ("goal", "N", "novelty", *here_column, "R", "success", "observed", "reachable", "controllable", "passive", "max V_seek", "gap", "plausible"))

@@ -301,14 +301,14 @@ class GoalTracker:
             self.evidence[key] = (keep * succ + float(won), keep * att + 1.0)
             succ, att = self.pooled_evidence.get(pursued, (0.0, 0.0))
             self.pooled_evidence[pursued] = (keep * succ + float(won), keep * att + 1.0)
-        if len(labels) and self.precondition_window:
-            self._record_onsets(labels if start is None else np.vstack([np.asarray(start, dtype=bool)[None], labels]))
-        if len(labels) and self.context_counts:
-            if start is None:
+        if len(labels) and (self.precondition_window or self.context_counts):
+            if self.context_counts and start is None:
                 raise ValueError("onsets are counted by the segment's start label: pass start=")
-            start = np.asarray(start, dtype=bool)
-            onsets = segment_onsets(self.achieved(np.vstack([start[None], labels]))).sum(axis=0)
-            self.by_start[:, literal_slots(start)] += onsets[:, None]
+            held = self.achieved(labels if start is None else np.vstack([np.asarray(start, dtype=bool)[None], labels]))
+            if self.precondition_window:
+                self._record_onsets(held)
+            if self.context_counts:
+                self.by_start[:, literal_slots(np.asarray(start, dtype=bool))] += segment_onsets(held).sum(axis=0)[:, None]
         credited = [k for k, h in enumerate(self.goals) if sub_goal(h, pursued)]
         if not credited or len(labels) == 0:
             return []
@@ -320,9 +320,9 @@ class GoalTracker:
             self.reward_sum[k] += extrinsic_return
         return credited
 
-    def _record_onsets(self, trajectory: np.ndarray) -> None:
-        """Onsets in a label trajectory (T, P) whose first state has no known past (so is no onset)."""
-        held = self.achieved(trajectory)  # (T, G)
+    def _record_onsets(self, held: np.ndarray) -> None:
+        """Onsets in a trajectory whose per-state achievement is `held` (bool (T, G)); its first
+        state has no known past (so is no onset)."""
         k = self.precondition_window
         for t, onset in enumerate(segment_onsets(held), start=1):
             new = np.flatnonzero(onset)
@@ -368,7 +368,7 @@ class GoalTracker:
             raise ValueError("novelty_at needs the counts by start literal: GoalTracker(context_counts=True)")
         counts = self.by_start[:, literal_slots(np.asarray(label, dtype=bool))]  # (G, P)
         fewest = np.where(counts > 0, counts, np.iinfo(np.int64).max).min(axis=1)
-        return np.where(counts.any(axis=1), 1.0 / np.maximum(fewest, 1), self.novelty())
+        return np.where(counts.any(axis=1), 1.0 / fewest, self.novelty())
 
     def utility_at(self, label: np.ndarray) -> np.ndarray:
         """u(g) = R(g) + novel(g) with novel(g) from a state labelled `label` (`novelty_at`)."""
