@@ -98,11 +98,11 @@ class DQNAgent:
         return False
 
     @torch.no_grad()
-    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int) -> np.ndarray:
-        """ε-greedy actions (ε from the schedule at env step `step`) or greedy ones; with
-        `config.self_loop_guard` and `config.loop_guard`, greedy and random actions alike among
-        those not ruled out, and with `config.random_action_floor`, random ones among those valued
-        above the floor."""
+    def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, epsilon_floor: np.ndarray | None = None) -> np.ndarray:
+        """ε-greedy actions (ε from the schedule at env step `step`, at least `epsilon_floor`
+        (n,) where given) or greedy ones; with `config.self_loop_guard` and `config.loop_guard`,
+        greedy and random actions alike among those not ruled out, and with
+        `config.random_action_floor`, random ones among those valued above the floor."""
         o = torch.as_tensor(obs, device=self.device)
         g = torch.as_tensor(goal, dtype=torch.float32, device=self.device)
         q = (self.q_net if explore or self.q_average is None else self.q_average)(o, g)
@@ -137,6 +137,9 @@ class DQNAgent:
             epsilon: float | torch.Tensor = epsilon_at(step, self.config)
             if self.config.eps_per_goal:
                 epsilon = torch.as_tensor(epsilons_at(self._advance_goal_steps(goal), self.config), device=self.device)
+            if epsilon_floor is not None:
+                epsilon = torch.clamp(torch.as_tensor(epsilon, dtype=torch.float64, device=self.device),
+                                      min=torch.as_tensor(epsilon_floor, dtype=torch.float64, device=self.device))  # fmt: skip
             explore_mask = torch.rand(n, device=self.device) < epsilon
             greedy = torch.where(explore_mask, random_actions, greedy)
         actions = greedy.cpu().numpy()

@@ -34,8 +34,10 @@ class Learner(Protocol):
 
     def act(self, obs: np.ndarray, goal: np.ndarray, *, explore: bool, step: int, **noise: np.ndarray) -> np.ndarray:
         """Actions for a batch of (obs, goal) rows. `noise`: `noise=ε` from the training loop's
-        colored-noise stream, passed only when one is configured (continuous actions); and
-        `next_goal=` for a learner that `reads_next_goal`."""
+        colored-noise stream, passed only when one is configured (continuous actions);
+        `next_goal=` for a learner that `reads_next_goal`; and `epsilon_floor=` (n,), the least
+        ε of each exploring row, passed only when `explorer.label_count_epsilon` is set
+        (discrete actions)."""
         ...
 
     def forget(self, rows: np.ndarray) -> None:

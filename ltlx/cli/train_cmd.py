@@ -21,7 +21,7 @@ from rich.console import Console
 
 from ltlx.cli.errors import CliError
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, load_run_config, logged_steps, record_resume
+from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, fork_run_dir, load_run_config, logged_steps, record_resume
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, to_plain
 from ltlx.files import write_text_atomic
@@ -116,6 +116,7 @@ def train_command(
     overrides: list[str] = typer.Option([], "--set", help="Override a config key, e.g. --set explorer.tau_reachable=0.2 (re-validated)."),
     preset: str | None = typer.Option(None, "--preset", help="Apply a named override set of the experiment first, e.g. quick."),
     resume: Path | None = typer.Option(None, "--resume", help="Continue the killed or finished run in RUN_DIR from its last checkpoint."),
+    fork: Path | None = typer.Option(None, "--fork", help="Continue a copy of the run in RUN_DIR from its last checkpoint under changed settings (--set) in a new run folder; RUN_DIR is left as it is."),
     results: Path = typer.Option(Path("results"), "--results", envvar="LTLX_RESULTS", help="Results folder; runs go to RESULTS/runs/EXPERIMENT/... ($LTLX_RESULTS if set)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress display."),
 ) -> None:
@@ -127,12 +128,22 @@ def train_command(
     Writes config.resolved.yaml, run.json (versions, git commit), metrics.csv (and, for the
     explorer methods, goals.csv and hypotheses.csv), eval/SUITE.csv, checkpoint.pt and the
     evaluation policy into the run folder; prints its path last.
+
+    --fork RUN_DIR --set KEY=VALUE: a new run folder that goes on from RUN_DIR's checkpoint with
+    changed settings, so an intervention and the plain continuation (--resume) start from the
+    same weights, replay and explorer state; run.json's forked_from names the source and step.
     """
     from ltlx.cli.compiling import check_device
     from ltlx.cli.progress import progress_reporter
     from ltlx.train.checkpoint import CHECKPOINT_NAME  # torch and the envs load only when training
 
-    if resume is not None:
+    copied = None
+    if fork is not None:
+        if resume is not None or experiment is not None or preset or seed is not None:
+            raise CliError("--fork RUN_DIR continues a copy of a run; only --set, --steps and --device may change it")
+        config, run_dir = _fork(fork, results, overrides, steps, device)
+        copied = (run_dir / CHECKPOINT_NAME).stat().st_mtime_ns
+    elif resume is not None:
         if experiment is not None or overrides or preset or seed is not None or device is not None:
             raise CliError("--resume RUN_DIR continues a run with its own config; only --steps may change it")
         try:
@@ -153,23 +164,48 @@ def train_command(
         config = resolve_config(experiment, preset=preset, overrides=overrides, seed=seed, steps=steps, device=device)
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     fields = ("success", "hypothesis", "plausible goals", "hypotheses", "updates")
-    resumed_from = logged_steps(run_dir) if resume is not None else 0
+    continues = resume is not None or fork is not None
+    resumed_from = logged_steps(run_dir) if continues else 0
     try:
         if quiet:
-            _train(config, run_dir, resume is not None, None)
+            _train(config, run_dir, continues, None)
         else:
             with progress_reporter(config.total_steps, f"train {config.name}", console=Console(stderr=True), fields=fields,
                                    start=resumed_from) as report:  # fmt: skip
-                _train(config, run_dir, resume is not None, _Progress(report))
+                _train(config, run_dir, continues, _Progress(report))
     except BaseException:
-        if resume is None and not (run_dir / CHECKPOINT_NAME).exists():
-            # Nothing resumable was written: remove the half-made folder, so that it is never taken
-            # for the experiment's newest run.
+        checkpoint = run_dir / CHECKPOINT_NAME
+        if resume is None and (not checkpoint.exists() or (fork is not None and checkpoint.stat().st_mtime_ns == copied)):
+            # Nothing resumable was written (a fork's copied checkpoint is the source's): remove
+            # the half-made folder, so that it is never taken for the experiment's newest run.
             shutil.rmtree(run_dir, ignore_errors=True)
         raise
     if resume is not None:  # only a resume that trained: a refused one leaves the folder as it was
         record_resume(run_dir, resumed_from, config.total_steps, argv=["ltlx", *sys.argv[1:]])
     print(run_dir)
+
+
+def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, device: str | None) -> tuple[ExperimentConfig, Path]:
+    """The fork's config (the source's with the overrides, re-validated) and its new run folder."""
+    from ltlx.cli.compiling import check_device
+    from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint
+
+    extra = [*overrides, *([f"total_steps={steps}"] if steps is not None else []),
+             *([f"device={json.dumps(device)}"] if device is not None else [])]  # fmt: skip
+    try:
+        config = load_run_config(source, extra)
+    except ConfigError as err:
+        raise CliError(str(err)) from None
+    check_device(config.device)
+    if not (source / CHECKPOINT_NAME).exists():
+        raise CliError(f"{source} has no checkpoint to fork from")
+    try:
+        step = int(load_checkpoint(source / CHECKPOINT_NAME)["loop"]["step"])
+    except CheckpointError as err:
+        raise CliError(str(err)) from None
+    if config.total_steps <= step:
+        raise CliError(f"the fork would end at total_steps {config.total_steps}, not past the checkpoint's step {step}: pass --steps")
+    return config, fork_run_dir(source, results, config, step=step, overrides=extra, argv=["ltlx", *sys.argv[1:]])
 
 
 def _check_resumable(run_dir: Path) -> None:

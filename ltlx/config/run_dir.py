@@ -3,7 +3,9 @@
 Each run folder records what is needed to reproduce and audit it: the resolved configuration
 (`config.resolved.yaml`), and `run.json` with the command line, ltlx's version and the other package
 versions, the git commit (and whether the tree was dirty; null outside a git checkout) and the
-start time; each `--resume` that trains to its end appends the same of its own to `resumes`. Training writes its metrics CSVs and checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
+start time; each `--resume` that trains to its end appends the same of its own to `resumes`, and a
+fork (`ltlx train --fork`: a copy continued from the source's checkpoint under changed settings)
+records its source, step and overrides in `forked_from`. Training writes its metrics CSVs and checkpoints into the same folder; `newest_run` is how `ltlx eval` finds a run when none is named.
 """
 
 from __future__ import annotations
@@ -11,17 +13,20 @@ from __future__ import annotations
 import datetime as dt
 import json
 import platform
+import shutil
 import subprocess
 import sys
 from importlib import metadata
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from ltlx.config.registry import apply_overrides
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, from_mapping, to_plain
-from ltlx.files import write_text_atomic
+from ltlx.files import read_csv_rows, write_csv_atomic, write_text_atomic
 
 CONFIG_NAME = "config.resolved.yaml"
 RUN_INFO_NAME = "run.json"
@@ -103,13 +108,44 @@ def record_resume(run: Path, from_step: int, total_steps: int, argv: list[str] |
     write_text_atomic(path, json.dumps(info, indent=2) + "\n")
 
 
-def load_run_config(run: Path) -> ExperimentConfig:
-    """The resolved config a run was started with (strictly re-validated)."""
+def load_run_config(run: Path, overrides: Iterable[str] = ()) -> ExperimentConfig:
+    """The resolved config a run was started with, with `--set`-style `overrides` applied
+    (strictly re-validated)."""
     path = run / CONFIG_NAME
     if not path.is_file():
         raise ConfigError(f"{run} is not a run folder (no {CONFIG_NAME})")
     data = yaml.safe_load(path.read_text())
-    return from_mapping(ExperimentConfig, data, str(path))
+    return from_mapping(ExperimentConfig, apply_overrides(data, overrides), str(path))
+
+
+FORK_SKIPPED = (".lock",)
+"""What a fork does not copy: the source's run lock, held while the source trains."""
+
+
+def fork_run_dir(source: Path, results: Path, config: ExperimentConfig, *, step: int, overrides: Sequence[str],
+                 argv: list[str] | None = None, now: dt.datetime | None = None) -> Path:  # fmt: skip
+    """A new run folder that continues `source` from its checkpoint at `step` under `config` (the
+    source's config with `overrides`): the source's files copied, its evaluation rows after `step`
+    dropped and the rest named as the fork's (they are the fork's own history up to `step`), and
+    run.json's `forked_from` saying from which run, step and overrides. The engine then resumes it
+    as any run; its CSV logs are cut back to the checkpoint's rows as on every resume."""
+    path = create_run_dir(results, config, argv=argv, now=now)
+    for item in source.iterdir():
+        if item.name in FORK_SKIPPED or (path / item.name).exists():
+            continue
+        if item.is_dir():
+            shutil.copytree(item, path / item.name)
+        else:
+            shutil.copy2(item, path / item.name)
+    for curve in sorted((path / "eval").glob("*.csv")):
+        rows = read_csv_rows(curve, required=("run", "env_step"), kind="evaluation")
+        if rows:
+            kept = [{**row, "run": path.name} for row in rows if int(float(row["env_step"])) <= step]
+            write_csv_atomic(curve, list(rows[0]), kept)
+    info = json.loads((path / RUN_INFO_NAME).read_text(encoding="utf-8"))
+    info["forked_from"] = {"run": str(source), "step": int(step), "overrides": list(overrides)}
+    write_text_atomic(path / RUN_INFO_NAME, json.dumps(info, indent=2) + "\n")
+    return path
 
 
 def newest_run(results: Path, experiment: str) -> Path | None:

@@ -252,6 +252,15 @@ class ExplorerConfig:
     them again once they leave nothing to plan; null: as often as needed, so a trained agent keeps
     pursuing while the episode lasts and gives up (no_plan) only where the task graph has no way on.
     Training keeps one retry, so that a stuck hypothesis gives way to the next one."""
+    label_count_epsilon: float = 0.0
+    """Training only, discrete actions: c in a floor under the learner's exploration ε,
+    ε(s) ≥ min(1, c / √N(label(s))), N the steps so far whose state had the label of s (every
+    proposition's value). Hypotheses range over goals that have been observed (§3.2), so a literal
+    no state has had yet, such as a door behind another that only the right key at the right
+    place opens, is never asked for: it comes about by chance, and a low-level ε decayed by the
+    practice of easier goals makes that chance small exactly where it is rare to be. The floor
+    is a count-based exploration bonus in the label space: near 1 in a state the run has hardly
+    been in, c / √N after, negligible in common ones. 0: the learner's own ε only."""
     eval_epsilon: float = 0.0
     """Evaluation only, discrete actions: act uniformly at random with this probability instead of
     greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's
@@ -289,6 +298,8 @@ class ExplorerConfig:
     def __post_init__(self) -> None:
         if not 0.0 <= self.eval_epsilon <= 1.0:
             raise ValueError(f"eval_epsilon: must be in [0, 1], got {self.eval_epsilon}")
+        if not self.label_count_epsilon >= 0.0:
+            raise ValueError(f"label_count_epsilon: must be >= 0, got {self.label_count_epsilon}")
         if self.eval_retries is not None and self.eval_retries < 0:
             raise ValueError(f"eval_retries: must be >= 0 or null, got {self.eval_retries}")
         for name, allowed in (

@@ -173,6 +173,14 @@ class Explorer:
         self.tracker.observe(labels, previous)
         self.memory.add(obs, labels, rng)
 
+    def epsilon_floor(self, labels: np.ndarray) -> np.ndarray | None:
+        """float64 (N,): the least exploration ε for states labelled `labels` (N, P),
+        min(1, c / √N(label)) with c = `config.label_count_epsilon`; None when c is 0."""
+        c = self.config.label_count_epsilon
+        if c == 0.0:
+            return None
+        return np.minimum(1.0, c / np.sqrt(np.maximum(self.tracker.label_visits(labels), 1)))
+
     # ---- judgements --------------------------------------------------------------------------------
 
     def lspi_due(self, step: int) -> bool:

@@ -251,6 +251,12 @@ class GoalTracker:
             self.pattern_counts[code] = self.pattern_counts.get(code, 0) + 1
         self.steps_observed += len(labels)
 
+    def label_visits(self, labels: np.ndarray) -> np.ndarray:
+        """int64 (N,): how many observed states had each row's label (labels (N, P)), every
+        proposition's value alike."""
+        return np.array([self.pattern_counts.get(code, 0) for code in pattern_codes(np.asarray(labels, dtype=bool)).tolist()],
+                        dtype=np.int64)  # fmt: skip
+
     def event_observed(self, literal: tuple[str, bool]) -> bool:
         """Some observed transition brought `literal` (p, v) about: p went from not v to v."""
         p, v = literal

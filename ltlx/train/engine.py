@@ -29,7 +29,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ltlx.train.checkpoint import CHECKPOINT_NAME, load_checkpoint, save_checkpoint
+from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint, save_checkpoint
 from ltlx.train.csv_logs import CsvLogs
 from ltlx.train.run_lock import RunLock
 from ltlx.train.seeding import restore_rng_state, rng_state
@@ -204,7 +204,11 @@ def _restored(method: Method, run_dir: Path, resume: bool, map_location: Any) ->
     ckpt_path = run_dir / CHECKPOINT_NAME
     if resume and ckpt_path.exists():
         ckpt = load_checkpoint(ckpt_path, map_location=map_location)
-        method.load_state_dict(ckpt)
+        try:
+            method.load_state_dict(ckpt)
+        except (RuntimeError, KeyError, ValueError) as err:  # networks or buffers of other shapes (a fork's --set)
+            reason = " ".join(line.strip() for line in str(err).splitlines() if line.strip()) or type(err).__name__
+            raise CheckpointError(f"the checkpoint does not fit this run's settings: {reason[:200]}") from err
         restore_rng_state(ckpt["rng"], method.rng)
         state = EngineState(**ckpt["loop"])
     with CsvLogs(run_dir, method.log_names, keep_rows=state.rows if resume else None) as logs:

@@ -107,6 +107,8 @@ def build_components(config: ExperimentConfig) -> Components:
     except LearnerMismatch as err:
         raise ConfigMismatch(str(err)) from None
     if isinstance(act_space, gym.spaces.Box):
+        if config.explorer.label_count_epsilon > 0:
+            raise ConfigMismatch(f"explorer.label_count_epsilon is an ε for discrete actions; {config.env.name} has {act_space}")
         action_dim = int(np.prod(act_space.shape))
         actions, action_shape, action_dtype = ActionSpec.of_learner(agent.spec()), (action_dim,), np.float32
     else:
@@ -210,6 +212,9 @@ class Exploration:
         kwargs = explore_kwargs(self.noise)
         if self.agent.reads_next_goal:
             kwargs["next_goal"] = self._next_goals()
+        floor = explorer.epsilon_floor(self.labels)
+        if floor is not None:
+            kwargs["epsilon_floor"] = floor
         actions = self.agent.act(self.obs, self.goals, explore=True, step=step, **kwargs)
         tock = time.perf_counter()
         next_obs, reward, terminated, truncated, info = self.env.step(actions)

@@ -58,6 +58,9 @@ def test_train_prints_the_run_folder_last_and_fills_it(tmp_path: Path, capsys: p
         (["train", "toy", "--set", "explorer.tau_reachable=high"], "explorer.tau_reachable: expected a number"),
         (["train", "toy", "--set", "explorer.count_mode=often"], "count_mode: expected one of onset, step"),
         (["train", "toy", "--set", "explorer.novelty=local"], "novelty: expected one of global, from-state"),
+        (["train", "toy", "--set", "explorer.label_count_epsilon=-1"], "label_count_epsilon: must be >= 0"),
+        (["train", "toy", "--set", "env.name=toy-continuous", "--set", "eval_suite=toy-continuous", "--set", "agent.algo=sac",
+          "--set", "explorer.label_count_epsilon=1"], "label_count_epsilon is an ε for discrete actions"),
         (["train", "toy", "--set", "agent.algo=sac"], "agent.algo sac needs a Box action space"),
         (["train", "toy", "--set", "env.kwargs.history=0"], "history must be a positive int"),
         (["train", "toy", "--set", "env.kwargs.history=two"], "history must be a positive int"),
@@ -113,3 +116,43 @@ def test_ltlx_results_names_the_default_results_folder(tmp_path: Path, capsys: p
     assert main(["train", "toy", "--steps", "200", "--set", "checkpoint_every=200", "--set", "eval_episodes=2", "-q", *TINY]) == 0
     run = Path(capsys.readouterr().out.strip().splitlines()[-1])
     assert run.parent == tmp_path / "elsewhere" / "runs" / "toy"
+
+
+def test_fork_goes_on_from_the_checkpoint_under_changed_settings(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["train", "toy", "--preset", "quick", "--steps", "600", "--results", str(tmp_path), "-q", *TINY]) == 0
+    source = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    before = {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()}
+    code = main(["train", "--fork", str(source), "--set", "explorer.label_count_epsilon=1.0", "--steps", "800", "--results", str(tmp_path), "-q"])
+    assert code == 0
+    fork = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    assert fork != source and fork.parent == source.parent
+    config = yaml.safe_load((fork / "config.resolved.yaml").read_text())
+    assert config["explorer"]["label_count_epsilon"] == 1.0 and config["total_steps"] == 800
+    info = json.loads((fork / "run.json").read_text())
+    assert info["forked_from"] == {"run": str(source), "step": 600, "overrides": ["explorer.label_count_epsilon=1.0", "total_steps=800"]}
+    # the fork's history up to the checkpoint is the source's; after it, its own rows
+    src, m = pd.read_csv(source / "metrics.csv"), pd.read_csv(fork / "metrics.csv")
+    assert m["step"].iloc[-1] == 800 and m["step"].is_unique
+    pd.testing.assert_frame_equal(m[m["step"] <= 600].reset_index(drop=True), src)
+    curve = pd.read_csv(fork / "eval" / "toy.csv")
+    assert curve.groupby("env_step").size().to_dict() == {0: 20, 600: 20, 800: 20} and set(curve["run"]) == {fork.name}
+    # the source is left as it was
+    assert {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()} == before
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--seed", "3", "--steps", "800"], "only --set, --steps and --device may change it"),
+        (["--steps", "600"], "not past the checkpoint's step 600: pass --steps"),
+        (["--set", "explorer.novelty=local", "--steps", "800"], "novelty: expected one of global, from-state"),
+        (["--set", "agent.dqn.hidden=[8]", "--steps", "800"], "the checkpoint does not fit this run's settings: Error(s) in loading state_dict"),
+    ],
+)
+def test_a_refused_fork_is_one_line_and_leaves_no_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], message: str) -> None:
+    assert main(["train", "toy", "--preset", "quick", "--steps", "600", "--results", str(tmp_path), "-q", *TINY]) == 0
+    source = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    code = main(["train", "--fork", str(source), *extra, "--results", str(tmp_path), "-q"])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert [p.name for p in source.parent.iterdir()] == [source.name]

@@ -61,8 +61,10 @@ def test_a_short_run_writes_its_logs_and_judges_goals(tmp_path: Path) -> None:
     assert len(outcomes) == 4 and set(outcomes) <= {"accepted", "violated", "no_plan", "timeout"}
 
 
-# from-state novelty draws every task's hypotheses from counts the checkpoint must carry
-@pytest.mark.parametrize("overrides", [(), ("explorer.novelty=from-state",)], ids=["global", "from-state"])
+# from-state novelty draws every task's hypotheses, and the label-count ε floor every exploring
+# action's ε, from counts the checkpoint must carry
+@pytest.mark.parametrize("overrides", [(), ("explorer.novelty=from-state",), ("explorer.label_count_epsilon=1.0",)],
+                         ids=["global", "from-state", "label-count-epsilon"])  # fmt: skip
 def test_killed_then_resumed_run_repeats_the_uninterrupted_one(tmp_path: Path, overrides: tuple[str, ...]) -> None:
     cfg = toy(*SHORT, *overrides)
     train_explorer(cfg, run_dir=tmp_path / "straight")
@@ -161,3 +163,24 @@ def test_colored_noise_is_refused_for_discrete_actions() -> None:
 
     with pytest.raises(ConfigMismatch, match="continuous actions"):
         build_components(toy("agent.action_noise_beta=1.0"))
+
+
+def test_the_label_count_floor_reaches_the_learner_and_falls_with_visits(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from ltlx.agents.dqn import DQNAgent
+
+    floors: list[np.ndarray] = []
+    act = DQNAgent.act
+
+    def recording_act(self, obs, goal, *, explore, step, epsilon_floor=None):  # type: ignore[no-untyped-def]
+        if explore:
+            floors.append(epsilon_floor)
+        return act(self, obs, goal, explore=explore, step=step, epsilon_floor=epsilon_floor)
+
+    monkeypatch.setattr(DQNAgent, "act", recording_act)
+    train_explorer(toy("total_steps=800", "checkpoint_every=800", "env.num_envs=4", "explorer.label_count_epsilon=0.5"), run_dir=tmp_path)
+    assert floors and all(f is not None and f.shape == (4,) for f in floors)
+    # at the start each label has been seen once per sub-env that starts in it: N = (0.5 / floor)² in 1..4
+    visits = (0.5 / floors[0]) ** 2
+    assert np.allclose(visits, np.round(visits)) and set(np.round(visits).astype(int)) <= {1, 2, 3, 4}
+    # the most visited label's floor has fallen to 0.5 / √N
+    assert min(float(f.min()) for f in floors[-50:]) < 0.05
