@@ -24,7 +24,7 @@ eval/minigrid-unlock.csv (task success): `--runs RUN [RUN ...]` writes OUT/<run 
     python3 benchmarks/minigrid_ladder.py oracle --subgoals held ...      # door goals keep their key
     python3 benchmarks/minigrid_ladder.py evaluate --run results/minigrid_ladder/oracle_seed0_run --eval-epsilon 0 0.05 0.1
     python3 benchmarks/minigrid_ladder.py runs --runs results/runs/minigrid/<run> --out results/minigrid_ladder
-    python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder
+    python3 benchmarks/minigrid_ladder.py visits --runs RUN [RUN ...] --out results/minigrid_ladder [--last 100000]
     python3 benchmarks/minigrid_ladder.py stages OUT/visits_*.csv --out stages.md
     python3 benchmarks/minigrid_ladder.py stages --group A A/visits_*.csv --group B B/visits_*.csv
     python3 benchmarks/minigrid_ladder.py pursued --runs RUN [RUN ...] --stage "red door unlocked"
@@ -427,19 +427,34 @@ def stage_goals(labels: np.ndarray, goals: np.ndarray, layout: GoalLayout, stage
     ]  # fmt: skip
 
 
-def replay_pursued(run: Path, out: Path, stage: str, top: int) -> None:
-    """Which edge goals the learner was handed in a stage's replay steps (RUN/checkpoint.pt), and
-    how often it reached them there: whether a stage stays thin because the high level sends
-    the learner elsewhere, or because the learner fails at what it is sent after."""
+def recent_rows(total: int, stored: int, last: int | None) -> np.ndarray:
+    """The ring slots of the `last` transitions a replay buffer stored, oldest first (all it holds
+    when None or more than it holds): transition n of `total` ever added lies at slot n % `stored`
+    once the ring is full, at slot n before."""
+    keep = stored if last is None else min(last, stored)
+    return np.arange(total - keep, total) % stored if stored else np.zeros(0, dtype=np.int64)
+
+
+def _replay_rows(run: Path, last: int | None, *fields: str) -> tuple[int, list[np.ndarray]]:
+    """(transitions ever stored, the `fields` of the buffer's last `last` transitions) from RUN/checkpoint.pt."""
     import torch
 
     from ltlx.train.checkpoint import CHECKPOINT_NAME
 
     state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
-    data = state["buffer"]["data"]
-    labels, goals = data["label"].numpy().astype(bool), data["goal"].numpy()
+    data, total = state["buffer"]["data"], int(state["buffer"]["total"])
+    rows = recent_rows(total, len(data["label"]), last)
+    return total, [data[name].numpy()[rows] for name in fields]
+
+
+def replay_pursued(run: Path, out: Path, stage: str, top: int, last: int | None = None) -> None:
+    """Which edge goals the learner was handed in a stage's replay steps (RUN/checkpoint.pt), and
+    how often it reached them there: whether a stage stays thin because the high level sends
+    the learner elsewhere, or because the learner fails at what it is sent after. `last`: only
+    the buffer's last transitions."""
+    step, (labels, goals) = _replay_rows(run, last, "label", "goal")
+    labels = labels.astype(bool)
     layout = GoalLayout(PROPS, GoalSpace(load_run_config(run).task_graph.goal_space))
-    step = int(state["buffer"]["total"])
     rows = [{"run": run.name, "env_step": step, **row} for row in stage_goals(labels, goals, layout, stage, top)]
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"pursued_{run.name}.csv"
@@ -449,17 +464,13 @@ def replay_pursued(run: Path, out: Path, stage: str, top: int) -> None:
         print(f"  {row['goal']}: {row['steps']:,} of {row['stage_steps']:,} steps ({row['share']:.1%}), reached {row['reached']}")
 
 
-def replay_visits(run: Path, out: Path) -> None:
+def replay_visits(run: Path, out: Path, last: int | None = None) -> None:
     """How often the states on the way to the task occur in a run's replay buffer (the labels of
-    the transitions it holds, from RUN/checkpoint.pt): where an exploration problem shows as a
-    stage the data never reaches, which no learner could then be trained on."""
-    import torch
-
-    from ltlx.train.checkpoint import CHECKPOINT_NAME
-
-    state = torch.load(run / CHECKPOINT_NAME, map_location="cpu", weights_only=True)
-    labels = state["buffer"]["data"]["label"].numpy().astype(bool)
-    step = int(state["buffer"]["total"])
+    the transitions it holds, from RUN/checkpoint.pt; `last`: only its last transitions, such as
+    those since a fork): where an exploration problem shows as a stage the data never reaches,
+    which no learner could then be trained on."""
+    step, (labels,) = _replay_rows(run, last, "label")
+    labels = labels.astype(bool)
     rows = [{"run": run.name, "env_step": step, "replay_steps": len(labels), "stage": name, "steps": n,
              "share": n / len(labels) if len(labels) else float("nan")} for name, n in stage_visits(labels)]  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
@@ -631,11 +642,13 @@ def main(argv: list[str]) -> int:
     visits = sub.add_parser("visits", help="how often each stage on the way to the task occurs in runs' replay buffers")
     visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    visits.add_argument("--last", type=int, help="only the buffer's last N transitions (e.g. those since a fork); default: all it holds")
     pursued = sub.add_parser("pursued", help="which edge goals the learner was handed in a stage's replay steps, and how often reached")
     pursued.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     pursued.add_argument("--stage", default="red door unlocked", choices=[name for name, _ in STAGES])
     pursued.add_argument("--top", type=int, default=12, help="the most frequent goals kept per run")
     pursued.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
+    pursued.add_argument("--last", type=int, help="only the buffer's last N transitions; default: all it holds")
     stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
     stages.add_argument("files", type=Path, nargs="*", help="visits_RUN.csv files, one per run, grouped by method")
     stages.add_argument("--group", nargs="+", action="append", default=[], metavar=("NAME", "FILE"),
@@ -664,10 +677,10 @@ def main(argv: list[str]) -> int:
         evaluate_checkpoint(args)
     elif args.rung == "visits":
         for run in args.runs:
-            replay_visits(run, args.out)
+            replay_visits(run, args.out, args.last)
     elif args.rung == "pursued":
         for run in args.runs:
-            replay_pursued(run, args.out, args.stage, args.top)
+            replay_pursued(run, args.out, args.stage, args.top, args.last)
     else:
         for run in args.runs:
             read_run(run, args.out)

@@ -371,3 +371,13 @@ def test_the_guards_table_sets_checkpoints_side_by_side_with_their_revisiting_sh
     assert "| r_seed0_run, off, 0.05 | unlock green door | 1/4 | 0/4 | 1/8 (12%) | 90% |" in table
     assert "| r_seed0_run, on, 0.05 | unlock green door | 3/4 | 2/4 | 5/8 (62%) | 50% |" in table
     assert "| r_seed0_run, on, 0.05 | task | 3/4 | 2/4 | 5/8 (62%) | – |" in table
+
+
+def test_recent_rows_are_the_last_transitions_stored_oldest_first() -> None:
+    # not yet wrapped: 7 of a ring of 10 stored, in slots 0..6
+    assert ladder.recent_rows(7, 7, 3).tolist() == [4, 5, 6]
+    assert ladder.recent_rows(7, 7, None).tolist() == list(range(7))
+    # wrapped: 23 ever stored in a ring of 10, transition n at slot n % 10
+    assert ladder.recent_rows(23, 10, 4).tolist() == [9, 0, 1, 2]
+    assert ladder.recent_rows(23, 10, 50).tolist() == [3, 4, 5, 6, 7, 8, 9, 0, 1, 2]
+    assert ladder.recent_rows(0, 0, 5).tolist() == []
