@@ -2,55 +2,40 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 
-import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.agents.config import DQNConfig
 from ltlx.agents.dqn import make_dqn
 from ltlx.explorer.config import ExplorerConfig
-from ltlx.explorer.explorer import ActionSpec, Explorer
+from ltlx.explorer.explorer import Explorer
 from ltlx.explorer.goal_stats import GoalTracker
-from ltlx.taskgraph.goals import GoalLayout, GoalSpace
+from tests.explorer.toy_explorer import LAYOUT, labels, toy_explorer
 
 pytestmark = pytest.mark.spot
-PROPS = ("a", "b", "c")
-LAYOUT = GoalLayout(PROPS, GoalSpace.FULL)
 
 
-def _labels(*rows: tuple[str, ...]) -> np.ndarray:
-    return np.stack([np.array([p in row for p in PROPS]) for row in rows])
-
-
-def test_label_visits_count_whole_labels() -> None:
+def test_label_visits_count_wholelabels() -> None:
     tr = GoalTracker(LAYOUT)
-    tr.observe(_labels(("a",), ("a",), ("a", "b"), ()), None)
-    tr.observe(_labels(("a",)), _labels(()))
+    tr.observe(labels(("a",), ("a",), ("a", "b"), ()), None)
+    tr.observe(labels(("a",)), labels(()))
     # {a} three times, {a, b} once, {} once; {b} and {a, b, c} never, and {a} is not {a, b}
-    assert tr.label_visits(_labels(("a",), ("a", "b"), (), ("b",), ("a", "b", "c"))).tolist() == [3, 1, 1, 0, 0]
+    assert tr.label_visits(labels(("a",), ("a", "b"), (), ("b",), ("a", "b", "c"))).tolist() == [3, 1, 1, 0, 0]
 
 
 def _explorer(c: float) -> Explorer:
-    env = gym.make("ltlx/Toy-v0")
-    shape = env.observation_space.shape
-    env.close()
-    assert shape is not None
-    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    ex = Explorer(config=ExplorerConfig(label_count_epsilon=c), layout=LAYOUT, templates=("sequence-1",), agent=agent,
-                  actions=ActionSpec(num_actions=4))  # fmt: skip
-    rows = _labels(*([()] * 100), *([("a",)] * 4), ("a", "b"))
-    ex.observe(np.zeros((len(rows), *shape), dtype=np.float32), rows, None, np.random.default_rng(0))
+    """{} seen 100 times, {a} 4 times, {a, b} once."""
+    ex, _ = toy_explorer(ExplorerConfig(label_count_epsilon=c), labels(*([()] * 101), *([("a",)] * 4), ("a", "b")))
     return ex
 
 
 def test_the_floor_is_c_over_the_root_of_the_label_visits_and_at_most_one() -> None:
-    floor = _explorer(2.0).epsilon_floor(_labels((), ("a",), ("a", "b"), ("c",)))
+    floor = _explorer(2.0).epsilon_floor(labels((), ("a",), ("a", "b"), ("c",)))
     assert floor is not None
     # {}: 100 visits, 2 / 10; {a}: 4 visits, 2 / 2; {a, b}: once, 2 capped at 1; {c}: never seen, as once
     assert floor.tolist() == pytest.approx([0.2, 1.0, 1.0, 1.0])
-    assert _explorer(0.0).epsilon_floor(_labels(())) is None
+    assert _explorer(0.0).epsilon_floor(labels(())) is None
 
 
 def _greedy_agent(eps_per_goal: bool):  # type: ignore[no-untyped-def]

@@ -2,41 +2,22 @@
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 import pytest
-import torch
 
-import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
-from ltlx.agents.config import DQNConfig
-from ltlx.agents.dqn import make_dqn
 from ltlx.explorer.config import ExplorerConfig
-from ltlx.explorer.explorer import ActionSpec, Explorer, hypothesis_utility
+from ltlx.explorer.explorer import Explorer, hypothesis_utility
 from ltlx.explorer.hypotheses import Hypothesis, pick_best
-from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+from ltlx.taskgraph.goals import Goal
+from tests.explorer.toy_explorer import label, toy_explorer
 
 pytestmark = pytest.mark.spot
-PROPS = ("a", "b", "c")
-LAYOUT = GoalLayout(PROPS, GoalSpace.FULL)
 REACH_A, REACH_B = Goal.of(reach={"a": True}), Goal.of(reach={"b": True})
-
-
-def _label(*true: str) -> np.ndarray:
-    return np.array([p in true for p in PROPS])
 
 
 def _explorer(pick_rule: str) -> tuple[Explorer, tuple[int, ...]]:
     """An explorer that has seen a become true ten times and b once (novel(a) = 0.1, novel(b) = 1)."""
-    env = gym.make("ltlx/Toy-v0")
-    shape = env.observation_space.shape
-    env.close()
-    assert shape is not None
-    torch.manual_seed(0)  # the untrained critic's values, whatever ran before
-    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    ex = Explorer(config=ExplorerConfig(pick_rule=pick_rule), layout=LAYOUT, templates=("sequence-1",), agent=agent,
-                  actions=ActionSpec(num_actions=4))  # fmt: skip
-    rows = np.stack([_label(), *[_label("a"), _label()] * 10, _label("b")])
-    ex.observe(np.zeros((len(rows) - 1, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    ex, shape = toy_explorer(ExplorerConfig(pick_rule=pick_rule), np.stack([label(), *[label("a"), label()] * 10, label("b")]))
     ex.refresh(0)
     return ex, shape
 

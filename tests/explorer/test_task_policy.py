@@ -4,12 +4,10 @@ from __future__ import annotations
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 
-import ltlx.envs.registry  # noqa: F401  (registers the toy ids)
 from ltlx.agents.config import DQNConfig
 from ltlx.agents.dqn import make_dqn
 from ltlx.baselines.protogoal.policy import ProtoGoalTaskPolicy
@@ -19,28 +17,16 @@ from ltlx.explorer.plausibility import GvfSummary
 from ltlx.explorer.policy import LtlxTaskPolicy, PursuitTaskPolicy, SubEnvPursuit
 from ltlx.explorer.pursuit import Event
 from ltlx.taskgraph.compile import compile_formula
-from ltlx.taskgraph.goals import Goal, GoalLayout, GoalSpace
+from ltlx.taskgraph.goals import Goal, GoalSpace
+from tests.explorer.toy_explorer import LAYOUT, PROPS, label, toy_explorer
 
 pytestmark = pytest.mark.spot
-PROPS = ("a", "b", "c")
-LAYOUT = GoalLayout(PROPS, GoalSpace.FULL)
 FORMULA = "F (b & !c)"  # node 0 --reach(b & !c)--> accepting
-
-
-def _label(*true: str) -> np.ndarray:
-    return np.array([p in true for p in PROPS])
 
 
 def _policy(kind: type[PursuitTaskPolicy]) -> PursuitTaskPolicy:
     """`kind` on an explorer that has seen b reached from the empty label, so the edge is plausible."""
-    env = gym.make("ltlx/Toy-v0")
-    shape = env.observation_space.shape
-    env.close()
-    assert shape is not None
-    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    ex = Explorer(config=ExplorerConfig(), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
-    rows = np.stack([_label(), _label("b"), _label("c"), _label()])
-    ex.observe(np.zeros((3, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    ex, _ = toy_explorer(ExplorerConfig(), np.stack([label(), label("b"), label("c"), label()]))
     ex.refresh(0)
     return kind(ex, edge_step_budget=1)
 
@@ -57,14 +43,14 @@ def test_a_timed_out_edge_picked_again_keeps_or_restrengthens_the_goal(kind: typ
     assert policy.method == method
     compiled = compile_formula(FORMULA, GoalSpace.FULL, propositions=PROPS)
     obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
-    policy.reset(0, compiled, obs[0], _label())
+    policy.reset(0, compiled, obs[0], label())
     env = policy.envs[0]
     assert isinstance(env, SubEnvPursuit) and policy.last[0].event is Event.STARTED
     at_reset = _strengthened(policy)  # !c holds at the start: reach(b), maintain(!c)
     np.testing.assert_array_equal(env.goal_vec, at_reset)
-    policy.act(obs, _label()[None])  # the reset state was read already
+    policy.act(obs, label()[None])  # the reset state was read already
     assert env.tick == 0
-    policy.act(obs, _label("c")[None])  # budget 1: timed out, and (after the one retry) the same edge goal again
+    policy.act(obs, label("c")[None])  # budget 1: timed out, and (after the one retry) the same edge goal again
     step = policy.last[0]
     assert step.event is Event.TIMEOUT and step.edge == (0, 1) and env.tick == 1
     if method == "ltlx":  # same (edge, goal): the goal vector stays as picked
@@ -74,12 +60,12 @@ def test_a_timed_out_edge_picked_again_keeps_or_restrengthens_the_goal(kind: typ
         assert not np.array_equal(env.goal_vec, at_reset)
     # the task has ended; a new episode that is accepted at once acts on with the goal it had
     kept = env.goal_vec.copy()
-    policy.act(obs, _label("c")[None])
+    policy.act(obs, label("c")[None])
     assert policy.last[0].event is Event.NO_PLAN and policy.current_goal(0) is None
-    policy.reset(0, compiled, obs[0], _label("b"))
+    policy.reset(0, compiled, obs[0], label("b"))
     assert policy.last[0].event is Event.ACCEPTED
     np.testing.assert_array_equal(policy.envs[0].goal_vec, kept)
-    assert policy.act(obs, _label("b")[None]).shape == (1,)
+    assert policy.act(obs, label("b")[None]).shape == (1,)
 
 
 def _with(policy: PursuitTaskPolicy, **rules: object) -> PursuitTaskPolicy:
@@ -94,8 +80,8 @@ def _with(policy: PursuitTaskPolicy, **rules: object) -> PursuitTaskPolicy:
 def _actions(policy: PursuitTaskPolicy, obs: np.ndarray, steps: int) -> np.ndarray:
     compiled = compile_formula(FORMULA, GoalSpace.FULL, propositions=PROPS)
     for i in range(len(obs)):
-        policy.reset(i, compiled, obs[i], _label())
-    labels = np.stack([_label()] * len(obs))
+        policy.reset(i, compiled, obs[i], label())
+    labels = np.stack([label()] * len(obs))
     return np.stack([policy.act(obs, labels) for _ in range(steps)])
 
 
@@ -123,15 +109,8 @@ def test_evaluation_epsilon_replaces_that_share_of_greedy_actions_reproducibly()
 
 def _patrol_policy(forced_edges: bool) -> LtlxTaskPolicy:
     """ltlx's task policy on an explorer that has seen each proposition alone, never two at once."""
-    env = gym.make("ltlx/Toy-v0")
-    shape = env.observation_space.shape
-    env.close()
-    assert shape is not None
-    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    config = ExplorerConfig(forced_edges=forced_edges)
-    ex = Explorer(config=config, layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
-    rows = np.stack([_label(), _label("a"), _label(), _label("b"), _label(), _label("c"), _label()])
-    ex.observe(np.zeros((len(rows) - 1, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    rows = np.stack([label(), label("a"), label(), label("b"), label(), label("c"), label()])
+    ex, _ = toy_explorer(ExplorerConfig(forced_edges=forced_edges), rows)
     ex.refresh(0)
     assert ex.tracker.observed_labels() == (frozenset(), frozenset("a"), frozenset("b"), frozenset("c"))
     return LtlxTaskPolicy(ex, edge_step_budget=10)
@@ -145,7 +124,7 @@ def test_a_three_zone_patrol_plans_its_cycle_through_the_edges_the_automaton_tak
     policy = _patrol_policy(forced_edges)
     compiled = compile_formula("GF a & GF b & GF c", GoalSpace.FULL, propositions=PROPS, infinite=True)
     obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
-    policy.reset(0, compiled, obs[0], _label())
+    policy.reset(0, compiled, obs[0], label())
     plan = policy.envs[0].pursuit.plan
     if not forced_edges:
         assert plan is None or not plan.cycle
@@ -183,11 +162,11 @@ def _proven_but_low_gap(**config: object) -> Explorer:
     """An explorer whose reach(b) succeeded in all ten pursuits while its GVF gap (0.01) is under τ2."""
     agent = make_dqn((4,), LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
     ex = Explorer(config=ExplorerConfig(**config), layout=LAYOUT, templates=("sequence-1",), agent=agent, actions=ActionSpec(num_actions=4))
-    rows = np.stack([_label(), _label("b"), *[_label()] * 6])  # b rare: not satisfied without control
+    rows = np.stack([label(), label("b"), *[label()] * 6])  # b rare: not satisfied without control
     ex.observe(np.zeros((7, 4), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
     reach_b = Goal.of(reach={"b": True})
     for _ in range(10):
-        ex.tracker.record_pursuit(reach_b, np.stack([_label(), _label("b")]), 1.0)
+        ex.tracker.record_pursuit(reach_b, np.stack([label(), label("b")]), 1.0)
     goals = tuple(ex.tracker.goals)
     ex.summary = GvfSummary(step=1, reach_value=dict.fromkeys(goals, 0.9), seek_mean=dict.fromkeys(goals, 0.5), forced_mean=dict.fromkeys(goals, 0.49))
     ex.refresh(1)
@@ -217,10 +196,10 @@ def test_a_stay_hands_the_policy_its_maintain_goal_or_its_reach_form_unstrengthe
     policy.explorer.config = dataclasses.replace(policy.explorer.config, stay_goal=stay_goal)
     compiled = compile_formula("FG a & G !b", GoalSpace.FULL, propositions=PROPS, infinite=True)
     obs = np.zeros((1, *policy.agent.obs_shape), dtype=np.float32)  # type: ignore[attr-defined]
-    policy.reset(0, compiled, obs[0], _label())
+    policy.reset(0, compiled, obs[0], label())
     assert not policy.last[0].stay
-    policy.act(obs, _label()[None])  # the reset state was read already
-    policy.act(obs, _label("a")[None])  # in a: the plan jumps into the accepting part and stays
+    policy.act(obs, label()[None])  # the reset state was read already
+    policy.act(obs, label("a")[None])  # in a: the plan jumps into the accepting part and stays
     step = policy.last[0]
     assert step.stay and step.node in compiled.task_graph.accepting_nodes
     expected = Goal.of(maintain={"a": True, "b": False}) if stay_goal == "maintain" else Goal.of(reach={"a": True}, maintain={"b": False})
@@ -229,22 +208,16 @@ def test_a_stay_hands_the_policy_its_maintain_goal_or_its_reach_form_unstrengthe
 
 @pytest.mark.parametrize("on", [False, True])
 def test_hold_edges_are_kept_and_deviations_excluded_in_training_and_evaluation_alike(on: bool) -> None:
-    env = gym.make("ltlx/Toy-v0")
-    shape = env.observation_space.shape
-    env.close()
-    assert shape is not None
     config = ExplorerConfig(edge_observed="reach" if on else "condition", exclude_deviations=on)
-    agent = make_dqn(shape, LAYOUT.dim, 4, DQNConfig(hidden=(16,)))
-    ex = Explorer(config=config, layout=LAYOUT, templates=("hold-2",), agent=agent, actions=ActionSpec(num_actions=4))
-    rows = np.stack([_label(), _label("a"), _label(), _label("b"), _label()])  # a and b, never at once
-    ex.observe(np.zeros((4, *shape), dtype=np.float32), rows[1:], rows[:-1], np.random.default_rng(0))
+    rows = np.stack([label(), label("a"), label(), label("b"), label()])  # a and b, never at once
+    ex, shape = toy_explorer(config, rows, templates=("hold-2",))
     ex.refresh(0)
     compiled = compile_formula("F(a & (a U b))", GoalSpace.FULL, propositions=PROPS)
     carry = Goal.of(reach={"b": True}, maintain={"a": True})
     kept = {(i.src, i.dst, i.goal) for i in ex.evaluator.annotate(compiled).goals if i.goal == carry and math.isfinite(i.weight)}
     assert bool(kept) is on  # the edge towards b while keeping a: pruned unless judged literal by literal
     policy = LtlxTaskPolicy(ex, edge_step_budget=10)
-    policy.reset(0, compiled, np.zeros(shape, dtype=np.float32), _label())
+    policy.reset(0, compiled, np.zeros(shape, dtype=np.float32), label())
     assert policy.envs[0].pursuit.exclude_deviations is on
-    task = ex._begin(ex.sampler.fallback(_label(), np.random.default_rng(0), step=0, hyp_id=0), 0, np.zeros(shape), frozenset(), 0, weighted=False)
+    task = ex._begin(ex.sampler.fallback(label(), np.random.default_rng(0), step=0, hyp_id=0), 0, np.zeros(shape), frozenset(), 0, weighted=False)
     assert task is not None and task.pursuit.exclude_deviations is on
