@@ -261,6 +261,15 @@ class ExplorerConfig:
     practice of easier goals makes that chance small exactly where it is rare to be. The floor
     is a count-based exploration bonus in the label space: near 1 in a state the run has hardly
     been in, c / √N after, negligible in common ones. 0: the learner's own ε only."""
+    eval_last_resort: bool = False
+    """Evaluation only: where pruning leaves the trained task policy no path to acceptance, plan
+    again keeping the edge goals pruned on no positive evidence: never observed (§3.2's first
+    criterion), or judged unreachable or uncontrollable by a GVF fit that held no positive
+    example of them. They are valued by the learner as any other (at least value_floor) and
+    pursued; goals that evidence judged stay pruned. Training's plans and hypotheses keep every
+    criterion. False (§3.2): such a task has no plan and the policy gives up. A goal done once or
+    twice in training and gone from the replay since (MiniGrid's second door) is otherwise
+    refused for good, whatever the policy has learnt at the first door."""
     eval_epsilon: float = 0.0
     """Evaluation only, discrete actions: act uniformly at random with this probability instead of
     greedily (0.05 is DQN's usual evaluation ε). A greedy policy on partial observations (MiniGrid's

@@ -167,6 +167,10 @@ class WeightRules:
     event_observed: bool = False
     edge_observed: str = "condition"
     """What of an edge goal must have been observed together (`plausibility.edge_goal_failure`)."""
+    last_resort: bool = False
+    """Where pruning leaves no path from the pursuit's node to acceptance, annotate again keeping
+    the goals pruned on no positive evidence, valued as any other (at least value_floor):
+    `ExplorerConfig.eval_last_resort`."""
 
 
 def evidence_posterior(prior: np.ndarray, successes: np.ndarray, attempts: np.ndarray, strength: float) -> np.ndarray:
@@ -202,7 +206,7 @@ class EdgeEvaluator:
         self._codec = LabelCodec(layout.propositions)
         self.verdicts: Mapping[Goal, Verdict] = {}
         self.version = 0
-        self._failure: dict[Goal, str] = {}
+        self._failure: dict[tuple[Goal, bool], str] = {}
         self._node_value: dict[tuple[tuple[Cube, ...], Goal], tuple[float, int, str]] = {}
         self._node_states: dict[tuple[Cube, ...], tuple[np.ndarray, list[frozenset[str]]] | None] = {}
 
@@ -216,10 +220,12 @@ class EdgeEvaluator:
 
     # ---- pieces ----------------------------------------------------------------------------------
 
-    def goal_failure(self, goal: Goal) -> str:
-        if goal not in self._failure:
-            self._failure[goal] = edge_goal_failure(goal, self.tracker, self.verdicts, self.rules.edge_observed)
-        return self._failure[goal]
+    def goal_failure(self, goal: Goal, unevidenced_allowed: bool = False) -> str:
+        key = (goal, unevidenced_allowed)
+        if key not in self._failure:
+            self._failure[key] = edge_goal_failure(goal, self.tracker, self.verdicts, self.rules.edge_observed,
+                                                   unevidenced_allowed=unevidenced_allowed)  # fmt: skip
+        return self._failure[key]
 
     def utility(self, goal: Goal) -> float:
         """u(g) = R(g) + novel(g) of a tracked goal; an untracked conjunction takes its most useful tracked sub-goal's."""
@@ -367,13 +373,27 @@ class EdgeEvaluator:
     ) -> Annotation:
         """Value, weigh and prune every edge goal; `current` = (node, obs) values edges out of the
         agent's current node at its current state (if current_state_first_edge), whose label is
-        `current_label`."""
+        `current_label`. With `rules.last_resort`, where pruning leaves no path from the current
+        node (the initial one without `current`) to acceptance, the goals pruned on no positive
+        evidence are valued and kept."""
+        strict = self._annotate(compiled, current, current_label, unevidenced_allowed=False)
+        if not self.rules.last_resort:
+            return strict
+        start = compiled.task_graph.initial if current is None else current[0]
+        if shortest_path(compiled.task_graph, start, strict.weight) is not None:
+            return strict
+        return self._annotate(compiled, current, current_label, unevidenced_allowed=True)
+
+    def _annotate(
+        self, compiled: CompiledFormula, current: tuple[int, np.ndarray] | None, current_label: frozenset[str] | None,
+        *, unevidenced_allowed: bool,
+    ) -> Annotation:  # fmt: skip
         graph = compiled.task_graph
         plannable = [e for e in graph.edges if not e.violation]
         by_src: dict[int, list[Goal]] = {}
         for e in plannable:
             for g in e.goals:
-                if not self.goal_failure(g):
+                if not self.goal_failure(g, unevidenced_allowed):
                     by_src.setdefault(e.src, [])
                     if g not in by_src[e.src]:
                         by_src[e.src].append(g)
@@ -391,7 +411,7 @@ class EdgeEvaluator:
         infos = []
         for e in plannable:
             for g in e.goals:
-                why = self.goal_failure(g)
+                why = self.goal_failure(g, unevidenced_allowed)
                 if why:
                     infos.append(EdgeGoalInfo(e.src, e.dst, g, math.nan, math.inf, why, 0))
                     continue

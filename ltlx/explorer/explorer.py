@@ -236,7 +236,9 @@ class Explorer:
                 return np.clip(state_values(self.fit.w_seek[k : k + 1], psi)[:, 0], 0.0, 1.0)
         return None
 
-    def _edge_evaluator(self) -> EdgeEvaluator:
+    def _edge_evaluator(self, planning: bool = False) -> EdgeEvaluator:
+        """Training's edge evaluator, or (`planning`) the trained task policy's, which alone takes
+        the evaluation-only `eval_last_resort` rule."""
         cfg = self.config
         return EdgeEvaluator(
             layout=self.layout,
@@ -246,7 +248,7 @@ class Explorer:
             rules=WeightRules(
                 cfg.weight_rule, cfg.value_floor, cfg.states_per_node, cfg.current_state_first_edge, cfg.strengthen_goals,
                 cfg.evidence_strength, cfg.evidence_pooling, cfg.relaxation_bound, cfg.event_observed,
-                cfg.edge_observed,
+                cfg.edge_observed, last_resort=planning and cfg.eval_last_resort,
             ),  # fmt: skip
             gvf_values=self._gvf_values if cfg.edge_values == "lspi" else None,
         )
@@ -254,11 +256,12 @@ class Explorer:
     def planning_evaluator(self) -> EdgeEvaluator:
         """The edge values the trained task policy plans with: training's own evaluator, or, where
         `eval_mastered_controllable` judges plausibility otherwise, one of its own on the same
-        statistics (rebuilt after every refresh, so training never sees its verdicts)."""
-        if self.planning_rules == self.rules:
+        statistics (rebuilt after every refresh, so training never sees its verdicts); likewise
+        where `eval_last_resort` plans over goals pruned on no evidence."""
+        if self.planning_rules == self.rules and not self.config.eval_last_resort:
             return self.evaluator
         if self._planning is None:
-            self._planning = self._edge_evaluator()
+            self._planning = self._edge_evaluator(planning=True)
             self._planning.refresh(judge(self.tracker, self.summary, self.planning_rules))
         return self._planning
 

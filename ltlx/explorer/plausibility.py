@@ -82,6 +82,13 @@ class Verdict:
     unsampled: bool = False
     """The last fit had fewer than `min_positives` positive examples of it, so reachability and
     controllability are unknown; such a goal is hypothesised only as a precondition sequence's target."""
+    fit_positives: int | None = None
+    """Positive examples of it among the last fit's transitions (None: no fit, or one that did not count them)."""
+
+    @property
+    def unevidenced(self) -> bool:
+        """Judged on no positive evidence: never observed, or by a fit that held no example of it."""
+        return not self.observed or self.fit_positives == 0
 
     @property
     def plausible(self) -> bool:
@@ -154,12 +161,20 @@ def judge(tracker: GoalTracker, summary: GvfSummary | None, rules: PlausibilityR
             reach_value=reach_value,
             gap=gap,
             unsampled=unsampled,
+            fit_positives=summary.positives.get(g) if summary is not None and g in summary.reach_value else None,
         )
     return verdicts
 
 
-def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, Verdict], observed: str = "condition") -> str:
-    """Why edge goal `goal` is implausible, or '' if it is plausible.
+def edge_goal_failure(
+    goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, Verdict], observed: str = "condition", *, unevidenced_allowed: bool = False
+) -> str:
+    """Why edge goal `goal` is implausible, or '' if it is plausible. `unevidenced_allowed`: a goal
+    whose every reach literal lacks positive evidence (never observed, or `Verdict.unevidenced`
+    as a goal of its own) is not implausible for that alone, and such verdicts are passed over;
+    those that evidence judged still prune. A goal that also asks to bring about a literal that
+    has been achieved, at once with the unevidenced one (everything of a task in one step), keeps
+    its failure: nothing suggests its parts can come together.
 
     observed: what of the edge goal must have been seen together. "condition": its whole condition,
     reach and maintain literals at once. "reach": its reach literals at once; each maintain literal
@@ -170,11 +185,13 @@ def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, 
     edge would bring about."""
     if observed not in EDGE_OBSERVED_RULES:
         raise ValueError(f"observed: expected one of {', '.join(EDGE_OBSERVED_RULES)}, got {observed!r}")
+    if unevidenced_allowed and not all(_unevidenced(lit, tracker, verdicts) for lit in goal.reach):
+        unevidenced_allowed = False
     parts = [goal]
     if observed == "reach" and goal.reach and goal.maintain:
         parts = [Goal.trusted(goal.reach, ())] + [Goal.trusted((), (lit,)) for lit in goal.maintain]
     for part in parts:
-        if not tracker.condition_observed(part):
+        if not unevidenced_allowed and not tracker.condition_observed(part):
             lits = " & ".join(p if v else f"!{p}" for p, v in condition(part))
             return f"condition {lits} never observed"
     kept = set(goal.maintain)
@@ -182,9 +199,16 @@ def edge_goal_failure(goal: Goal, tracker: GoalTracker, verdicts: Mapping[Goal, 
         if not sub_condition(h, goal):
             continue
         spans_maintain = observed == "reach" and len(condition(h)) > 1 and bool(kept & set(condition(h)))
-        if spans_maintain and not verdict.observed:
+        if (spans_maintain and not verdict.observed) or (unevidenced_allowed and verdict.unevidenced):
             continue
         why = verdict.failure(for_edge=True)
         if why:
             return why
     return ""
+
+
+def _unevidenced(literal: tuple[str, bool], tracker: GoalTracker, verdicts: Mapping[Goal, Verdict]) -> bool:
+    """Reaching `literal` alone has no positive evidence: never observed, or an unevidenced verdict."""
+    alone = Goal.trusted((literal,), ())
+    verdict = verdicts.get(alone)
+    return not tracker.condition_observed(alone) if verdict is None else verdict.unevidenced

@@ -291,6 +291,7 @@ EVALUATION_RULES: dict[str, tuple[type, ...]] = {
     "next_goal": (bool,),
     "mastered_controllable": (bool,),
     "tau_proven": (float, int, type(None)),
+    "eval_last_resort": (bool,),
 }
 """Explorer settings a trained run's weights can be evaluated under, with the YAML types each takes:
 the task policy's own rules, and `mastered_controllable` and `tau_proven`, which re-judge the run's
