@@ -54,6 +54,7 @@ def test_the_learners_guards_are_evaluation_rules_on_the_same_weights(run_dir: P
     [
         (["explorer.nope=1"], "'explorer.nope' is not an evaluation rule"),
         (["explorer.forced_edges=maybe"], "explorer.forced_edges: expected bool, got 'maybe'"),
+        (["explorer.eval_last_resort=maybe"], "explorer.eval_last_resort: expected bool, got 'maybe'"),
         (["explorer.eval_retries=true"], "explorer.eval_retries: expected int or null, got True"),
         (["explorer.eval_epsilon=2"], "eval_epsilon: must be in [0, 1], got 2"),
         (["explorer.stay_goal=hold"], "stay_goal: expected one of maintain, reach, got 'hold'"),
