@@ -16,8 +16,8 @@ import platform
 import shutil
 import subprocess
 import sys
-from importlib import metadata
 from collections.abc import Iterable, Sequence
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 

@@ -379,8 +379,9 @@ class EdgeEvaluator:
         strict = self._annotate(compiled, current, current_label, unevidenced_allowed=False)
         if not self.rules.last_resort:
             return strict
-        start = compiled.task_graph.initial if current is None else current[0]
-        if shortest_path(compiled.task_graph, start, strict.weight) is not None:
+        # the strict annotation's plan starts at the initial node: plan again only from elsewhere
+        plan = strict.plan if current is None else shortest_path(compiled.task_graph, current[0], strict.weight)
+        if plan is not None:
             return strict
         return self._annotate(compiled, current, current_label, unevidenced_allowed=True)
 
