@@ -597,6 +597,17 @@ def guards_table(paths: Sequence[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _positive_int(text: str) -> int:
+    """An argparse type: a whole number of at least 1 (a count of transitions)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {value}")
+    return value
+
+
 def main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="rung", required=True)
@@ -642,13 +653,13 @@ def main(argv: list[str]) -> int:
     visits = sub.add_parser("visits", help="how often each stage on the way to the task occurs in runs' replay buffers")
     visits.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     visits.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
-    visits.add_argument("--last", type=int, help="only the buffer's last N transitions (e.g. those since a fork); default: all it holds")
+    visits.add_argument("--last", type=_positive_int, help="only the buffer's last N transitions (e.g. those since a fork); default: all it holds")
     pursued = sub.add_parser("pursued", help="which edge goals the learner was handed in a stage's replay steps, and how often reached")
     pursued.add_argument("--runs", type=Path, nargs="+", required=True, help="run folders with a checkpoint.pt (any rung)")
     pursued.add_argument("--stage", default="red door unlocked", choices=[name for name, _ in STAGES])
     pursued.add_argument("--top", type=int, default=12, help="the most frequent goals kept per run")
     pursued.add_argument("--out", type=Path, default=Path("results/minigrid_ladder"))
-    pursued.add_argument("--last", type=int, help="only the buffer's last N transitions; default: all it holds")
+    pursued.add_argument("--last", type=_positive_int, help="only the buffer's last N transitions; default: all it holds")
     stages = sub.add_parser("stages", help="the visits files of a study over seeds, per method, with Welch's test")
     stages.add_argument("files", type=Path, nargs="*", help="visits_RUN.csv files, one per run, grouped by method")
     stages.add_argument("--group", nargs="+", action="append", default=[], metavar=("NAME", "FILE"),

@@ -18,6 +18,7 @@ from torch import nn
 
 from ltlx.agents.config import DQNConfig
 from ltlx.agents.networks import CNNEncoder, FlatEncoder, FrozenCriticBody, GoalQNetwork, OneHotEncoder, PropositionRoles
+from ltlx.agents.optimizers import restore_optimizer
 from ltlx.agents.self_loops import LoopGuard, SelfLoopGuard
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
@@ -251,7 +252,7 @@ class DQNAgent:
         self.q_target.load_state_dict(state["q_target"])
         if self.q_average is not None:
             self.q_average.load_state_dict(state["q_average"])
-        self.optimizer.load_state_dict(state["optimizer"])
+        restore_optimizer(self.optimizer, state["optimizer"])
         self.num_updates = int(state["num_updates"])
         saved = state.get("goal_steps")
         self.goal_steps = {} if saved is None else {

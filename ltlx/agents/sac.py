@@ -17,6 +17,7 @@ from torch import nn
 
 from ltlx.agents.config import SACConfig
 from ltlx.agents.networks import FlatEncoder, FrozenCriticBody, PropositionRoles, SquashedGaussianActor, TwinQCritic, pair_goals
+from ltlx.agents.optimizers import restore_optimizer
 from ltlx.agents.spec import plain_fields
 from ltlx.buffers.replay import Batch
 
@@ -238,10 +239,10 @@ class SACAgent:
         self.critic_target.load_state_dict(state["critic_target"])
         with torch.no_grad():
             self.log_alpha.copy_(state["log_alpha"])
-        self.actor_opt.load_state_dict(state["actor_opt"])
-        self.critic_opt.load_state_dict(state["critic_opt"])
+        restore_optimizer(self.actor_opt, state["actor_opt"])
+        restore_optimizer(self.critic_opt, state["critic_opt"])
         if self.alpha_opt is not None:
-            self.alpha_opt.load_state_dict(state["alpha_opt"])
+            restore_optimizer(self.alpha_opt, state["alpha_opt"])
         self.num_updates = int(state["num_updates"])
 
 

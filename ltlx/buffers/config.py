@@ -58,6 +58,18 @@ class ReplayConfig:
     rare goal gets almost no positive targets. Weighting by rarity gives the learner its rarest
     achievements first, as MEGA's low-density achieved goals do for exploration."""
 
+    label_rarity: float = 0.0
+    """Exponent β of a rarity bias in which stored transitions a minibatch draws: transition i is
+    drawn with weight (1 + n)^−β, n the number of stored transitions whose start state s_i has the
+    same label. 0 draws uniformly, with the same random stream as before the option existed. Where
+    a stage is reached a few times in the buffer's whole span (on MiniGrid, the green key carried
+    to the green door: tens of the 200k stored steps), a uniform minibatch holds such a step once
+    in hundreds of updates, so what the learner learns there is washed out by the common labels
+    between two visits. Weighting by the label's count spreads the updates over the labels instead.
+    No importance weights: the Q-learning target does not depend on the state distribution, only
+    how the fit's error is spread over states does. The explorer's GVF fits keep drawing
+    uniformly (`sample_indices`)."""
+
     reach_literals: int = 1
     """Most reach literals in one hindsight goal: each relabelled goal gets m of the candidate
     literals, m drawn uniformly from 1..min(reach_literals, candidates), e.g. reach(holding_key &
@@ -108,6 +120,8 @@ class ReplayConfig:
             raise ValueError(f"violation_share must be in [0, 1], got {self.violation_share}")
         if not 0.0 <= self.stay_share <= 1.0:
             raise ValueError(f"stay_share must be in [0, 1], got {self.stay_share}")
+        if not self.label_rarity >= 0.0:
+            raise ValueError(f"label_rarity must be >= 0, got {self.label_rarity}")
         if not self.relabel_rarity >= 0.0:
             raise ValueError(f"relabel_rarity must be >= 0, got {self.relabel_rarity}")
         if self.reach_literals < 1:

@@ -13,6 +13,8 @@ Transition n is stored iff n >= total - capacity. Per transition we keep:
   n, so the count over labels i..j is true_cum[j] - true_cum[i] + label[i];
 - `onset_total` (P, 2), for the buffer as a whole: how many transitions ever added brought each
   literal (p, !p) about, false at s_i and true at the reached label (`ReplayConfig.relabel_rarity`);
+- with `ReplayConfig.label_rarity` > 0, a `LabelCensus` of the start labels of what is stored
+  (kept beside the columns, rebuilt from them on loading), which minibatch draws are weighted by;
 - `rank`: how many *achieved* steps (see relabel.achieved_mask) were added up to and including
   n, and `seg_end_rank`, `seg_start_rank` the counts at the segment's end and before its start.
   `achieved_at[(r - 1) % capacity]` is the absolute index of the r-th achieved step, so drawing
@@ -124,6 +126,7 @@ class SegmentReplayBuffer:
         self.total_achieved = 0
         self._true_total = np.zeros(props, dtype=np.int64)
         self._onset_total = np.zeros((props, 2), dtype=np.int64)
+        self._census = LabelCensus(cap) if config.label_rarity > 0 else None
 
     def __len__(self) -> int:
         return min(self.total, self.config.capacity)
@@ -177,6 +180,8 @@ class SegmentReplayBuffer:
             "seg_start_rank": self.total_achieved,
             "seg_end_rank": rank[-1],
         }
+        if self._census is not None:
+            self._census.record(slot, columns["start_label"], overwrites=idx >= cap)
         for name, values in columns.items():
             self._data[name][slot] = values
         self._onset_total += _onsets(labels, columns["start_label"])
@@ -189,12 +194,17 @@ class SegmentReplayBuffer:
     # ---- sampling -----------------------------------------------------------------------------
 
     def sample(self, batch_size: int, rng: np.random.Generator) -> Batch[np.ndarray]:
-        """A minibatch drawn uniformly from stored transitions, part of it relabelled."""
+        """A minibatch of stored transitions, part of it relabelled: drawn uniformly, or weighted
+        by the rarity of their start labels (`ReplayConfig.label_rarity`)."""
         if self.total == 0:
             raise ValueError("cannot sample from an empty buffer")
         d, cap = self._data, self.config.capacity
         oldest = self.total - len(self)
-        idx = oldest + rng.integers(0, len(self), size=batch_size)
+        if self._census is None:
+            idx = oldest + rng.integers(0, len(self), size=batch_size)
+        else:
+            drawn = self._census.draw_slots(len(self), batch_size, self.config.label_rarity, rng)
+            idx = oldest + (drawn - oldest) % cap
         slot = idx % cap
 
         goal = d["goal"][slot]  # fancy indexing copies: the stored goals stay untouched
@@ -421,10 +431,52 @@ class SegmentReplayBuffer:
         self.total = int(state["total"])
         self.total_achieved = int(state["total_achieved"])
         self._true_total = state["true_total"].numpy().copy()
+        if self._census is not None:
+            self._census = LabelCensus(self.config.capacity)
+            self._census.record(np.arange(n), self._data["start_label"][:n], overwrites=np.zeros(n, dtype=bool))
         if "onset_total" in state:
             self._onset_total = state["onset_total"].numpy().copy()
         else:  # a checkpoint written before the counts were kept: count what it stores
             self._onset_total = _onsets(self._data["label"][:n], self._data["start_label"][:n])
+
+
+class LabelCensus:
+    """How many stored transitions start from each label, and which label each ring slot holds:
+    what `ReplayConfig.label_rarity` weights minibatch draws by. Labels get small integer ids in
+    the order they first appear, so a draw's weights are one lookup per slot."""
+
+    def __init__(self, capacity: int) -> None:
+        self.ids = np.zeros(capacity, dtype=np.int64)
+        """The id of the start label stored in each ring slot (meaningful in filled slots only)."""
+        self.counts = np.zeros(0, dtype=np.int64)
+        """Stored transitions per label id."""
+        self._id_of: dict[bytes, int] = {}
+        self._cumulative: np.ndarray | None = None
+
+    def record(self, slots: np.ndarray, start_labels: np.ndarray, *, overwrites: np.ndarray) -> None:
+        """Transitions with these start labels (bool (T, P)) are written to `slots`; `overwrites`
+        marks the slots whose previous transition they replace."""
+        np.subtract.at(self.counts, self.ids[slots[overwrites]], 1)
+        rows, inverse = np.unique(np.asarray(start_labels, dtype=bool), axis=0, return_inverse=True)
+        row_ids = np.array([self._id(row.tobytes()) for row in rows], dtype=np.int64)
+        ids = row_ids[inverse.reshape(-1)]
+        self.ids[slots] = ids
+        np.add.at(self.counts, ids, 1)
+        self._cumulative = None
+
+    def draw_slots(self, filled: int, size: int, beta: float, rng: np.random.Generator) -> np.ndarray:
+        """`size` slots among the first `filled`, each with weight (1 + its label's count)^−β."""
+        if self._cumulative is None or len(self._cumulative) != filled:
+            weight = (1.0 + self.counts) ** -float(beta)
+            self._cumulative = np.cumsum(weight[self.ids[:filled]])
+        cumulative = self._cumulative
+        return np.minimum(np.searchsorted(cumulative, rng.random(size) * cumulative[-1], side="right"), filled - 1)
+
+    def _id(self, key: bytes) -> int:
+        if key not in self._id_of:
+            self._id_of[key] = len(self._id_of)
+            self.counts = np.append(self.counts, 0)
+        return self._id_of[key]
 
 
 def _onsets(labels: np.ndarray, start_labels: np.ndarray) -> np.ndarray:

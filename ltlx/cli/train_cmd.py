@@ -21,7 +21,15 @@ from rich.console import Console
 
 from ltlx.cli.errors import CliError
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import CONFIG_NAME, create_run_dir, fork_run_dir, load_run_config, logged_steps, record_resume
+from ltlx.config.run_dir import (
+    CONFIG_NAME,
+    create_run_dir,
+    fork_run_dir,
+    load_run_config,
+    logged_steps,
+    record_fork,
+    record_resume,
+)
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, to_plain
 from ltlx.files import write_text_atomic
@@ -46,10 +54,7 @@ def resolve_config(
     experiment: str, *, preset: str | None, overrides: list[str], seed: int | None, steps: int | None, device: str | None
 ) -> ExperimentConfig:
     """The registry entry with its preset, then --set overrides, then --seed/--steps/--device, re-validated."""
-    extra = list(overrides)
-    extra += [f"seed={seed}"] if seed is not None else []
-    extra += [f"total_steps={steps}"] if steps is not None else []
-    extra += [f"device={json.dumps(device)}"] if device is not None else []
+    extra = _with_flags(overrides, seed=seed, steps=steps, device=device)
     from ltlx.cli.compiling import check_run_config
 
     try:
@@ -62,6 +67,15 @@ def resolve_config(
     # the suite's formulas, the env's kwargs and the device, before a run folder exists
     check_run_config(config, registry.suites, str(registry.sources[f"experiments/{experiment}"]))
     return config
+
+
+def _with_flags(overrides: list[str], *, seed: int | None, steps: int | None, device: str | None) -> list[str]:
+    """--set overrides followed by those that --seed, --steps and --device stand for."""
+    extra = list(overrides)
+    extra += [f"seed={seed}"] if seed is not None else []
+    extra += [f"total_steps={steps}"] if steps is not None else []
+    extra += [f"device={json.dumps(device)}"] if device is not None else []
+    return extra
 
 
 def suite_evaluator(config: ExperimentConfig, run_dir: Path) -> Callable[[int, Any], None] | None:
@@ -137,11 +151,11 @@ def train_command(
     from ltlx.cli.progress import progress_reporter
     from ltlx.train.checkpoint import CHECKPOINT_NAME  # torch and the envs load only when training
 
-    copied = None
+    copied, forked_at = None, 0
     if fork is not None:
         if resume is not None or experiment is not None or preset or seed is not None:
             raise CliError("--fork RUN_DIR continues a copy of a run; only --set, --steps and --device may change it")
-        config, run_dir = _fork(fork, results, overrides, steps, device)
+        config, run_dir, forked_at = _fork(fork, results, overrides, steps, device)
         copied = (run_dir / CHECKPOINT_NAME).stat().st_mtime_ns
     elif resume is not None:
         if experiment is not None or overrides or preset or seed is not None or device is not None:
@@ -165,7 +179,8 @@ def train_command(
         run_dir = create_run_dir(results, config, argv=["ltlx", *sys.argv[1:]])
     fields = ("success", "hypothesis", "plausible goals", "hypotheses", "updates")
     continues = resume is not None or fork is not None
-    resumed_from = logged_steps(run_dir) if continues else 0
+    # a fork's copied logs may run past its checkpoint (the source trained on): it starts there
+    resumed_from = forked_at if fork is not None else logged_steps(run_dir) if resume is not None else 0
     try:
         if quiet:
             _train(config, run_dir, continues, None)
@@ -185,38 +200,58 @@ def train_command(
     print(run_dir)
 
 
-def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, device: str | None) -> tuple[ExperimentConfig, Path]:
-    """The fork's config (the source's with the overrides, re-validated) and its new run folder."""
-    from ltlx.cli.compiling import check_device
-    from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint
+def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, device: str | None) -> tuple[ExperimentConfig, Path, int]:
+    """The fork's config (the source's with the overrides, re-validated), its new run folder
+    (removed again if anything about the fork fails) and the checkpoint step it starts from."""
+    from ltlx.cli.compiling import check_device, check_run_config
+    from ltlx.eval.results_csv import EvalCsvError, keep_evaluations_through
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
+    from ltlx.train.run_lock import LOCK_NAME
 
-    extra = [*overrides, *([f"total_steps={steps}"] if steps is not None else []),
-             *([f"device={json.dumps(device)}"] if device is not None else [])]  # fmt: skip
+    extra = _with_flags(overrides, seed=None, steps=steps, device=device)
     try:
         config = load_run_config(source, extra)
     except ConfigError as err:
         raise CliError(str(err)) from None
     check_device(config.device)
+    check_run_config(config, load_registry().suites, str(source / CONFIG_NAME))
     if not (source / CHECKPOINT_NAME).exists():
         raise CliError(f"{source} has no checkpoint to fork from")
+    # A source still training may write a newer checkpoint while it is copied: the checkpoint goes
+    # first, so every other file is at least as new, and resuming cuts the logs back to it.
+    path = fork_run_dir(source, results, config, first=(CHECKPOINT_NAME,), skip=(LOCK_NAME,), argv=["ltlx", *sys.argv[1:]])
     try:
-        step = int(load_checkpoint(source / CHECKPOINT_NAME)["loop"]["step"])
+        step = int(_loaded_checkpoint(path / CHECKPOINT_NAME)["loop"]["step"])
+        if config.total_steps <= step:
+            raise CliError(f"the fork would end at total_steps {config.total_steps}, not past the checkpoint's step {step}: pass --steps")
+        for curve in sorted((path / "eval").glob("*.csv")):
+            try:
+                keep_evaluations_through(curve, step, run=path.name)
+            except EvalCsvError as err:
+                raise CliError(str(err)) from None
+        record_fork(path, source, step, extra)
+    except BaseException:
+        shutil.rmtree(path, ignore_errors=True)
+        raise
+    return config, path, step
+
+
+def _loaded_checkpoint(path: Path) -> dict[str, Any]:
+    """The checkpoint at `path`; a damaged one is a one-line error."""
+    from ltlx.train.checkpoint import CheckpointError, load_checkpoint
+
+    try:
+        return load_checkpoint(path)
     except CheckpointError as err:
         raise CliError(str(err)) from None
-    if config.total_steps <= step:
-        raise CliError(f"the fork would end at total_steps {config.total_steps}, not past the checkpoint's step {step}: pass --steps")
-    return config, fork_run_dir(source, results, config, step=step, overrides=extra, argv=["ltlx", *sys.argv[1:]])
 
 
 def _check_resumable(run_dir: Path) -> None:
     """The run's checkpoint, if it has one, loads: a damaged one is reported before anything changes."""
-    from ltlx.train.checkpoint import CHECKPOINT_NAME, CheckpointError, load_checkpoint
+    from ltlx.train.checkpoint import CHECKPOINT_NAME
 
     if (run_dir / CHECKPOINT_NAME).exists():
-        try:
-            load_checkpoint(run_dir / CHECKPOINT_NAME)
-        except CheckpointError as err:
-            raise CliError(str(err)) from None
+        _loaded_checkpoint(run_dir / CHECKPOINT_NAME)
 
 
 def _train(config: ExperimentConfig, run_dir: Path, resume: bool, progress: Any) -> None:

@@ -26,7 +26,7 @@ import yaml
 from ltlx.config.registry import apply_overrides
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, from_mapping, to_plain
-from ltlx.files import read_csv_rows, write_csv_atomic, write_text_atomic
+from ltlx.files import write_text_atomic
 
 CONFIG_NAME = "config.resolved.yaml"
 RUN_INFO_NAME = "run.json"
@@ -118,34 +118,34 @@ def load_run_config(run: Path, overrides: Iterable[str] = ()) -> ExperimentConfi
     return from_mapping(ExperimentConfig, apply_overrides(data, overrides), str(path))
 
 
-FORK_SKIPPED = (".lock",)
-"""What a fork does not copy: the source's run lock, held while the source trains."""
-
-
-def fork_run_dir(source: Path, results: Path, config: ExperimentConfig, *, step: int, overrides: Sequence[str],
+def fork_run_dir(source: Path, results: Path, config: ExperimentConfig, *, first: Sequence[str] = (), skip: Sequence[str] = (),
                  argv: list[str] | None = None, now: dt.datetime | None = None) -> Path:  # fmt: skip
-    """A new run folder that continues `source` from its checkpoint at `step` under `config` (the
-    source's config with `overrides`): the source's files copied, its evaluation rows after `step`
-    dropped and the rest named as the fork's (they are the fork's own history up to `step`), and
-    run.json's `forked_from` saying from which run, step and overrides. The engine then resumes it
-    as any run; its CSV logs are cut back to the checkpoint's rows as on every resume."""
+    """A new run folder for `config` (the source's config with a fork's overrides) holding copies
+    of `source`'s files: those named in `first` before the rest, none named in `skip` (a lock the
+    source holds while it trains), none that the new folder already has (its config and run.json).
+    `record_fork` then says where it came from; the engine resumes it as any run."""
     path = create_run_dir(results, config, argv=argv, now=now)
-    for item in source.iterdir():
-        if item.name in FORK_SKIPPED or (path / item.name).exists():
-            continue
-        if item.is_dir():
-            shutil.copytree(item, path / item.name)
-        else:
-            shutil.copy2(item, path / item.name)
-    for curve in sorted((path / "eval").glob("*.csv")):
-        rows = read_csv_rows(curve, required=("run", "env_step"), kind="evaluation")
-        if rows:
-            kept = [{**row, "run": path.name} for row in rows if int(float(row["env_step"])) <= step]
-            write_csv_atomic(curve, list(rows[0]), kept)
-    info = json.loads((path / RUN_INFO_NAME).read_text(encoding="utf-8"))
-    info["forked_from"] = {"run": str(source), "step": int(step), "overrides": list(overrides)}
-    write_text_atomic(path / RUN_INFO_NAME, json.dumps(info, indent=2) + "\n")
+    try:
+        items = sorted(source.iterdir(), key=lambda item: (item.name not in first, item.name))
+        for item in items:
+            if item.name in skip or (path / item.name).exists():
+                continue
+            if item.is_dir():
+                shutil.copytree(item, path / item.name)
+            else:
+                shutil.copy2(item, path / item.name)
+    except BaseException:
+        shutil.rmtree(path, ignore_errors=True)
+        raise
     return path
+
+
+def record_fork(run_dir: Path, source: Path, step: int, overrides: Sequence[str]) -> None:
+    """Record in run.json's `forked_from` the run, checkpoint step and overrides a fork started from."""
+    path = run_dir / RUN_INFO_NAME
+    info = json.loads(path.read_text(encoding="utf-8"))
+    info["forked_from"] = {"run": str(source), "step": int(step), "overrides": list(overrides)}
+    write_text_atomic(path, json.dumps(info, indent=2) + "\n")
 
 
 def newest_run(results: Path, experiment: str) -> Path | None:

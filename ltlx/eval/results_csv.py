@@ -68,6 +68,7 @@ __all__ = [
     "curve_csv_path",
     "file_columns",
     "find_eval_csvs",
+    "keep_evaluations_through",
     "parquet_available",
     "read_eval_csv",
     "read_eval_csvs",
@@ -315,6 +316,28 @@ class EvalCsvWriter:
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
         self.close()
+
+
+def keep_evaluations_through(path: str | os.PathLike[str], step: int, *, run: str) -> None:
+    """Rewrite an evaluation CSV (atomically) with only its rows of checkpoints up to `step`,
+    each named as `run`'s: a fork's copy of its source's learning curve, which is the fork's own
+    history up to the step it starts from. A cut-off last line is dropped as on every opening;
+    a file that fails the schema check is an EvalCsvError and is left as it is."""
+    from ltlx.files import write_text_atomic
+
+    path = Path(path)
+    rows = _repair(path)
+    if not rows and not path.stat().st_size:
+        return
+    columns = file_columns(path)
+    at_step, named = columns.index("env_step"), columns.index("run")
+    buf = io.StringIO()
+    buf.write(_header_line(columns))
+    writer = csv.writer(buf, lineterminator="\n")
+    for row in rows:
+        if int(row[at_step]) <= step:
+            writer.writerow([run if j == named else cell for j, cell in enumerate(row)])
+    write_text_atomic(path, buf.getvalue())
 
 
 _DTYPES: dict[str, Any] = {

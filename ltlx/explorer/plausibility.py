@@ -185,7 +185,8 @@ def edge_goal_failure(
     edge would bring about."""
     if observed not in EDGE_OBSERVED_RULES:
         raise ValueError(f"observed: expected one of {', '.join(EDGE_OBSERVED_RULES)}, got {observed!r}")
-    if unevidenced_allowed and not all(_unevidenced(lit, tracker, verdicts) for lit in goal.reach):
+    # A stay goal (maintain literals only) has no reach literal to lack evidence: it is judged as usual.
+    if unevidenced_allowed and not (goal.reach and all(_unevidenced(lit, tracker, verdicts) for lit in goal.reach)):
         unevidenced_allowed = False
     parts = [goal]
     if observed == "reach" and goal.reach and goal.maintain:

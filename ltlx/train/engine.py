@@ -206,7 +206,11 @@ def _restored(method: Method, run_dir: Path, resume: bool, map_location: Any) ->
         ckpt = load_checkpoint(ckpt_path, map_location=map_location)
         try:
             method.load_state_dict(ckpt)
-        except (RuntimeError, KeyError, ValueError) as err:  # networks or buffers of other shapes (a fork's --set)
+        except (RuntimeError, KeyError, ValueError) as err:
+            # Networks or buffers of other shapes, or state the settings now need that the checkpoint
+            # lacks (a fork's --set). Any other RuntimeError is a fault, and is shown as one.
+            if isinstance(err, RuntimeError) and "loading state_dict" not in str(err):
+                raise
             reason = " ".join(line.strip() for line in str(err).splitlines() if line.strip()) or type(err).__name__
             raise CheckpointError(f"the checkpoint does not fit this run's settings: {reason[:200]}") from err
         restore_rng_state(ckpt["rng"], method.rng)

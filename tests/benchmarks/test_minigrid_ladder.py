@@ -381,3 +381,10 @@ def test_recent_rows_are_the_last_transitions_stored_oldest_first() -> None:
     assert ladder.recent_rows(23, 10, 4).tolist() == [9, 0, 1, 2]
     assert ladder.recent_rows(23, 10, 50).tolist() == [3, 4, 5, 6, 7, 8, 9, 0, 1, 2]
     assert ladder.recent_rows(0, 0, 5).tolist() == []
+
+
+@pytest.mark.parametrize("last", ["0", "-5", "many"])
+def test_last_takes_only_a_positive_count(last: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        ladder.main(["visits", "--runs", "somewhere", "--last", last])
+    assert exit_info.value.code == 2 and "--last: expected" in capsys.readouterr().err

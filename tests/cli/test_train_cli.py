@@ -147,6 +147,7 @@ def test_fork_goes_on_from_the_checkpoint_under_changed_settings(tmp_path: Path,
         (["--steps", "600"], "not past the checkpoint's step 600: pass --steps"),
         (["--set", "explorer.novelty=local", "--steps", "800"], "novelty: expected one of global, from-state"),
         (["--set", "agent.dqn.hidden=[8]", "--steps", "800"], "the checkpoint does not fit this run's settings: Error(s) in loading state_dict"),
+        (["--set", 'env.kwargs={"bogus": 1}', "--steps", "800"], "env.kwargs: toy takes no argument 'bogus'"),
     ],
 )
 def test_a_refused_fork_is_one_line_and_leaves_no_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], message: str) -> None:

@@ -2,12 +2,13 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import shutil
 from pathlib import Path
 
 import pytest
 
 from ltlx.config.registry import load_registry
-from ltlx.config.run_dir import create_run_dir, fork_run_dir, git_commit, load_run_config, newest_run
+from ltlx.config.run_dir import create_run_dir, fork_run_dir, git_commit, load_run_config, newest_run, record_fork
 from ltlx.config.strict import ConfigError
 
 
@@ -38,24 +39,42 @@ def test_load_run_config_refuses_other_folders(tmp_path: Path) -> None:
         load_run_config(tmp_path)
 
 
-def test_a_fork_copies_the_source_and_keeps_its_evaluations_up_to_the_step(tmp_path: Path) -> None:
+def test_a_fork_copies_the_source_checkpoint_first_but_not_its_lock(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     cfg = load_registry().experiment("toy")
     t0 = dt.datetime(2026, 12, 13, 4, 0, 0, tzinfo=dt.UTC)
     source = create_run_dir(tmp_path, cfg, now=t0)
-    (source / "checkpoint.pt").write_bytes(b"weights")
+    for name in ("a_log.csv", "checkpoint.pt", "z_policy.pt"):
+        (source / name).write_bytes(name.encode())
     (source / ".lock").write_text("123")
     (source / "eval").mkdir()
-    (source / "eval" / "toy.csv").write_text(
-        "run,env_step,success\n" + "".join(f"{source.name},{s},{s % 3}\n" for s in (0, 400, 800)))
+    (source / "eval" / "toy.csv").write_text("rows\n")
     changed = load_run_config(source, ["explorer.label_count_epsilon=2"])
     assert changed.explorer.label_count_epsilon == 2.0 and load_run_config(source) == cfg
-    fork = fork_run_dir(source, tmp_path, changed, step=400, overrides=["explorer.label_count_epsilon=2"],
-                        now=t0 + dt.timedelta(seconds=1))  # fmt: skip
+    copied: list[str] = []
+    real_copy = shutil.copy2
+    monkeypatch.setattr(shutil, "copy2", lambda src, dst: (copied.append(Path(src).name), real_copy(src, dst))[1])
+    fork = fork_run_dir(source, tmp_path, changed, first=("checkpoint.pt",), skip=(".lock",), now=t0 + dt.timedelta(seconds=1))
+    assert copied == ["checkpoint.pt", "a_log.csv", "z_policy.pt"]
     assert load_run_config(fork) == changed
-    assert (fork / "checkpoint.pt").read_bytes() == b"weights" and not (fork / ".lock").exists()
-    assert (fork / "eval" / "toy.csv").read_text() == f"run,env_step,success\n{fork.name},0,0\n{fork.name},400,1\n"
-    assert json.loads((fork / "run.json").read_text())["forked_from"] == {
-        "run": str(source), "step": 400, "overrides": ["explorer.label_count_epsilon=2"]}
-    assert (source / "eval" / "toy.csv").read_text().count("\n") == 4 and (source / ".lock").exists()
+    assert (fork / "checkpoint.pt").read_bytes() == b"checkpoint.pt" and not (fork / ".lock").exists()
+    assert (fork / "eval" / "toy.csv").read_text() == "rows\n"
+    record_fork(fork, source, 400, ["explorer.label_count_epsilon=2"])
+    info = json.loads((fork / "run.json").read_text())
+    assert info["forked_from"] == {"run": str(source), "step": 400, "overrides": ["explorer.label_count_epsilon=2"]}
+    assert info["experiment"] == "toy" and (source / ".lock").exists() and "forked_from" not in json.loads((source / "run.json").read_text())
     with pytest.raises(ConfigError, match="label_count_epsilon: must be >= 0"):
         load_run_config(source, ["explorer.label_count_epsilon=-1"])
+
+
+def test_a_fork_that_cannot_copy_leaves_no_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    cfg = load_registry().experiment("toy")
+    source = create_run_dir(tmp_path / "a", cfg)
+    (source / "checkpoint.pt").write_bytes(b"weights")
+
+    def full_disk(src: object, dst: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(shutil, "copy2", full_disk)
+    with pytest.raises(OSError, match="No space"):
+        fork_run_dir(source, tmp_path / "b", cfg)
+    assert not list((tmp_path / "b" / "runs" / "toy").iterdir())

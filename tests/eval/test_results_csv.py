@@ -18,6 +18,7 @@ from ltlx.eval.results_csv import (
     EpisodeRow,
     EvalCsvError,
     EvalCsvWriter,
+    keep_evaluations_through,
     parquet_available,
     read_eval_csv,
     write_parquet,
@@ -74,6 +75,25 @@ def test_a_cut_off_last_row_is_dropped_and_writing_continues(tmp_path: Path) -> 
     df = read_eval_csv(path)
     assert df["episode"].tolist() == [0, 1, 2]
     assert all(len(line.split(",")) == len(COLUMNS) for line in path.read_text().splitlines())
+
+
+def test_a_forks_copy_keeps_the_rows_up_to_its_step_under_its_own_name(tmp_path: Path) -> None:
+    path = tmp_path / "eval.csv"
+    with EvalCsvWriter(path) as w:
+        w.extend(_row(e, env_step=step) for step in (0, 400, 800) for e in range(2))
+    with open(path, "a") as fh:
+        fh.write("toy__ltlx__seed0,ltlx,0,80")  # the source was killed while evaluating
+    keep_evaluations_through(path, 400, run="fork")
+    df = read_eval_csv(path)
+    assert df["env_step"].tolist() == [0, 0, 400, 400] and set(df["run"]) == {"fork"}
+    assert df["discounted_return"].tolist() == [_row(e).discounted_return for e in (0, 1, 0, 1)]
+    with EvalCsvWriter(path) as w:  # the fork's own evaluations append to it
+        assert w.append(dataclasses.replace(_row(0, env_step=800), run="fork"))
+    foreign = tmp_path / "foreign.csv"
+    foreign.write_text("a,b\n1,2\n")
+    with pytest.raises(EvalCsvError, match="not an ltlx evaluation CSV"):
+        keep_evaluations_through(foreign, 400, run="fork")
+    assert foreign.read_text() == "a,b\n1,2\n"
 
 
 def test_foreign_or_malformed_files_are_refused(tmp_path: Path) -> None:

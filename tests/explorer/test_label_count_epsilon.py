@@ -16,7 +16,7 @@ from tests.explorer.toy_explorer import LAYOUT, labels, toy_explorer
 pytestmark = pytest.mark.spot
 
 
-def test_label_visits_count_wholelabels() -> None:
+def test_label_visits_count_whole_labels() -> None:
     tr = GoalTracker(LAYOUT)
     tr.observe(labels(("a",), ("a",), ("a", "b"), ()), None)
     tr.observe(labels(("a",)), labels(()))
@@ -62,7 +62,8 @@ def test_rows_explore_at_least_at_their_floor(eps_per_goal: bool) -> None:
     # a random action is the greedy one a quarter of the time: 3/8 and 3/4 of the rows leave it
     assert off_greedy[n // 4 : n // 2].mean() == pytest.approx(0.375, abs=0.05)
     assert off_greedy[n // 2 :].mean() == pytest.approx(0.75, abs=0.04)
-    assert agent.act(obs, goal, explore=False, step=10**6).tolist() == [2] * n  # greedy acts take no floor
+    greedy = agent.act(obs, goal, explore=False, step=10**6, epsilon_floor=np.ones(n))
+    assert greedy.tolist() == [2] * n  # greedy acts take no floor, not even one of 1
 
 
 def test_the_option_is_checked() -> None:

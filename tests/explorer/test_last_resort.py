@@ -36,6 +36,9 @@ def test_only_goals_without_positive_evidence_are_let_through() -> None:
     for goal in (B, C, Goal.of(reach={"c": True}, maintain={"a": True})):
         assert edge_goal_failure(goal, tracker, verdicts)  # pruned by default
         assert edge_goal_failure(goal, tracker, verdicts, unevidenced_allowed=True) == ""
+    # a stay goal on a condition never seen has no reach literal without evidence: it stays pruned
+    never_seen_stay = Goal.of(maintain={"c": True})
+    assert edge_goal_failure(never_seen_stay, tracker, verdicts, unevidenced_allowed=True) == "condition c never observed"
     # asking for an achieved literal at once with the unevidenced one is not let through
     assert edge_goal_failure(Goal.of(reach={"a": True, "c": True}), tracker, verdicts, unevidenced_allowed=True)
     # a fit that held examples of b and still read it unreachable is evidence: b stays pruned

@@ -62,9 +62,11 @@ def test_a_short_run_writes_its_logs_and_judges_goals(tmp_path: Path) -> None:
 
 
 # from-state novelty draws every task's hypotheses, and the label-count ε floor every exploring
-# action's ε, from counts the checkpoint must carry
-@pytest.mark.parametrize("overrides", [(), ("explorer.novelty=from-state",), ("explorer.label_count_epsilon=1.0",)],
-                         ids=["global", "from-state", "label-count-epsilon"])  # fmt: skip
+# action's ε, from counts the checkpoint must carry; label-rarity minibatches from a census of the
+# stored labels that loading rebuilds
+@pytest.mark.parametrize("overrides", [(), ("explorer.novelty=from-state",), ("explorer.label_count_epsilon=1.0",),
+                                       ("agent.replay.label_rarity=0.5",)],
+                         ids=["global", "from-state", "label-count-epsilon", "label-rarity"])  # fmt: skip
 def test_killed_then_resumed_run_repeats_the_uninterrupted_one(tmp_path: Path, overrides: tuple[str, ...]) -> None:
     cfg = toy(*SHORT, *overrides)
     train_explorer(cfg, run_dir=tmp_path / "straight")

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from ltlx.agents.optimizers import restore_optimizer
 from ltlx.baselines.ltl2action.config import PPOConfig
 from ltlx.baselines.ltl2action.graph import FormulaGraph, Vocabulary, batch_graphs, build_graph
 from ltlx.baselines.ltl2action.model import ActorCritic
@@ -153,4 +154,4 @@ class LTL2ActionAgent:
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.model.load_state_dict(state["model"])
-        self.optimizer.load_state_dict(state["optimizer"])
+        restore_optimizer(self.optimizer, state["optimizer"])
