@@ -49,6 +49,12 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
             os.unlink(tmp)
 
 
+def is_temporary(name: str) -> bool:
+    """Whether `name` is that of a file an atomic write has not renamed into place yet:
+    `atomic_path`'s `.NAME.XXXX.tmp.SUFFIX` or a checkpoint's `NAME.XXXX.tmp`."""
+    return name.endswith(".tmp") or ".tmp." in name
+
+
 def _reason(err: OSError, target: Path) -> str:
     if isinstance(err, FileExistsError | NotADirectoryError):
         blocking = next((p for p in target.parents if p.exists() and not p.is_dir()), None)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from ltlx.files import OutputPathError, atomic_path, write_csv_atomic, write_text_atomic
+from ltlx.files import OutputPathError, atomic_path, is_temporary, write_csv_atomic, write_text_atomic
 
 
 def test_a_csv_is_written_whole_with_its_header_and_replaces_the_old_file(tmp_path: Path) -> None:
@@ -43,3 +43,10 @@ def test_reading_a_csv_that_lacks_a_required_column_names_it(tmp_path: Path) -> 
     assert read_csv_rows(path, ["a"], "demo") == [{"a": "1", "b": "2"}]
     with pytest.raises(ValueError, match=r"rows.csv: not a demo CSV \(no c, d column\)"):
         read_csv_rows(path, ["a", "c", "d"], "demo")
+
+
+def test_temporary_names_are_those_of_unfinished_atomic_writes(tmp_path: Path) -> None:
+    with atomic_path(tmp_path / "metrics.csv") as tmp:
+        assert is_temporary(tmp.name)
+    assert is_temporary("checkpoint.pt.abc123.tmp")
+    assert not any(is_temporary(n) for n in ("metrics.csv", "checkpoint.pt", "toy.step600.csv", "tmp.csv", ".lock"))

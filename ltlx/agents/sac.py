@@ -242,6 +242,8 @@ class SACAgent:
         restore_optimizer(self.actor_opt, state["actor_opt"])
         restore_optimizer(self.critic_opt, state["critic_opt"])
         if self.alpha_opt is not None:
+            if state["alpha_opt"] is None:  # the checkpoint's run had a fixed α: nothing to resume it from
+                raise KeyError("alpha_opt (the checkpoint was trained without autotune_alpha)")
             restore_optimizer(self.alpha_opt, state["alpha_opt"])
         self.num_updates = int(state["num_updates"])
 

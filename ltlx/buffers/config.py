@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 
@@ -120,10 +121,10 @@ class ReplayConfig:
             raise ValueError(f"violation_share must be in [0, 1], got {self.violation_share}")
         if not 0.0 <= self.stay_share <= 1.0:
             raise ValueError(f"stay_share must be in [0, 1], got {self.stay_share}")
-        if not self.label_rarity >= 0.0:
-            raise ValueError(f"label_rarity must be >= 0, got {self.label_rarity}")
-        if not self.relabel_rarity >= 0.0:
-            raise ValueError(f"relabel_rarity must be >= 0, got {self.relabel_rarity}")
+        if not 0.0 <= self.label_rarity < math.inf:
+            raise ValueError(f"label_rarity must be finite and >= 0, got {self.label_rarity}")
+        if not 0.0 <= self.relabel_rarity < math.inf:
+            raise ValueError(f"relabel_rarity must be finite and >= 0, got {self.relabel_rarity}")
         if self.reach_literals < 1:
             raise ValueError(f"reach_literals must be >= 1, got {self.reach_literals}")
         if self.n_step < 1:

@@ -467,7 +467,9 @@ class LabelCensus:
     def draw_slots(self, filled: int, size: int, beta: float, rng: np.random.Generator) -> np.ndarray:
         """`size` slots among the first `filled`, each with weight (1 + its label's count)^−β."""
         if self._cumulative is None or len(self._cumulative) != filled:
-            weight = (1.0 + self.counts) ** -float(beta)
+            # relative to the rarest stored label, whose weight is 1: a large β cannot underflow every weight to 0
+            rarest = self.counts[self.counts > 0].min()
+            weight = ((1.0 + self.counts) / (1.0 + rarest)) ** -float(beta)
             self._cumulative = np.cumsum(weight[self.ids[:filled]])
         cumulative = self._cumulative
         return np.minimum(np.searchsorted(cumulative, rng.random(size) * cumulative[-1], side="right"), filled - 1)

@@ -204,7 +204,7 @@ def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, 
     """The fork's config (the source's with the overrides, re-validated), its new run folder
     (removed again if anything about the fork fails) and the checkpoint step it starts from."""
     from ltlx.cli.compiling import check_device, check_run_config
-    from ltlx.eval.results_csv import EvalCsvError, keep_evaluations_through
+    from ltlx.eval.results_csv import EvalCsvError, keep_evaluations_through, learning_curve_csvs
     from ltlx.train.checkpoint import CHECKPOINT_NAME
     from ltlx.train.run_lock import LOCK_NAME
 
@@ -219,16 +219,25 @@ def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, 
         raise CliError(f"{source} has no checkpoint to fork from")
     # A source still training may write a newer checkpoint while it is copied: the checkpoint goes
     # first, so every other file is at least as new, and resuming cuts the logs back to it.
-    path = fork_run_dir(source, results, config, first=(CHECKPOINT_NAME,), skip=(LOCK_NAME,), argv=["ltlx", *sys.argv[1:]])
+    try:
+        path = fork_run_dir(source, results, config, first=(CHECKPOINT_NAME,), skip=(LOCK_NAME,), argv=["ltlx", *sys.argv[1:]])
+    except OSError as err:
+        raise CliError(f"cannot copy {source} into a fork: {err}") from None
     try:
         step = int(_loaded_checkpoint(path / CHECKPOINT_NAME)["loop"]["step"])
         if config.total_steps <= step:
             raise CliError(f"the fork would end at total_steps {config.total_steps}, not past the checkpoint's step {step}: pass --steps")
-        for curve in sorted((path / "eval").glob("*.csv")):
+        # the source's learning curves up to the step are the fork's; `ltlx eval` files of a
+        # later checkpoint evaluated weights the fork does not have
+        for curve in learning_curve_csvs(path):
             try:
                 keep_evaluations_through(curve, step, run=path.name)
             except EvalCsvError as err:
                 raise CliError(str(err)) from None
+        for evaluated in (path / "eval").glob("*.step*.csv"):
+            checkpoint_step = evaluated.stem.rpartition(".step")[2]
+            if checkpoint_step.isdigit() and int(checkpoint_step) > step:
+                evaluated.unlink()
         record_fork(path, source, step, extra)
     except BaseException:
         shutil.rmtree(path, ignore_errors=True)

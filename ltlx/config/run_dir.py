@@ -26,7 +26,7 @@ import yaml
 from ltlx.config.registry import apply_overrides
 from ltlx.config.schema import ExperimentConfig
 from ltlx.config.strict import ConfigError, from_mapping, to_plain
-from ltlx.files import write_text_atomic
+from ltlx.files import is_temporary, write_text_atomic
 
 CONFIG_NAME = "config.resolved.yaml"
 RUN_INFO_NAME = "run.json"
@@ -122,22 +122,32 @@ def fork_run_dir(source: Path, results: Path, config: ExperimentConfig, *, first
                  argv: list[str] | None = None, now: dt.datetime | None = None) -> Path:  # fmt: skip
     """A new run folder for `config` (the source's config with a fork's overrides) holding copies
     of `source`'s files: those named in `first` before the rest, none named in `skip` (a lock the
-    source holds while it trains), none that the new folder already has (its config and run.json).
+    source holds while it trains), none that the new folder already has (its config and run.json)
+    and no unfinished atomic write. Copy failures (a full disk) are OSErrors, with the new folder
+    removed.
     `record_fork` then says where it came from; the engine resumes it as any run."""
     path = create_run_dir(results, config, argv=argv, now=now)
     try:
         items = sorted(source.iterdir(), key=lambda item: (item.name not in first, item.name))
         for item in items:
-            if item.name in skip or (path / item.name).exists():
+            if item.name in skip or is_temporary(item.name) or (path / item.name).exists():
                 continue
-            if item.is_dir():
-                shutil.copytree(item, path / item.name)
-            else:
-                shutil.copy2(item, path / item.name)
+            try:
+                if item.is_dir():
+                    shutil.copytree(item, path / item.name, ignore=_temporaries)
+                else:
+                    shutil.copy2(item, path / item.name)
+            except FileNotFoundError:  # removed by the source while it trains: not part of any step
+                continue
     except BaseException:
         shutil.rmtree(path, ignore_errors=True)
         raise
     return path
+
+
+def _temporaries(folder: str, names: list[str]) -> set[str]:
+    """`shutil.copytree`'s ignore: the unfinished atomic writes of a run still training."""
+    return {name for name in names if is_temporary(name)}
 
 
 def record_fork(run_dir: Path, source: Path, step: int, overrides: Sequence[str]) -> None:

@@ -69,6 +69,7 @@ __all__ = [
     "file_columns",
     "find_eval_csvs",
     "keep_evaluations_through",
+    "learning_curve_csvs",
     "parquet_available",
     "read_eval_csv",
     "read_eval_csvs",
@@ -318,26 +319,28 @@ class EvalCsvWriter:
         self.close()
 
 
-def keep_evaluations_through(path: str | os.PathLike[str], step: int, *, run: str) -> None:
+def keep_evaluations_through(path: str | os.PathLike[str], step: int, *, run: str) -> int:
     """Rewrite an evaluation CSV (atomically) with only its rows of checkpoints up to `step`,
     each named as `run`'s: a fork's copy of its source's learning curve, which is the fork's own
     history up to the step it starts from. A cut-off last line is dropped as on every opening;
-    a file that fails the schema check is an EvalCsvError and is left as it is."""
+    a file that fails the schema check is an EvalCsvError and is left as it is. Returns the
+    number of rows kept."""
     from ltlx.files import write_text_atomic
 
     path = Path(path)
     rows = _repair(path)
     if not rows and not path.stat().st_size:
-        return
+        return 0
     columns = file_columns(path)
     at_step, named = columns.index("env_step"), columns.index("run")
     buf = io.StringIO()
     buf.write(_header_line(columns))
     writer = csv.writer(buf, lineterminator="\n")
-    for row in rows:
-        if int(row[at_step]) <= step:
-            writer.writerow([run if j == named else cell for j, cell in enumerate(row)])
+    kept = [row for row in rows if int(row[at_step]) <= step]
+    for row in kept:
+        writer.writerow([run if j == named else cell for j, cell in enumerate(row)])
     write_text_atomic(path, buf.getvalue())
+    return len(kept)
 
 
 _DTYPES: dict[str, Any] = {
@@ -414,6 +417,12 @@ def write_parquet(df: Any, path: str | os.PathLike[str]) -> Path | None:
     return target
 
 
+def learning_curve_csvs(run_dir: str | os.PathLike[str]) -> list[Path]:
+    """A run folder's learning curves, RUN/eval/<suite>.csv, sorted (not `ltlx eval`'s
+    <suite>.step<N>.csv files, nor unfinished atomic writes, whose stems have dots too)."""
+    return sorted(f for f in (Path(run_dir) / "eval").glob("*.csv") if "." not in f.stem)
+
+
 def find_eval_csvs(path: str | os.PathLike[str]) -> list[Path]:
     """The evaluation CSVs that `path` names: the file itself; for a run folder, its learning
     curves RUN/eval/<suite>.csv (not the RUN/eval/<suite>.step<N>.csv files of `ltlx eval`);
@@ -424,5 +433,5 @@ def find_eval_csvs(path: str | os.PathLike[str]) -> list[Path]:
     if not p.is_dir():
         raise FileNotFoundError(f"{p}: no such file or folder")
     if (p / "eval").is_dir():
-        return sorted(f for f in (p / "eval").glob("*.csv") if "." not in f.stem)
+        return learning_curve_csvs(p)
     return sorted(p.glob("*.csv"))

@@ -107,6 +107,17 @@ def test_a_loaded_buffer_draws_what_the_saved_one_draws() -> None:
     assert np.array_equal(a, b)
 
 
-def test_negative_exponent_is_refused() -> None:
-    with pytest.raises(ValueError, match="label_rarity"):
-        ReplayConfig(label_rarity=-1.0)
+def test_a_large_exponent_draws_the_rarest_label() -> None:
+    """Weights are relative to the rarest stored label, so β = 400 (where (1 + n)^−β underflows
+    to 0 for every count here) still draws: only the rarest label's transitions."""
+    buffer = _buffer(10_000, 400.0)
+    for labels in _segments(np.random.default_rng(8), 200, rare_share=0.2):
+        _add(buffer, labels)
+    rare = _start_labels(buffer, buffer.sample(500, np.random.default_rng(9)).index)[:, 1]
+    assert rare.all()
+
+
+@pytest.mark.parametrize("beta", [-1.0, float("inf"), float("nan")])
+def test_negative_or_infinite_exponents_are_refused(beta: float) -> None:
+    with pytest.raises(ValueError, match="label_rarity must be finite and >= 0"):
+        ReplayConfig(label_rarity=beta)

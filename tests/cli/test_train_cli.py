@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import pandas as pd
@@ -121,6 +122,9 @@ def test_ltlx_results_names_the_default_results_folder(tmp_path: Path, capsys: p
 def test_fork_goes_on_from_the_checkpoint_under_changed_settings(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["train", "toy", "--preset", "quick", "--steps", "600", "--results", str(tmp_path), "-q", *TINY]) == 0
     source = Path(capsys.readouterr().out.strip().splitlines()[-1])
+    # `ltlx eval` files of the source's checkpoint, and of one the fork will not share
+    shutil.copy(source / "eval" / "toy.csv", source / "eval" / "toy.step600.csv")
+    shutil.copy(source / "eval" / "toy.csv", source / "eval" / "toy.step900.csv")
     before = {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()}
     code = main(["train", "--fork", str(source), "--set", "explorer.label_count_epsilon=1.0", "--steps", "800", "--results", str(tmp_path), "-q"])
     assert code == 0
@@ -136,6 +140,7 @@ def test_fork_goes_on_from_the_checkpoint_under_changed_settings(tmp_path: Path,
     pd.testing.assert_frame_equal(m[m["step"] <= 600].reset_index(drop=True), src)
     curve = pd.read_csv(fork / "eval" / "toy.csv")
     assert curve.groupby("env_step").size().to_dict() == {0: 20, 600: 20, 800: 20} and set(curve["run"]) == {fork.name}
+    assert sorted(f.name for f in (fork / "eval").iterdir()) == ["toy.csv", "toy.step600.csv"]
     # the source is left as it was
     assert {p.name: p.read_bytes() for p in source.iterdir() if p.is_file()} == before
 

@@ -48,6 +48,9 @@ def test_a_fork_copies_the_source_checkpoint_first_but_not_its_lock(tmp_path: Pa
     (source / ".lock").write_text("123")
     (source / "eval").mkdir()
     (source / "eval" / "toy.csv").write_text("rows\n")
+    # unfinished atomic writes of a source still training
+    (source / "checkpoint.pt.k3j2.tmp").write_bytes(b"half")
+    (source / "eval" / ".toy.csv.x81.tmp.csv").write_text("half")
     changed = load_run_config(source, ["explorer.label_count_epsilon=2"])
     assert changed.explorer.label_count_epsilon == 2.0 and load_run_config(source) == cfg
     copied: list[str] = []
@@ -58,6 +61,7 @@ def test_a_fork_copies_the_source_checkpoint_first_but_not_its_lock(tmp_path: Pa
     assert load_run_config(fork) == changed
     assert (fork / "checkpoint.pt").read_bytes() == b"checkpoint.pt" and not (fork / ".lock").exists()
     assert (fork / "eval" / "toy.csv").read_text() == "rows\n"
+    assert not list(fork.glob("*.tmp")) and [f.name for f in (fork / "eval").iterdir()] == ["toy.csv"]
     record_fork(fork, source, 400, ["explorer.label_count_epsilon=2"])
     info = json.loads((fork / "run.json").read_text())
     assert info["forked_from"] == {"run": str(source), "step": 400, "overrides": ["explorer.label_count_epsilon=2"]}
