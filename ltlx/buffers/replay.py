@@ -466,7 +466,7 @@ class LabelCensus:
 
     def draw_slots(self, filled: int, size: int, beta: float, rng: np.random.Generator) -> np.ndarray:
         """`size` slots among the first `filled`, each with weight (1 + its label's count)^−β."""
-        if self._cumulative is None or len(self._cumulative) != filled:
+        if self._cumulative is None:  # `record` clears it: the stored labels changed
             # relative to the rarest stored label, whose weight is 1: a large β cannot underflow every weight to 0
             rarest = self.counts[self.counts > 0].min()
             weight = ((1.0 + self.counts) / (1.0 + rarest)) ** -float(beta)

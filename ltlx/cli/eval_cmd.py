@@ -21,7 +21,16 @@ from ltlx.config.schema import TaskSuite
 from ltlx.config.strict import ConfigError
 from ltlx.envs.catalog import env_info
 from ltlx.eval.reference import load_published, published_for_suite, published_per_task
-from ltlx.eval.results_csv import ALL_COLUMNS, COLUMNS, EpisodeRow, EvalCsvError, EvalCsvWriter, read_eval_csv, write_parquet
+from ltlx.eval.results_csv import (
+    ALL_COLUMNS,
+    COLUMNS,
+    EpisodeRow,
+    EvalCsvError,
+    EvalCsvWriter,
+    checkpoint_csv_path,
+    read_eval_csv,
+    write_parquet,
+)
 from ltlx.files import write_text_atomic
 from ltlx.taskgraph.goals import GoalSpace
 
@@ -401,7 +410,7 @@ def eval_command(
                     _apply_rules(policy, overrides, run)
                 if config.env.name != suite.env:
                     raise CliError(f"run {run} trained on env {config.env.name!r}, but suite {suite.name!r} is for env {suite.env!r}")
-                path = out or run / "eval" / f"{suite.name}.step{policy.env_step}.csv"
+                path = out or checkpoint_csv_path(run, suite.name, policy.env_step)
                 exclusive = bool(overrides.get(GRAPH_RULE, config.task_graph.exclusive))
                 if exclusive:
                     try:

@@ -204,7 +204,7 @@ def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, 
     """The fork's config (the source's with the overrides, re-validated), its new run folder
     (removed again if anything about the fork fails) and the checkpoint step it starts from."""
     from ltlx.cli.compiling import check_device, check_run_config
-    from ltlx.eval.results_csv import EvalCsvError, keep_evaluations_through, learning_curve_csvs
+    from ltlx.eval.results_csv import EvalCsvError, checkpoint_csvs, keep_evaluations_through, learning_curve_csvs
     from ltlx.train.checkpoint import CHECKPOINT_NAME
     from ltlx.train.run_lock import LOCK_NAME
 
@@ -234,9 +234,8 @@ def _fork(source: Path, results: Path, overrides: list[str], steps: int | None, 
                 keep_evaluations_through(curve, step, run=path.name)
             except EvalCsvError as err:
                 raise CliError(str(err)) from None
-        for evaluated in (path / "eval").glob("*.step*.csv"):
-            checkpoint_step = evaluated.stem.rpartition(".step")[2]
-            if checkpoint_step.isdigit() and int(checkpoint_step) > step:
+        for evaluated, checkpoint_step in checkpoint_csvs(path).items():
+            if checkpoint_step > step:
                 evaluated.unlink()
         record_fork(path, source, step, extra)
     except BaseException:

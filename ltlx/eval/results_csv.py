@@ -60,6 +60,8 @@ from ltlx.config.schema import SEED_LIMIT
 
 __all__ = [
     "ALL_COLUMNS",
+    "checkpoint_csv_path",
+    "checkpoint_csvs",
     "COLUMNS",
     "INFINITE_COLUMNS",
     "EpisodeRow",
@@ -142,6 +144,22 @@ class EvalCsvError(ValueError):
 def curve_csv_path(run_dir: str | os.PathLike[str], suite: str) -> Path:
     """Where a run's learning-curve evaluations of `suite` go: RUN/eval/<suite>.csv."""
     return Path(run_dir) / "eval" / f"{suite}.csv"
+
+
+def checkpoint_csv_path(run_dir: str | os.PathLike[str], suite: str, env_step: int) -> Path:
+    """Where `ltlx eval` puts its evaluation of a run's checkpoint at `env_step` on `suite`:
+    RUN/eval/<suite>.step<N>.csv."""
+    return Path(run_dir) / "eval" / f"{suite}.step{int(env_step)}.csv"
+
+
+def checkpoint_csvs(run_dir: str | os.PathLike[str]) -> dict[Path, int]:
+    """A run folder's `checkpoint_csv_path` files, each with the checkpoint step it evaluated."""
+    found = {}
+    for path in (Path(run_dir) / "eval").glob("*.step*.csv"):
+        step = path.stem.rpartition(".step")[2]
+        if step.isdigit():
+            found[path] = int(step)
+    return found
 
 
 def _header_line(columns: Sequence[str] = COLUMNS) -> str:
